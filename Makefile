@@ -1,0 +1,27 @@
+# The README's two commands: `make run` (set up, grade the bundled examples) and `make test`.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: setup run test bench clean
+
+$(BIN)/harness: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test]'
+	touch $@
+
+setup: $(BIN)/harness
+
+run: setup
+	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+bench: setup
+	$(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf $(VENV) reports/examples .cache

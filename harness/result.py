@@ -1,0 +1,111 @@
+"""What a check produces: plain dataclasses that serialize to the ``--json`` document.
+
+Every output (terminal table, JSON, HTML report, JUnit, Gradescope, the batch store) is
+written from a :class:`CheckResult`, so they cannot disagree.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+# status of a whole check
+PASSED, FAILED, ERROR = "passed", "failed", "error"  # ERROR: the harness failed, not the student
+TIMEOUT, CRASHED = "timeout", "crashed"  # set by batch isolation
+
+
+@dataclass
+class ErrorInfo:
+    kind: str  # compile-error, link-error, binding, usage, harness, timeout, crashed, discovery
+    message: str
+    file: str | None = None
+    line: int | None = None
+    stage: str | None = None  # vertex / fragment
+
+
+@dataclass
+class BindingInfo:
+    role: str  # position, normal, model, view, projection, light_position, ...
+    name: str  # the student's name (block members as Block.member)
+    kind: str  # attribute / uniform / block-member
+    gl_type: str
+    interpretation: str = ""  # e.g. "inverse transpose of V*M (view-space lighting)"
+
+
+@dataclass
+class Diagnosis:
+    code: str
+    message: str
+    hint: str
+    evidence: list[str] = field(default_factory=list)
+    score: float | None = None  # how well the hypothesis explains the images (lower is better)
+
+
+@dataclass
+class CaseResult:
+    id: str
+    purpose: str
+    passed: bool
+    metrics: dict[str, float]
+    failures: list[str] = field(default_factory=list)  # which metrics failed, in words
+    group: str = ""
+
+
+@dataclass
+class CheckItem:
+    """One rubric check."""
+
+    id: str
+    title: str
+    passed: bool
+    points: float
+    max_points: float
+    cases: list[str] = field(default_factory=list)
+    diagnosis: Diagnosis | None = None
+    assessed: bool = True
+
+
+@dataclass
+class CaseImages:
+    """Float images kept in memory for reports only (never serialized)."""
+
+    student: np.ndarray  # (H, W, 3) float32, rows top-down
+    analytic: np.ndarray  # expected colour
+    pyrender: np.ndarray | None
+    coverage_student: np.ndarray  # (H, W) bool
+    coverage_reference: np.ndarray
+
+
+@dataclass
+class CheckResult:
+    passed: bool
+    status: str  # PASSED / FAILED / ERROR / TIMEOUT / CRASHED
+    renderer: str = ""
+    harness_version: str = ""
+    suite: dict[str, Any] = field(default_factory=dict)  # name, hash, path
+    sources: dict[str, str] = field(default_factory=dict)  # vertex/fragment: path as given
+    bindings: list[BindingInfo] = field(default_factory=list)
+    interpretation: dict[str, str] = field(default_factory=dict)  # ambiguity -> choice
+    fitted_scale: list[float] | None = None  # per channel c_d*E_L/pi found in the images
+    expected_scale: list[float] | None = None  # where the harness set c_d and E_L
+    cases: list[CaseResult] = field(default_factory=list)
+    checks: list[CheckItem] = field(default_factory=list)
+    score: float = 0.0
+    max_score: float = 0.0
+    errors: list[ErrorInfo] = field(default_factory=list)
+    not_assessed: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+    images: dict[str, CaseImages] = field(default_factory=dict, repr=False)
+
+    @property
+    def main_diagnosis(self) -> Diagnosis | None:
+        for c in self.checks:
+            if not c.passed and c.diagnosis:
+                return c.diagnosis
+        return None
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("images")
+        return d
