@@ -1,0 +1,386 @@
+"""Which of the student's inputs is which: roles from name tokens, GL types and locations.
+
+Pure functions over :class:`~harness.introspect.Input` lists; the values a role takes in a
+given frame come from :func:`role_value`. Roles whose meaning the name cannot settle (a normal
+matrix for world- or view-space lighting, a light position in world or view space, a lone
+matrix called ``transform``) carry several candidate interpretations; the checker decides
+between them with a calibration render.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .introspect import Input
+from .naming import path_tokens
+
+# ------------------------------------------------------------------ role vocabulary
+MODEL_WORDS = {"model", "world", "object", "obj", "local"}
+VIEW_WORDS = {"view", "camera", "cam", "eye", "lookat"}
+PROJ_WORDS = {"projection", "proj", "perspective", "persp", "clip", "screen", "ndc"}
+LETTERS = {"m": "m", "w": "m", "v": "v", "p": "p"}
+MATRIX_ROLES = {  # components -> role
+    frozenset("m"): "model", frozenset("v"): "view", frozenset("p"): "projection",
+    frozenset("mv"): "modelview", frozenset("vp"): "viewprojection", frozenset("mvp"): "mvp",
+}
+# "X_to_Y" names: spaces in pipeline order, and the matrix spanning them
+ORDINAL = {"model": 0, "object": 0, "obj": 0, "local": 0, "world": 1, "view": 2, "camera": 2, "cam": 2,
+           "eye": 2, "clip": 3, "screen": 3, "ndc": 3, "projection": 3, "proj": 3}
+SPAN = {(0, 1): "model", (0, 2): "modelview", (0, 3): "mvp", (1, 2): "view", (1, 3): "viewprojection",
+        (2, 3): "projection"}
+MATRIX_CANDIDATES = ("mvp", "model", "view", "projection", "modelview", "viewprojection")
+SPACE = {**{w: "m" for w in MODEL_WORDS}, **{w: "v" for w in VIEW_WORDS}, **{w: "p" for w in PROJ_WORDS}}
+COLOUR_WORDS = {"color", "colour", "col", "rgb", "albedo", "diffuse", "kd", "cd", "base", "reflectance",
+                "surface", "material", "tint"}
+LIGHT_COLOUR_WORDS = {"color", "colour", "col", "rgb", "intensity", "irradiance", "radiance", "power",
+                      "el", "e", "strength", "energy"}
+POSITION_WORDS = {"pos", "position", "positions", "loc", "location", "origin", "center", "centre", "p", "point"}
+
+# harness-chosen radiometry: distinct channels so a swapped or dropped channel shows
+DIFFUSE = np.array([0.8, 0.6, 0.4])  # c_d
+IRRADIANCE = np.array([2.4, 2.7, 3.0])  # E_L
+HARNESS_SCALE = DIFFUSE / math.pi * IRRADIANCE  # c_d E_L / pi of eq. (7)
+VERTEX_COLOUR = DIFFUSE
+
+
+@dataclass
+class Role:
+    role: str  # e.g. "model", "normal_matrix", "light_position", "zero"
+    interpretations: tuple[str, ...] = ("",)  # candidates; the first is the default
+    note: str = ""  # how the role was found
+
+
+@dataclass
+class Binding:
+    inputs: list[Input]
+    roles: dict[str, Role]  # input name -> role
+    problems: list[str] = field(default_factory=list)  # binding cannot work: say why
+    chosen: dict[str, str] = field(default_factory=dict)  # input name -> interpretation
+
+    def by_role(self, role: str) -> list[Input]:
+        return [i for i in self.inputs if self.roles[i.name].role == role]
+
+    def has(self, role: str) -> bool:
+        return any(r.role == role for r in self.roles.values())
+
+    def interpretation(self, name: str) -> str:
+        return self.chosen.get(name, self.roles[name].interpretations[0])
+
+    def ambiguous(self) -> list[str]:
+        return [n for n, r in self.roles.items() if len(r.interpretations) > 1]
+
+    @property
+    def expected_scale(self) -> np.ndarray | None:
+        """c_d E_L / pi where the harness sets both factors, else None (the shader's constants)."""
+        diffuse = self.has("diffuse_colour") or self.has("colour_attribute")
+        if self.has("light_colour") and (diffuse or self.has("brdf")):
+            return HARNESS_SCALE
+        return None
+
+
+# ------------------------------------------------------------------ attributes
+def _attribute_role(inp: Input) -> Role | None:
+    words = {w for part in path_tokens(inp.name) for w in part}
+    if words & {"normal", "normals", "nor", "norm", "n", "nrm"}:
+        return Role("normal", note="name")
+    if words & {"pos", "position", "positions", "vertex", "vert", "vertices", "xyz", "p", "coord", "point"}:
+        return Role("position", note="name")
+    if words & {"color", "colour", "col", "rgb", "rgba", "albedo", "diffuse"}:
+        return Role("colour_attribute", note="name: fed the harness's diffuse colour")
+    if words & {"tex", "uv", "texcoord", "st", "tangent", "bitangent"}:
+        return Role("zero", note="not used by the assignment: fed zeros")
+    return None
+
+
+def _assign_attributes(attrs: list[Input], roles: dict[str, Role]) -> list[str]:
+    unknown = []
+    for a in attrs:
+        r = _attribute_role(a)
+        if r:
+            roles[a.name] = r
+        else:
+            unknown.append(a)
+    vec = [a for a in unknown if a.gl_type in ("vec3", "vec4")]
+    if not any(r.role == "position" for r in roles.values()):
+        # by location: ANCHORS: position sits at location 0 whenever a layout is given
+        cand = [a for a in vec if a.location == 0] or (vec if len(vec) == 1 else [])
+        if cand:
+            roles[cand[0].name] = Role("position", note="location 0 / only vector attribute")
+            vec.remove(cand[0])
+    if not any(r.role == "normal" for r in roles.values()) and len(vec) == 1:
+        roles[vec[0].name] = Role("normal", note="the only other vector attribute")
+        vec.clear()
+    for a in unknown:
+        roles.setdefault(a.name, Role("zero", note="unrecognised attribute: fed zeros"))
+    if not any(r.role == "position" for r in roles.values()):
+        names = ", ".join(f"{a.name} ({a.gl_type})" for a in attrs) or "none"
+        return [f"no position attribute found among the active attributes: {names}"]
+    return []
+
+
+# ------------------------------------------------------------------ uniforms
+def _spaces(words: list[str]) -> list[str]:
+    comps = []
+    for w in words:
+        if w in SPACE:
+            comps.append(SPACE[w])
+        elif len(w) <= 4 and w and set(w) <= set(LETTERS):  # MVP, PVM, MV, VP, WVP
+            comps.extend(LETTERS[c] for c in w)
+    return comps
+
+
+def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
+    last = parts[-1] if parts else []
+    words = last if _spaces(last) or {"normal", "normals"} & set(last) else [w for p in parts for w in p]
+    ws = set(words)
+    inverse = bool(ws & {"inv", "inverse"})
+    transposed = bool(ws & {"transpose", "trans", "tr", "it"})
+    if ws & {"normal", "normals"} or (inverse and transposed) or "it" in ws:
+        if "to" in words:  # normal_model_to_world / normal_object_to_view
+            dst = {ORDINAL.get(w) for w in words[words.index("to") + 1:]}
+            if 1 in dst:
+                return Role("normal_matrix", ("world",), "name: to world")
+            if 2 in dst:
+                return Role("normal_matrix", ("view",), "name: to view")
+        comps = set(_spaces(words))
+        if comps == {"m"}:
+            return Role("normal_matrix", ("world",), "name: of the model matrix")
+        if comps == {"m", "v"}:
+            return Role("normal_matrix", ("view",), "name: of the model-view matrix")
+        return Role("normal_matrix", ("world", "view"), "name: meaning decided by calibration")
+    if "to" in words:  # vertex_world_to_clip, model_to_world, object_to_view
+        i = words.index("to")
+        src = [ORDINAL[w] for w in words[:i] if w in ORDINAL]
+        dst = [ORDINAL[w] for w in words[i + 1:] if w in ORDINAL]
+        role = SPAN.get((min(src), max(dst))) if src and dst else None
+        if role:
+            return Role(("inverse_" if inverse else "") + role, note="name: from-to spaces")
+    comps = frozenset(_spaces(words))
+    role = MATRIX_ROLES.get(comps)
+    if role:
+        return Role(("inverse_" if inverse else "") + role, note="name")
+    return None
+
+
+def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
+    words = [w for p in parts for w in p]
+    ws = set(words)
+    t = inp.gl_type
+    if t in ("float", "int") and inp.array_size == 1:
+        if ws & {"pi"}:
+            return Role("pi", note="name")
+        if ws & {"time", "t", "elapsed", "seconds", "frame", "angle"}:
+            return Role("zero", note="time: the harness animates through the model matrix, fed 0")
+        if "aspect" in ws:
+            return Role("aspect", note="name")
+        if ws & {"near", "znear"}:
+            return Role("near", note="name")
+        if ws & {"far", "zfar"}:
+            return Role("far", note="name")
+        if ws & {"light", "lamp"} and ws & LIGHT_COLOUR_WORDS:
+            return Role("light_intensity", note="name: scalar E_L")
+        return None
+    if t == "vec2":
+        if ws & {"resolution", "viewport", "screen", "size", "res", "window"}:
+            return Role("viewport", note="name")
+        return None
+    if t not in ("vec3", "vec4"):
+        return None
+    light = bool(ws & {"light", "lamp", "lights"}) or words[:1] == ["l"] and len(words) > 1
+    if light:
+        if ws & {"dir", "direction", "vector", "vec"}:
+            return Role("light_direction", ("world", "view"), "name: a directional light")
+        if ws & LIGHT_COLOUR_WORDS:
+            return Role("light_colour", note="name: E_L")
+        if ws & POSITION_WORDS or len(ws - {"light", "lamp", "lights", "world", "view", "eye", "u"}) == 0:
+            if ws & {"view", "eye", "camera", "cam"}:
+                return Role("light_position", ("view", "world"), "name: view space first")
+            if "world" in ws:
+                return Role("light_position", ("world",), "name: world space")
+            return Role("light_position", ("world", "view"), "name: space decided by calibration")
+    if ws & {"e", "el"} and (ws & {"l"} or "el" in ws) and len(ws) <= 2:
+        return Role("light_colour", note="name: E_L")
+    if ws & {"view", "camera", "cam", "eye", "viewer"} and (ws & POSITION_WORDS or ws <= {"eye", "camera", "cam"}):
+        return Role("camera_position", ("world", "view"), "name: space decided by calibration")
+    if ws & {"brdf", "fr"} or (ws >= {"f", "r"} and len(ws) == 2):
+        return Role("brdf", note="name: c_d/pi")
+    if ws & COLOUR_WORDS or ws & {"cd", "c"} and len(ws) <= 2 and ("d" in ws or "cd" in ws):
+        return Role("diffuse_colour", note="name: c_d")
+    return None
+
+
+def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -> Binding:
+    roles: dict[str, Role] = {}
+    problems: list[str] = []
+    overrides = dict(overrides or {})
+    for name, spec in list(overrides.items()):
+        if not any(i.name == name for i in inputs):
+            problems.append(f"bindings file names {name!r}, which is not an active input of the program")
+            continue
+        role, _, interp = spec.partition(":")
+        roles[name] = Role(role, (interp,) if interp else ROLE_INTERPRETATIONS.get(role, ("",)), "bindings file")
+    attrs = [i for i in inputs if i.kind == "attribute" and i.name not in roles]
+    problems += _assign_attributes(attrs, roles)
+    unknown_mats = []
+    for inp in inputs:
+        if inp.kind == "attribute" or inp.name in roles:
+            continue
+        parts = path_tokens(inp.name)
+        if inp.kind == "block-member" and inp.block:
+            parts = path_tokens(inp.block) + parts if len(parts) == 1 and not parts[0] else parts
+        r = None
+        if inp.gl_type.startswith("mat"):
+            r = _matrix_role(parts, inp.gl_type)
+            if r is None and inp.gl_type in ("mat3",):
+                r = Role("normal_matrix", ("world", "view"), "a mat3: taken as the normal matrix")
+            if r is None:
+                unknown_mats.append(inp)
+                continue
+        else:
+            r = _vector_role(parts, inp)
+        roles[inp.name] = r or Role("zero", note="not recognised: fed zeros")
+    has_matrix = any(r.role in MATRIX_CANDIDATES for r in roles.values())
+    if len(unknown_mats) == 1 and not has_matrix:
+        roles[unknown_mats[0].name] = Role("matrix", MATRIX_CANDIDATES, "the only matrix: decided by calibration")
+    elif unknown_mats:
+        for m in unknown_mats:
+            roles[m.name] = Role("identity", note="not recognised: fed the identity")
+        if not has_matrix or len(unknown_mats) > 1:
+            problems.append(
+                "cannot tell which matrix is which: " + ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
+                + "; name them model/view/projection (or MVP, modelView, ...), or map them in a bindings file")
+    ordered = [i for i in inputs]
+    return Binding(ordered, roles, problems)
+
+
+ROLE_INTERPRETATIONS = {
+    "normal_matrix": ("world", "view"), "light_position": ("world", "view"),
+    "camera_position": ("world", "view"), "light_direction": ("world", "view"),
+}
+KNOWN_ROLES = {
+    "position", "normal", "colour_attribute", "zero", "identity", "model", "view", "projection",
+    "modelview", "viewprojection", "mvp", "normal_matrix", "camera_position", "light_position",
+    "light_direction", "light_colour", "light_intensity", "diffuse_colour", "brdf", "pi", "aspect",
+    "near", "far", "viewport", "matrix",
+} | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
+
+
+def load_bindings_file(path: str | Path) -> dict[str, str]:
+    """TOML ``[bindings]`` table: input name -> role, or role:interpretation."""
+    from .cli import UsageError
+
+    p = Path(path)
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise UsageError(f"{p}: bindings file not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise UsageError(f"{p}: not valid TOML: {e}") from None
+    table = doc.get("bindings")
+    if not isinstance(table, dict):
+        raise UsageError(f"{p}: needs a [bindings] table, e.g.\n{BINDINGS_EXAMPLE}")
+    for name, spec in table.items():
+        role = str(spec).partition(":")[0]
+        if role not in KNOWN_ROLES:
+            raise UsageError(f"{p}: {name} = {spec!r}: unknown role; known roles: {', '.join(sorted(KNOWN_ROLES))}")
+    return {k: str(v) for k, v in table.items()}
+
+
+BINDINGS_EXAMPLE = """[bindings]
+aVertex = "position"
+aNrm = "normal"
+uObj = "model"
+uCam = "view"
+uLens = "projection"
+uLight = "light_position:world"   # or light_position:view
+uNM = "normal_matrix:view"        # inverse transpose of V*M (world: of M)"""
+
+
+# ------------------------------------------------------------------ values
+@dataclass
+class Frame:
+    """Everything a role's value can depend on, for one instance of one case."""
+
+    M: np.ndarray
+    V: np.ndarray
+    P: np.ndarray
+    eye: np.ndarray
+    target: np.ndarray
+    width: int
+    height: int
+    near: float
+    far: float
+
+
+def _matrix(frame: Frame, role: str) -> np.ndarray:
+    M, V, P = frame.M, frame.V, frame.P
+    inverse = role.startswith("inverse_")
+    base = role.removeprefix("inverse_")
+    m = {"model": M, "view": V, "projection": P, "modelview": V @ M,
+         "viewprojection": P @ V, "mvp": P @ V @ M}[base]
+    return np.linalg.inv(m) if inverse else m
+
+
+def role_value(role: str, interp: str, frame: Frame) -> np.ndarray | float | None:
+    """The value the harness gives an input of this role; None: leave at zero."""
+    if role == "matrix":
+        role = interp
+    if role.removeprefix("inverse_") in MATRIX_CANDIDATES:
+        return _matrix(frame, role)
+    if role == "identity":
+        return np.eye(4)
+    if role == "normal_matrix":
+        base = frame.M if interp == "world" else frame.V @ frame.M
+        out = np.eye(4)
+        out[:3, :3] = np.linalg.inv(base[:3, :3]).T
+        return out
+    if role in ("camera_position", "light_position"):
+        return np.append(frame.eye if interp == "world" else np.zeros(3), 1.0)
+    if role == "light_direction":  # towards the light, from the scene's centre
+        d = frame.eye - frame.target
+        d = d / np.linalg.norm(d)
+        return np.append(d if interp == "world" else frame.V[:3, :3] @ d, 0.0)
+    if role == "light_colour":
+        return np.append(IRRADIANCE, 1.0)
+    if role == "light_intensity":
+        return float(IRRADIANCE.mean())
+    if role in ("diffuse_colour", "colour_attribute"):
+        return np.append(DIFFUSE, 1.0)
+    if role == "brdf":
+        return np.append(DIFFUSE / math.pi, 1.0)
+    if role == "pi":
+        return math.pi
+    if role == "aspect":
+        return frame.width / frame.height
+    if role == "near":
+        return frame.near
+    if role == "far":
+        return frame.far
+    if role == "viewport":
+        return np.array([frame.width, frame.height], dtype=np.float64)
+    return None
+
+
+DESCRIPTIONS = {
+    ("normal_matrix", "world"): "inverse transpose of M (world-space lighting)",
+    ("normal_matrix", "view"): "inverse transpose of V*M (view-space lighting)",
+    ("light_position", "world"): "camera position in world coordinates",
+    ("light_position", "view"): "camera position in view coordinates (the origin)",
+    ("camera_position", "world"): "camera position in world coordinates",
+    ("camera_position", "view"): "camera position in view coordinates (the origin)",
+    ("light_direction", "world"): "unit vector towards the camera, world coordinates",
+    ("light_direction", "view"): "unit vector towards the camera, view coordinates",
+}
+
+
+def describe(role: Role, interp: str) -> str:
+    text = DESCRIPTIONS.get((role.role, interp), "")
+    if role.role == "matrix":
+        text = f"taken as the {interp} matrix"
+    if len(role.interpretations) > 1:
+        text += " (chosen by calibration)"
+    return text or role.note

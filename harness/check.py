@@ -1,0 +1,187 @@
+"""Check one shader pair against a scene suite: build, bind, calibrate, render, compare.
+
+A :class:`Checker` keeps its GL context, meshes and references between submissions, so a
+batch worker pays for them once.
+"""
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import __version__
+from .binding import Binding, assign_roles, describe
+from .compare import case_metrics, fit_scale, interior
+from .compile import BuildError, build_program
+from .introspect import inputs_of
+from .reference import RefImage
+from .render import Image, Renderer
+from .result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
+                     ErrorInfo)
+from .scenes import RenderCase, Suite
+from .source import ShaderSource
+
+MAX_CALIBRATION_COMBINATIONS = 64
+
+
+@dataclass
+class Rendered:
+    case: RenderCase
+    image: Image
+
+
+class Checker:
+    def __init__(self, suite: Suite, renderer: Renderer | None = None, reference_sources=("analytic",)):
+        self.suite = suite
+        self.renderer = renderer or Renderer()
+        self.reference_sources = tuple(reference_sources)
+        self._refs: dict[str, dict[str, RefImage]] = {}
+
+    # ---------------------------------------------------------------- references
+    def references(self, source: str = "analytic") -> dict[str, RefImage]:
+        if source not in self._refs:
+            try:
+                from .refcache import get_references
+            except ImportError:  # TEMPORARY until refcache lands
+                from .analytic import render_analytic
+                self._refs[source] = {c.id: render_analytic(c) for c in self.suite.cases}
+                return self._refs[source]
+            self._refs[source] = get_references(self.suite.cases, source)
+        return self._refs[source]
+
+    # ---------------------------------------------------------------- steps
+    def _bind(self, prog, bindings: dict[str, str] | None) -> Binding:
+        return assign_roles(inputs_of(prog), bindings)
+
+    def _calibrate(self, prog, binding: Binding) -> None:
+        """Choose interpretations for ambiguous roles by the renders that match eq. (7) best."""
+        names = binding.ambiguous()
+        if not names:
+            return
+        options = [binding.roles[n].interpretations for n in names]
+        combos = list(itertools.islice(itertools.product(*options), MAX_CALIBRATION_COMBINATIONS))
+        refs = self.references("analytic")
+        cases = [self.suite.case(c) for c in self.suite.calibration]
+        best, best_err = combos[0], np.inf
+        for combo in combos:
+            chosen = dict(zip(names, combo))
+            images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
+            pairs = [(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
+                     for c, im in zip(cases, images)]
+            k = fit_scale(pairs)
+            err = 0.0
+            for c, im in zip(cases, images):
+                m = case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02)
+                err += m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
+            if err < best_err - 1e-6:  # ties keep the earlier (default) interpretation
+                best, best_err = combo, err
+        binding.chosen.update(zip(names, best))
+
+    def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
+                    bindings: dict[str, str] | None = None) -> np.ndarray:
+        """The student's colour image of one case, bindings calibrated as in a check."""
+        prog = build_program(self.renderer.ctx, vertex, fragment)
+        try:
+            binding = self._bind(prog, bindings)
+            if binding.problems:
+                raise BuildError([ErrorInfo("binding", p) for p in binding.problems])
+            self._calibrate(prog, binding)
+            return self.renderer.render(prog, binding, self.suite.case(case_id)).colour
+        finally:
+            prog.release()
+
+    # ---------------------------------------------------------------- the check
+    def check(self, vertex: ShaderSource, fragment: ShaderSource, bindings: dict[str, str] | None = None,
+              keep_images: bool = False) -> CheckResult:
+        t0 = time.perf_counter()
+        result = CheckResult(
+            passed=False, status=FAILED, renderer=self.renderer.renderer, harness_version=__version__,
+            suite={"name": self.suite.name, "hash": self.suite.content_hash(), "path": str(self.suite.path)},
+            sources={"vertex": vertex.path, "fragment": fragment.path})
+        try:
+            prog = build_program(self.renderer.ctx, vertex, fragment)
+        except BuildError as e:
+            result.errors = e.errors
+            result.timings["total"] = time.perf_counter() - t0
+            return result
+        try:
+            self._check_program(prog, result, bindings, keep_images)
+        finally:
+            prog.release()
+        result.timings["total"] = time.perf_counter() - t0
+        return result
+
+    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool) -> None:
+        t = time.perf_counter()
+        binding = self._bind(prog, bindings)
+        result.bindings = [BindingInfo(binding.roles[i.name].role, i.name, i.kind, i.gl_type, "")
+                           for i in binding.inputs]
+        if binding.problems:
+            result.errors = [ErrorInfo("binding", p) for p in binding.problems]
+            return
+        refs = {s: self.references(s) for s in self.reference_sources}
+        result.timings["references"] = time.perf_counter() - t
+        t = time.perf_counter()
+        self._calibrate(prog, binding)
+        for b in result.bindings:
+            role = binding.roles[b.name]
+            interp = binding.interpretation(b.name)
+            b.interpretation = describe(role, interp)
+            if len(role.interpretations) > 1:
+                result.interpretation[b.name] = interp
+        result.timings["calibration"] = time.perf_counter() - t
+        t = time.perf_counter()
+        images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
+        result.timings["render"] = time.perf_counter() - t
+        t = time.perf_counter()
+        self._judge(result, binding, images, refs, keep_images)
+        result.timings["compare"] = time.perf_counter() - t
+
+    def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image],
+               refs: dict[str, dict[str, RefImage]], keep_images: bool) -> None:
+        suite = self.suite
+        primary = refs["analytic"]
+        # one scale for the whole submission: its constants are the same in every case
+        k = fit_scale([(images[c.id].colour, primary[c.id].shade, interior(images[c.id].coverage, primary[c.id]))
+                       for c in suite.cases])
+        result.fitted_scale = [round(float(x), 6) for x in k]
+        expected = binding.expected_scale
+        result.expected_scale = None if expected is None else [round(float(x), 6) for x in expected]
+        tol = suite.threshold("shading_tolerance")
+        limits = {"coverage_mismatch": suite.threshold("coverage_mismatch"),
+                  "depth_p99": suite.threshold("depth_error"),
+                  "shading_bad_fraction": suite.threshold("shading_bad_fraction")}
+        all_ok = True
+        for c in suite.cases:
+            im = images[c.id]
+            per_source = {}
+            for source, table in refs.items():
+                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol)
+                per_source[source] = (m, [f"{key} {m[key]:.4g} > {lim:.4g}" for key, lim in limits.items()
+                                          if m[key] > lim])
+            metrics, failures = per_source["analytic"]
+            # a case fails only where the student disagrees with every reference
+            passed = any(not f for _, f in per_source.values())
+            for source, (m, _) in per_source.items():
+                if source != "analytic":
+                    metrics.update({f"{key}@{source}": v for key, v in m.items()})
+            result.cases.append(CaseResult(c.id, c.purpose, passed, metrics, [] if passed else failures, c.group))
+            all_ok &= passed
+            if keep_images:
+                result.images[c.id] = CaseImages(
+                    im.colour, primary[c.id].expected_colour(k if expected is None else expected),
+                    refs["pyrender"][c.id].expected_colour(k if expected is None else expected)
+                    if "pyrender" in refs else None,
+                    im.coverage, primary[c.id].coverage)
+        radiometry_ok = True
+        if expected is not None:
+            err = float(np.max(np.abs(k / expected - 1)))
+            radiometry_ok = err <= suite.threshold("radiometry")
+            if not radiometry_ok:
+                result.errors.append(ErrorInfo(
+                    "radiometry", f"brightness is {np.round(k / expected, 3).tolist()} times c_d/pi * E_L "
+                    "(eq. 7) for the c_d and E_L the harness set"))
+        result.passed = all_ok and radiometry_ok
+        result.status = PASSED if result.passed else FAILED

@@ -1,0 +1,73 @@
+"""`harness` command line: one module per subcommand under ``harness/commands``.
+
+Exit codes: 0 all checks pass; 1 the submission fails a check (a compile error included);
+2 usage problem (missing file, bad option, unreadable scene file); 3 internal harness error.
+Subcommand modules are imported only when chosen, so a quick command stays quick.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+import traceback
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+EXIT_PASS, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+
+# subcommand -> (module under harness.commands, one-line help)
+COMMANDS = {
+    "check": ("check", "check one shader pair (or one submission) against the scene suite"),
+    "grade": ("grade", "grade a folder of submissions: reports, results.csv, JUnit, Gradescope"),
+    "scenes": ("scenes", "list the suite's cases with their purposes"),
+    "render": ("render", "write the student's image of one case"),
+    "reference": ("reference", "write a reference image of one case"),
+}
+
+
+class UsageError(Exception):
+    """Bad input from the user (exit 2); the message says what to do."""
+
+
+def _parser(chosen: str | None) -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = argparse.ArgumentParser(prog="harness", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"shader-harness {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module, help_) in COMMANDS.items():
+        sp = sub.add_parser(name, help=help_, description=help_)
+        if name == chosen:
+            importlib.import_module(f"harness.commands.{module}").add_arguments(sp)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    chosen = chosen if chosen in COMMANDS else None
+    parser = _parser(chosen)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: 0 for --help, 2 for bad usage
+        return int(e.code or 0)
+    if not args.command:
+        parser.print_help()
+        return EXIT_USAGE
+    module = importlib.import_module(f"harness.commands.{COMMANDS[args.command][0]}")
+    try:
+        return module.run(args)
+    except UsageError as e:
+        print(f"harness {args.command}: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:  # output piped into `head`: not an error
+        sys.stderr.close()
+        return EXIT_PASS
+    except Exception:  # a harness bug: never a student's failure, never a pass
+        print(f"harness {args.command}: internal error (not the submission's fault); please report:",
+              file=sys.stderr)
+        traceback.print_exc()
+        return EXIT_INTERNAL

@@ -1,0 +1,114 @@
+"""`harness check VERT FRAG` (or `harness check SUBMISSION`): one verdict, in about a second."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+from ..cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+from ..result import ERROR, CheckResult
+from ..source import ShaderSource
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help="VERT FRAG, or one submission (a ZIP archive or a folder)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON document")
+    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument("--bindings", default=None, help="TOML file mapping input names to roles")
+    p.add_argument("--report", metavar="DIR", help="write an HTML report into DIR")
+    p.add_argument("--junit", metavar="FILE", help="write JUnit XML")
+    p.add_argument("--gradescope", metavar="FILE", help="write a Gradescope results.json")
+    p.add_argument("--prefer", default="task3", help="folder name preferred when a submission has several shaders")
+    p.add_argument("--include-dir", default=None, help="directory for #include files (the course framework's)")
+
+
+def _sources(args, workdir: Path) -> tuple[ShaderSource, ShaderSource, list[str]]:
+    paths = [Path(p) for p in args.paths]
+    for p in paths:
+        if not p.exists():
+            raise UsageError(f"{p}: no such file or folder")
+    if len(paths) == 2 and all(p.is_file() for p in paths):
+        for p in paths:
+            if p.stat().st_size > 1 << 20:
+                raise UsageError(f"{p}: larger than 1 MiB; is this really a shader?")
+        return ShaderSource.from_file(paths[0]), ShaderSource.from_file(paths[1]), []
+    if len(paths) == 1:
+        from ..discovery import DiscoveryError, load_submission
+
+        try:
+            return load_submission(paths[0], workdir, preference=args.prefer, include_dir=args.include_dir)
+        except DiscoveryError as e:
+            raise _Discovery(str(e)) from None
+    raise UsageError("give a vertex and a fragment shader file (VERT FRAG), or one submission (ZIP or folder)")
+
+
+class _Discovery(Exception):
+    pass
+
+
+def run(args) -> int:
+    from ..scenes import DEFAULT_SUITE, SceneError, load_suite
+
+    try:
+        suite = load_suite(args.suite or DEFAULT_SUITE)
+    except SceneError as e:
+        raise UsageError(str(e)) from None
+    bindings = None
+    if args.bindings:
+        from ..binding import load_bindings_file
+
+        bindings = load_bindings_file(args.bindings)
+    with tempfile.TemporaryDirectory(prefix="harness-check-") as tmp:
+        notes: list[str] = []
+        try:
+            vertex, fragment, notes = _sources(args, Path(tmp))
+        except _Discovery as e:
+            result = CheckResult(passed=False, status="failed")
+            from ..result import ErrorInfo
+
+            result.errors.append(ErrorInfo("discovery", str(e), args.paths[0]))
+            vertex = fragment = None
+        else:
+            from ..check import Checker
+
+            result = Checker(suite).check(vertex, fragment, bindings,
+                                          keep_images=bool(args.report))
+            try:
+                from ..rubric import grade
+
+                grade(result, suite)
+            except ImportError:
+                pass
+        _write_outputs(args, result, vertex, fragment)
+    if args.json:
+        doc = result.to_json()
+        doc["notes"] = notes
+        json.dump(doc, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        from ..textreport import print_result
+
+        print_result(result, notes, vertex, fragment)
+    if result.status == ERROR:
+        return EXIT_INTERNAL
+    return EXIT_PASS if result.passed else EXIT_FAIL
+
+
+def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:
+    student = Path(args.paths[0]).stem
+    if args.report:
+        from ..report_html import write_submission_report
+
+        sources = {s: (src.path, src.text) for s, src in (("vertex", vertex), ("fragment", fragment)) if src}
+        write_submission_report(result, args.report, sources=sources, title=student)
+    if args.junit:
+        from ..junit import write_junit
+
+        write_junit([(student, result)], args.junit)
+    if args.gradescope:
+        from ..gradescope import write_results_json
+
+        write_results_json(result, args.gradescope)

@@ -1,0 +1,124 @@
+"""Do two references of the same case agree? (analytic ray cast vs pyrender rasterizer)
+
+Both sample pixel centres (pyrender with multisampling off, see :mod:`harness.pyrender_ref`),
+so away from edges they agree to float32 rounding. At edges a pixel centre within rounding of
+an edge (a rasterizer snaps vertices to 1/256 pixel) may land on the other side, so:
+
+* ``coverage``: fraction of the covered pixels (union of both) that one image covers and the
+  other does not cover within one pixel (3x3 dilation, both directions). 1-pixel silhouette
+  shifts are allowed; a wrong matrix moves or resizes whole silhouettes.
+* ``depth``: largest window-depth difference on *smooth interior* pixels: covered in both
+  after a 3x3 erosion, and away (3x3) from any face edge or occlusion edge of either image.
+  Edges are found from the depth itself: on one planar face window depth is affine in screen
+  coordinates, so its second difference is zero up to rounding; a face kink or a depth jump is
+  not.
+* ``shading``: Khronos-style fuzzy difference on interior pixels (eroded coverage of both):
+  per pixel the smallest |a - b| over the other image's 3x3 neighbourhood, both directions,
+  maximum over the image. A pixel on the other side of a face edge finds its own face next door.
+
+Informational: ``coverage_pointwise`` (xor fraction), ``shading_pointwise`` (on smooth interior
+pixels), ``interior_pixels``, ``smooth_pixels``.
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import cv2
+import numpy as np
+
+from .reference import RefImage
+
+METRICS = ("coverage", "depth", "shading")
+THRESHOLD_KEYS = {"coverage": "xref_coverage", "depth": "xref_depth", "shading": "xref_shading"}
+# Second difference of window depth above which a pixel is on a face or occlusion edge.
+# Rounding noise: float32 depth near 1 has a 6e-8 step (pyrender's 24-bit depth buffer the same),
+# so a planar face's second difference is below 4 steps = 2.4e-7. Face kinks in the suite are
+# above 1e-5 (the flattest: loose-planes, n = 0.05 crowds depth towards 1).
+EDGE_SECOND_DIFFERENCE = 2e-6
+
+_K3 = np.ones((3, 3), np.uint8)
+
+
+def _dilate(mask: np.ndarray) -> np.ndarray:
+    return cv2.dilate(mask.astype(np.uint8), _K3).astype(bool)
+
+
+def _erode(mask: np.ndarray) -> np.ndarray:
+    # default border: outside the image does not erode (objects may run off the image edge)
+    return cv2.erode(mask.astype(np.uint8), _K3).astype(bool)
+
+
+def _edges(depth: np.ndarray, coverage: np.ndarray) -> np.ndarray:
+    """Pixels where the depth is not locally affine (face kinks, occlusion edges, silhouettes)."""
+    d = np.where(coverage, depth.astype(np.float64), 1.0)
+    e = np.zeros(d.shape, bool)
+    d2x = np.abs(d[:, :-2] - 2 * d[:, 1:-1] + d[:, 2:]) > EDGE_SECOND_DIFFERENCE
+    d2y = np.abs(d[:-2, :] - 2 * d[1:-1, :] + d[2:, :]) > EDGE_SECOND_DIFFERENCE
+    e[:, 1:-1] |= d2x
+    e[1:-1, :] |= d2y
+    return e
+
+
+def _fuzzy(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per pixel of a: min over the 3x3 neighbourhood of b of |a - b| (edges replicated)."""
+    H, W = a.shape
+    bp = np.pad(b.astype(np.float64), 1, mode="edge")
+    best = np.full((H, W), np.inf)
+    for dy in range(3):
+        for dx in range(3):
+            np.minimum(best, np.abs(a - bp[dy:dy + H, dx:dx + W]), out=best)
+    return best
+
+
+def compare_references(a: RefImage, b: RefImage) -> dict[str, float]:
+    if a.shade.shape != b.shade.shape:
+        raise ValueError(f"references differ in size: {a.shade.shape} vs {b.shade.shape}")
+    ca, cb = a.coverage.astype(bool), b.coverage.astype(bool)
+    union = int((ca | cb).sum())
+    beyond = (ca & ~_dilate(cb)) | (cb & ~_dilate(ca))
+    interior = _erode(ca) & _erode(cb)
+    smooth = interior & ~_dilate(_edges(a.depth, ca) | _edges(b.depth, cb))
+    da, db = a.depth.astype(np.float64), b.depth.astype(np.float64)
+    sa, sb = a.shade.astype(np.float64), b.shade.astype(np.float64)
+    fuzzy = np.maximum(_fuzzy(sa, sb), _fuzzy(sb, sa))
+
+    def worst(x, m):
+        return float(x[m].max()) if m.any() else 0.0
+
+    return {
+        "coverage": float(beyond.sum()) / max(union, 1),
+        "depth": worst(np.abs(da - db), smooth),
+        "shading": worst(fuzzy, interior),
+        "coverage_pointwise": float((ca ^ cb).sum()) / max(union, 1),
+        "shading_pointwise": worst(np.abs(sa - sb), smooth),
+        "interior_pixels": float(interior.sum()),
+        "smooth_pixels": float(smooth.sum()),
+    }
+
+
+def _value(t) -> float:
+    return float(getattr(t, "value", t))
+
+
+def references_agree(metrics: Mapping[str, float], thresholds: Mapping) -> list[str]:
+    """Failures in words (empty: the references agree). ``thresholds`` maps either the metric
+    names (coverage, depth, shading) or the suite keys (xref_coverage, ...) to floats or to
+    :class:`harness.scenes.Threshold`; a suite's ``thresholds`` dict works as it is."""
+    out = []
+    for m in METRICS:
+        key = THRESHOLD_KEYS[m]
+        if key in thresholds:
+            limit = _value(thresholds[key])
+        elif m in thresholds:
+            limit = _value(thresholds[m])
+        else:
+            raise KeyError(f"no threshold {key!r} for the reference cross-check")
+        v = float(metrics[m])
+        if not v <= limit:  # NaN fails too
+            what = {"coverage": "of covered pixels differ by more than one pixel",
+                    "depth": "largest window-depth difference on interior pixels",
+                    "shading": "largest shade difference on interior pixels (3x3 fuzzy)"}[m]
+            shown = f"{v:.2%}" if m == "coverage" else f"{v:.3g}"
+            out.append(f"references disagree: {m} {shown} {what}, allowed "
+                       f"{f'{limit:.2%}' if m == 'coverage' else f'{limit:.3g}'}")
+    return out

@@ -1,0 +1,158 @@
+"""Gradescope ``results.json`` (the autograder's output file).
+
+Top level: ``score``, ``execution_time``, ``output``, ``visibility``, ``stdout_visibility`` and
+``tests[]`` (each ``name``, ``score``, ``max_score``, ``status`` passed/failed, ``output``,
+``tags``, ``visibility``). The top-level score is the sum of the tests' scores.
+
+It is always writable: with ``result=None`` (grading died part-way) or a result whose status is
+error / timeout / crashed, the score is 0 and the output says it is a harness problem and to
+contact the TA; no test blames the student, and none carries points the student could lose
+(``max_score`` 0), so a later regrade replaces it. Written atomically.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .result import CRASHED, ERROR, TIMEOUT, CheckResult
+
+HARNESS_PROBLEM = "harness error — not your fault, tell your TA"
+VISIBILITY = "visible"
+STDOUT_VISIBILITY = "hidden"
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _num(v: Any) -> float:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return 0.0
+    return f if math.isfinite(f) else 0.0
+
+
+def _round(v: float) -> float:
+    r = round(v, 4)
+    return int(r) if r == int(r) else r
+
+
+def _total_time(r: CheckResult | None) -> float:
+    if r is None or not r.timings:
+        return 0.0
+    if "total" in r.timings:
+        return _num(r.timings["total"])
+    return sum(_num(v) for v in r.timings.values())
+
+
+def _errors_text(r: CheckResult) -> str:
+    lines = []
+    for e in r.errors:
+        where = f"{os.path.basename(e.file)}:{e.line}: " if e.file and e.line else (
+            f"line {e.line}: " if e.line else "")
+        lines.append(f"{where}{e.message}")
+    return "\n".join(lines)
+
+
+def build_results(result: CheckResult | None, error: str | None = None) -> dict[str, Any]:
+    """The results.json document (a dict)."""
+    tests: list[dict[str, Any]] = []
+    harness_problem = result is None or result.status in (ERROR, TIMEOUT, CRASHED)
+    if harness_problem:
+        what = {TIMEOUT: "Grading did not finish in time", CRASHED: "The grading process crashed"}.get(
+            getattr(result, "status", None), "The autograder failed")
+        detail = error or (_errors_text(result) if result is not None else "") or "no details"
+        out = (f"{what}: {HARNESS_PROBLEM}. This is not a result for your shaders and costs you "
+               f"no points; your TA will regrade it.\n\nDetails for the TA: {detail}")
+        if getattr(result, "status", None) == TIMEOUT:
+            out += "\n(If your shader contains a loop, check that it always ends.)"
+        tests.append({"name": "Autograder problem (not your fault — tell your TA)", "score": 0,
+                      "max_score": 0, "status": "failed", "output": out, "tags": ["harness"],
+                      "visibility": "visible"})
+        top = out
+    elif result.checks:
+        for c in result.checks:
+            if not c.assessed:
+                continue  # graded by hand; listed in the top-level output
+            lines = []
+            if c.passed:
+                lines.append("Passed.")
+            elif c.diagnosis is not None:
+                lines.append(c.diagnosis.message)
+                if c.diagnosis.hint:
+                    lines.append(f"Hint: {c.diagnosis.hint}")
+                lines += [f"- {ev}" for ev in c.diagnosis.evidence]
+            else:
+                lines.append("Failed.")
+            if c.cases:
+                lines.append("Cases: " + ", ".join(c.cases))
+            tests.append({"name": c.title or c.id, "score": _round(_num(c.points)),
+                          "max_score": _round(_num(c.max_points)),
+                          "status": "passed" if c.passed else "failed", "output": "\n".join(lines),
+                          "tags": [c.id], "visibility": "visible"})
+        top = ""
+        if result.errors:
+            top = _errors_text(result)
+    else:  # did not compile / link / bind: a real result for the student
+        kind = result.errors[0].kind if result.errors else "check"
+        name = {"compile-error": "Shaders compile", "link-error": "Shaders link",
+                "binding": "Shader inputs found"}.get(kind, "Check")
+        text = _errors_text(result) or f"status {result.status}"
+        tests.append({"name": name, "score": _round(_num(result.score)),
+                      "max_score": _round(_num(result.max_score)),
+                      "status": "passed" if result.passed else "failed", "output": text,
+                      "tags": [kind], "visibility": "visible"})
+        top = text
+
+    score = _round(sum(_num(t["score"]) for t in tests))
+    if result is not None and not harness_problem and abs(score - _num(result.score)) > 1e-6:
+        print(f"gradescope: warning: sum of test scores {score} differs from the result's score "
+              f"{result.score}; reporting {score}", file=sys.stderr)
+    if result is not None and not harness_problem:
+        head = (f"Score: {score:g} / {_num(result.max_score):g}. "
+                + ("All assessed checks pass." if result.passed else "Some checks fail; see below."))
+        d = result.main_diagnosis
+        if d is not None:
+            head += f"\n\n{d.message}\nHint: {d.hint}"
+        if result.not_assessed:
+            head += "\n\nNot assessed automatically (your TA grades these): " + ", ".join(result.not_assessed)
+        top = head + (f"\n\n{top}" if top else "")
+    return {
+        "score": score,
+        "execution_time": _round(_total_time(result)),
+        "output": top,
+        "visibility": VISIBILITY,
+        "stdout_visibility": STDOUT_VISIBILITY,
+        "tests": tests,
+    }
+
+
+def write_results_json(result: CheckResult | None, path: str | Path, error: str | None = None) -> Path:
+    """Write Gradescope's results.json to ``path`` atomically; never raises for a bad result."""
+    try:
+        doc = build_results(result, error)
+    except Exception as ex:  # a malformed result is itself a harness problem
+        doc = build_results(None, f"{error + '; ' if error else ''}could not summarize the result: "
+                                  f"{type(ex).__name__}: {ex}")
+    path = Path(path)
+    data = json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False).encode("utf-8") + b"\n"
+    _atomic_write(path, data)
+    return path

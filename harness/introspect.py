@@ -1,0 +1,111 @@
+"""What a linked program asks for: active attributes, uniforms and uniform-block members.
+
+moderngl gives attribute and default-block uniform locations; uniform-block member offsets,
+strides and ``row_major`` flags come from PyOpenGL on the same (current) context.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import moderngl
+
+GL_TYPES = {
+    0x1404: "int", 0x8B53: "ivec2", 0x8B54: "ivec3", 0x8B55: "ivec4",
+    0x1405: "uint", 0x8DC6: "uvec2", 0x8DC7: "uvec3", 0x8DC8: "uvec4",
+    0x1406: "float", 0x8B50: "vec2", 0x8B51: "vec3", 0x8B52: "vec4",
+    0x8B56: "bool", 0x8B57: "bvec2", 0x8B58: "bvec3", 0x8B59: "bvec4",
+    0x8B5A: "mat2", 0x8B5B: "mat3", 0x8B5C: "mat4",
+    0x8B65: "mat2x3", 0x8B66: "mat2x4", 0x8B67: "mat3x2", 0x8B68: "mat3x4",
+    0x8B69: "mat4x2", 0x8B6A: "mat4x3", 0x140A: "double",
+}
+
+
+@dataclass(frozen=True)
+class Input:
+    """One thing the program reads that the harness must feed."""
+
+    name: str  # as GL reports it, without a trailing "[0]"
+    kind: str  # attribute / uniform / block-member
+    gl_type: str
+    location: int = -1
+    array_size: int = 1
+    block: str | None = None
+    offset: int = -1
+    array_stride: int = 0
+    matrix_stride: int = 0
+    row_major: bool = False
+
+    @property
+    def components(self) -> int:
+        t = self.gl_type
+        if t.startswith("mat"):
+            c, r = (int(t[3]), int(t[-1])) if "x" in t else (int(t[3]),) * 2
+            return c * r
+        return int(t[-1]) if t[-1].isdigit() else 1
+
+    @property
+    def matrix_shape(self) -> tuple[int, int] | None:
+        """(columns, rows) of a GLSL matrix type: mat4x3 has 4 columns of 3 rows."""
+        t = self.gl_type
+        if not t.startswith("mat"):
+            return None
+        return (int(t[3]), int(t[-1])) if "x" in t else (int(t[3]),) * 2
+
+
+def _block_members(prog: moderngl.Program) -> list[Input]:
+    from OpenGL import GL
+
+    out = []
+    glo = prog.glo
+    n = GL.glGetProgramiv(glo, GL.GL_ACTIVE_UNIFORMS)
+    block_names = {prog[k].index: k for k in prog if isinstance(prog[k], moderngl.UniformBlock)}
+    for i in range(n):
+        name, size, typ = GL.glGetActiveUniform(glo, i)
+        idx = (GL.GLuint * 1)(i)
+
+        def q(pname):
+            v = (GL.GLint * 1)()
+            GL.glGetActiveUniformsiv(glo, 1, idx, pname, v)
+            return int(v[0])
+
+        block = q(GL.GL_UNIFORM_BLOCK_INDEX)
+        if block < 0:
+            continue
+        name = name.decode() if isinstance(name, bytes) else name
+        out.append(Input(
+            name=name[:-3] if name.endswith("[0]") else name,
+            kind="block-member",
+            gl_type=GL_TYPES.get(int(typ), hex(int(typ))),
+            array_size=int(size),
+            block=block_names.get(block, str(block)),
+            offset=q(GL.GL_UNIFORM_OFFSET),
+            array_stride=q(GL.GL_UNIFORM_ARRAY_STRIDE),
+            matrix_stride=q(GL.GL_UNIFORM_MATRIX_STRIDE),
+            row_major=bool(q(GL.GL_UNIFORM_IS_ROW_MAJOR)),
+        ))
+    return out
+
+
+def inputs_of(prog: moderngl.Program) -> list[Input]:
+    items: list[Input] = []
+    has_blocks = False
+    for name in prog:
+        m = prog[name]
+        if isinstance(m, moderngl.Attribute):
+            if name.startswith("gl_"):
+                continue
+            items.append(Input(name, "attribute", GL_TYPES.get(m.gl_type, hex(m.gl_type)), m.location,
+                               m.array_length))
+        elif isinstance(m, moderngl.Uniform):
+            if m.gl_type not in GL_TYPES:  # samplers, images: not ours to feed
+                continue
+            items.append(Input(name, "uniform", GL_TYPES[m.gl_type], m.location, m.array_length))
+        elif isinstance(m, moderngl.UniformBlock):
+            has_blocks = True
+    if has_blocks:
+        items.extend(_block_members(prog))
+    return items
+
+
+def block_sizes(prog: moderngl.Program) -> dict[str, int]:
+    return {name: prog[name].size for name in prog if isinstance(prog[name], moderngl.UniformBlock)}

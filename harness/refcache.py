@@ -1,0 +1,240 @@
+"""Reference images computed once per case and kept on disk as OpenEXR files.
+
+Layout: ``<cache>/<source>/<case id>.exr``, the cache being ``$HARNESS_CACHE_DIR`` or
+``.cache/references/`` in the repository root. Each file holds three float32 channels
+``shade``, ``depth``, ``coverage`` (0/1) and, in its header, the case id, the case's content
+hash, the source and the harness version. A file is used only if all of those match, its size
+and channels are the case's and its values are in range; anything else (a changed case, a new
+harness version, a truncated or corrupt file, an unreadable one) is recomputed, never trusted.
+Files are written to a temporary name and moved into place (``os.replace``), so a reader never
+sees half a file.
+
+``source='pyrender'`` renders all missing cases in ONE child process
+(``python -m harness.pyrender_ref``): pyrender is never imported here, so a warm check (every
+reference on disk) stays free of it and of its EGL teardown.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .reference import RefImage
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+SOURCES = ("analytic", "pyrender")
+CHANNELS = ("shade", "depth", "coverage")
+CHILD_TIMEOUT_S = 120.0  # plus CHILD_TIMEOUT_PER_CASE_S per case; 40 cases take about 1 s
+
+CHILD_TIMEOUT_PER_CASE_S = 2.0
+
+# References actually rendered (not loaded) by this process, per source; tests count these.
+render_count: dict[str, int] = {s: 0 for s in SOURCES}
+# Cache files found unusable and recomputed, with the reason (case id, reason).
+rejected: list[tuple[str, str]] = []
+
+
+class RefCacheError(RuntimeError):
+    """A reference could not be computed: a harness error, never a student's failure."""
+
+
+def total_rendered() -> int:
+    return sum(render_count.values())
+
+
+def resolve_cache_dir(cache_dir: str | os.PathLike | None = None) -> Path:
+    if cache_dir is not None:
+        return Path(cache_dir)
+    env = os.environ.get("HARNESS_CACHE_DIR")
+    return Path(env) if env else REPO_ROOT / ".cache" / "references"
+
+
+def cache_path(case, source: str, root: str | os.PathLike | None = None) -> Path:
+    safe = re.sub(r"[^A-Za-z0-9_.@-]", "_", case.id)
+    return resolve_cache_dir(root) / source / f"{safe}.exr"
+
+
+# ------------------------------------------------------------------ EXR reading and writing
+def _oiio():
+    import OpenImageIO as oiio
+
+    return oiio
+
+
+def write_reference_exr(path: str | os.PathLike, ref: RefImage, case=None, source: str = "",
+                        extra: dict[str, str] | None = None) -> Path:
+    """float32 EXR with channels shade, depth, coverage and the case's identity in the header;
+    written atomically (temp file beside it, then os.replace)."""
+    oiio = _oiio()
+    path = Path(path)
+    h, w = ref.shade.shape
+    data = np.ascontiguousarray(np.stack(
+        [ref.shade.astype(np.float32), ref.depth.astype(np.float32),
+         ref.coverage.astype(np.float32)], axis=-1))
+    spec = oiio.ImageSpec(w, h, 3, oiio.FLOAT)
+    spec.channelnames = CHANNELS
+    spec.attribute("compression", "zip")
+    meta = {"harness:version": __version__, "harness:source": source}
+    if case is not None:
+        meta.update({"harness:case_id": case.id, "harness:case_hash": case.content_hash()})
+    meta.update(extra or {})
+    for k, v in meta.items():
+        spec.attribute(k, str(v))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".exr", dir=path.parent)
+    os.close(fd)
+    try:
+        out = oiio.ImageOutput.create(tmp)
+        if out is None:
+            raise OSError(f"no EXR writer: {oiio.geterror()}")
+        try:
+            if not out.open(tmp, spec) or not out.write_image(data):
+                raise OSError(f"cannot write {path}: {out.geterror()}")
+        finally:
+            out.close()
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the cache may be shared
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+class BadCacheFile(Exception):
+    pass
+
+
+def read_reference_exr(path: str | os.PathLike) -> tuple[RefImage, dict[str, str]]:
+    """Read a reference EXR; raises BadCacheFile on any read error or malformed content."""
+    oiio = _oiio()
+    path = str(path)
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise BadCacheFile(f"cannot open: {oiio.geterror()}")
+    try:
+        spec = inp.spec()
+        names = list(spec.channelnames)
+        if sorted(names) != sorted(CHANNELS) or spec.nchannels != 3:
+            raise BadCacheFile(f"channels {names}, expected {list(CHANNELS)}")
+        if spec.depth != 1 or spec.format != oiio.FLOAT:
+            raise BadCacheFile(f"pixel format {spec.format}, expected float")
+        meta = {a.name: str(a.value) for a in spec.extra_attribs if a.name.startswith("harness:")}
+        px = inp.read_image(0, 0, 0, 3, oiio.FLOAT)
+        err = inp.geterror()
+        if px is None or err:
+            raise BadCacheFile(f"cannot read pixels: {err or oiio.geterror() or 'no data'}")
+    finally:
+        inp.close()
+    px = np.asarray(px, dtype=np.float32).reshape(spec.height, spec.width, 3)
+    ch = {n: px[..., names.index(n)] for n in CHANNELS}
+    cov = ch["coverage"]
+    if not (np.all(np.isfinite(px)) and np.all((cov == 0) | (cov == 1))
+            and ch["shade"].min() >= 0 and ch["shade"].max() <= 1
+            and ch["depth"].min() >= 0 and ch["depth"].max() <= 1):
+        raise BadCacheFile("values out of range (not a reference)")
+    ref = RefImage(np.ascontiguousarray(ch["shade"]), np.ascontiguousarray(ch["depth"]), cov == 1)
+    return ref, meta
+
+
+def _load_valid(path: Path, case, source: str) -> RefImage | None:
+    """The cached reference if it is exactly this case's, else None (reason in `rejected`)."""
+    if not path.exists():
+        return None
+    try:
+        ref, meta = read_reference_exr(path)
+    except BadCacheFile as e:
+        rejected.append((case.id, f"{path.name}: {e}"))
+        return None
+    want = {"harness:version": __version__, "harness:source": source,
+            "harness:case_id": case.id, "harness:case_hash": case.content_hash()}
+    stale = [k for k, v in want.items() if meta.get(k) != v]
+    if stale:
+        rejected.append((case.id, f"{path.name}: stale {', '.join(stale)}"))
+        return None
+    if ref.shade.shape != (case.height, case.width):
+        rejected.append((case.id, f"{path.name}: size {ref.shade.shape[::-1]}, case is "
+                                  f"{case.width}x{case.height}"))
+        return None
+    return ref
+
+
+# ------------------------------------------------------------------ computing references
+def _render_analytic(cases) -> list[RefImage]:
+    from .analytic import render_analytic
+
+    return [render_analytic(c) for c in cases]
+
+
+def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
+    """All cases in one child process; returns the child's (validated) files and images."""
+    from .pyrender_ref import case_to_json  # pure data, no pyrender import
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    spec = workdir / "cases.json"
+    spec.write_text(json.dumps([case_to_json(c) for c in cases]))
+    env = dict(os.environ, PYOPENGL_PLATFORM="egl")
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    cmd = [sys.executable, "-m", "harness.pyrender_ref", "--cases", str(spec), "--out", str(workdir)]
+    timeout = CHILD_TIMEOUT_S + CHILD_TIMEOUT_PER_CASE_S * len(cases)
+    try:
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise RefCacheError(f"pyrender reference renderer timed out after {timeout:.0f} s") from None
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout or "").strip().splitlines()[-15:]
+        raise RefCacheError("pyrender reference renderer failed (exit %d):\n%s"
+                            % (proc.returncode, "\n".join(tail)))
+    out = []
+    for i, case in enumerate(cases):
+        f = workdir / f"{i}.exr"
+        ref = _load_valid(f, case, "pyrender")
+        if ref is None:
+            raise RefCacheError(f"pyrender child wrote no valid reference for {case.id}: "
+                                f"{rejected[-1][1] if rejected else 'missing file'}")
+        out.append((f, ref))
+    return out
+
+
+def get_references(cases, source: str = "analytic", cache_dir=None) -> dict[str, RefImage]:
+    """References for all cases, from the cache where valid; missing ones computed in one batch
+    (for pyrender: one child process) and stored. Keys are case ids."""
+    if source not in SOURCES:
+        raise ValueError(f"reference source must be one of {SOURCES}, got {source!r}")
+    root = resolve_cache_dir(cache_dir)
+    result: dict[str, RefImage] = {}
+    missing = []
+    for case in cases:
+        ref = _load_valid(cache_path(case, source, root), case, source)
+        if ref is None:
+            missing.append(case)
+        else:
+            result[case.id] = ref
+    if not missing:
+        return result
+    if source == "analytic":
+        for case, ref in zip(missing, _render_analytic(missing)):
+            write_reference_exr(cache_path(case, source, root), ref, case, source)
+            result[case.id] = ref
+            render_count[source] += 1
+    else:
+        (root / source).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix=".render-", dir=root / source) as tmp:
+            for case, (f, ref) in zip(missing, _render_pyrender(missing, Path(tmp))):
+                os.replace(f, cache_path(case, source, root))  # same folder: atomic
+                result[case.id] = ref
+                render_count[source] += 1
+    return {c.id: result[c.id] for c in cases}
+
+
+def get_reference(case, source: str = "analytic", cache_dir=None) -> RefImage:
+    return get_references([case], source, cache_dir)[case.id]

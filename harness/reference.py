@@ -1,0 +1,21 @@
+"""Reference images, whichever renderer made them.
+
+A reference holds the Lambert cosine max(n.l, 0) with c_d E_L / pi = 1, so one reference
+serves every colour a submission or the harness picks: expected colour = scale * shade.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class RefImage:
+    shade: np.ndarray  # (H, W) float32, max(n.l, 0); 0 where uncovered; rows top-down
+    depth: np.ndarray  # (H, W) float32 window depth in [0, 1]; 1.0 where uncovered
+    coverage: np.ndarray  # (H, W) bool
+
+    def expected_colour(self, scale) -> np.ndarray:
+        """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi."""
+        return self.shade[..., None] * np.asarray(scale, dtype=np.float32)[None, None, :]

@@ -1,0 +1,173 @@
+"""Headless rendering of a student's program over one render case (moderngl, EGL).
+
+Float32 colour and float32 depth are read back; the depth test is on, face culling off, no
+multisampling. Coverage comes from the depth buffer (students set alpha freely).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+import moderngl  # noqa: E402
+
+from .binding import Binding, Frame, role_value  # noqa: E402
+from .introspect import Input, block_sizes  # noqa: E402
+from .scenes import RenderCase  # noqa: E402
+from .solids import solid  # noqa: E402
+
+
+@dataclass
+class Image:
+    colour: np.ndarray  # (H, W, 3) float32, rows top-down
+    depth: np.ndarray  # (H, W) float32 window depth, 1.0 where nothing was drawn
+    coverage: np.ndarray  # (H, W) bool
+
+
+def create_context() -> moderngl.Context:
+    return moderngl.create_standalone_context(backend="egl", require=330)
+
+
+def renderer_string(ctx: moderngl.Context) -> str:
+    info = ctx.info
+    return f"{info.get('GL_RENDERER', '?')} / {info.get('GL_VERSION', '?')}"
+
+
+def _fit(value, inp: Input) -> np.ndarray:
+    """A role's value cut to the input's GLSL shape, as float32 in the layout GL reads."""
+    shape = inp.matrix_shape
+    if shape is not None:
+        cols, rows = shape
+        return np.asarray(value, dtype=np.float32)[:rows, :cols]  # row-major (rows, cols)
+    v = np.atleast_1d(np.asarray(value, dtype=np.float32))
+    n = inp.components
+    return np.concatenate([v, np.zeros(max(0, n - v.size), np.float32)])[:n]
+
+
+def _default_block_bytes(value: np.ndarray, inp: Input) -> bytes:
+    data = (value.T if inp.matrix_shape else value).astype(np.float32).tobytes()  # column-major
+    if inp.gl_type in ("int", "bool") or inp.gl_type.startswith(("ivec", "bvec")):
+        data = value.astype(np.int32).tobytes()
+    elif inp.gl_type.startswith("uvec") or inp.gl_type == "uint":
+        data = value.astype(np.uint32).tobytes()
+    if inp.array_size > 1:  # first element set, the rest zero
+        data += bytes(len(data) * (inp.array_size - 1))
+    return data
+
+
+def _write_block_member(buf: bytearray, value: np.ndarray, inp: Input) -> None:
+    shape = inp.matrix_shape
+    if shape is None:
+        raw = value.astype(np.float32).tobytes()
+        buf[inp.offset:inp.offset + len(raw)] = raw
+        return
+    # row_major: each row is stored at a matrix stride; otherwise each column
+    vectors = value if inp.row_major else value.T
+    for k, vec in enumerate(vectors):
+        raw = np.ascontiguousarray(vec, dtype=np.float32).tobytes()
+        at = inp.offset + k * inp.matrix_stride
+        buf[at:at + len(raw)] = raw
+
+
+class Renderer:
+    """One GL context with framebuffers and solid meshes kept between submissions."""
+
+    def __init__(self, ctx: moderngl.Context | None = None):
+        self.ctx = ctx or create_context()
+        self.renderer = renderer_string(self.ctx)
+        self._fbos: dict[tuple[int, int], moderngl.Framebuffer] = {}
+        self._meshes: dict[str, dict[str, moderngl.Buffer]] = {}
+
+    def _fbo(self, w: int, h: int) -> moderngl.Framebuffer:
+        if (w, h) not in self._fbos:
+            colour = self.ctx.renderbuffer((w, h), components=4, dtype="f4")
+            depth = self.ctx.depth_renderbuffer((w, h))
+            self._fbos[(w, h)] = self.ctx.framebuffer([colour], depth)
+        return self._fbos[(w, h)]
+
+    def _mesh(self, name: str) -> dict[str, moderngl.Buffer]:
+        if name not in self._meshes:
+            s = solid(name)
+            n = len(s.positions)
+            nrm4 = np.concatenate([s.normals, np.zeros((n, 1), np.float32)], axis=1)  # w = 0
+            self._meshes[name] = {
+                "position3": self.ctx.buffer(s.positions.tobytes()),
+                "normal3": self.ctx.buffer(s.normals.tobytes()),
+                "normal4": self.ctx.buffer(nrm4.tobytes()),
+                "count": n,
+            }
+        return self._meshes[name]
+
+    def _vao(self, prog: moderngl.Program, binding: Binding, solid_name: str, keep: list):
+        mesh = self._mesh(solid_name)
+        n = mesh["count"]
+        content = []
+        for inp in binding.inputs:
+            if inp.kind != "attribute":
+                continue
+            role = binding.roles[inp.name].role
+            comps = inp.components
+            kind = "i" if inp.gl_type.startswith(("int", "ivec", "uint", "uvec")) else "f"
+            if role == "position":
+                content.append((mesh["position3"], "3f", inp.name))
+            elif role == "normal":
+                content.append((mesh["normal4" if comps == 4 else "normal3"], f"{min(comps, 4)}f", inp.name))
+            else:
+                value = role_value(role, "", None) if role == "colour_attribute" else None
+                row = np.zeros(comps, np.float32) if value is None else _fit(value, inp)
+                data = np.tile(row.astype(np.int32 if kind == "i" else np.float32), (n, 1))
+                buf = self.ctx.buffer(data.tobytes())
+                keep.append(buf)
+                content.append((buf, f"{comps}{kind}", inp.name))
+        return self.ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES), n
+
+    def render(self, prog: moderngl.Program, binding: Binding, case: RenderCase,
+               chosen: dict[str, str] | None = None) -> Image:
+        ctx = self.ctx
+        chosen = {**binding.chosen, **(chosen or {})}
+        W, H = case.width, case.height
+        fbo = self._fbo(W, H)
+        fbo.use()
+        ctx.viewport = (0, 0, W, H)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        blocks = block_sizes(prog)
+        block_bufs = {}
+        for k, (bname, size) in enumerate(sorted(blocks.items())):
+            prog[bname].binding = k
+            block_bufs[bname] = ctx.buffer(reserve=max(size, 16))
+            block_bufs[bname].bind_to_uniform_block(k)
+        keep: list = []
+        V, P = case.view, case.projection
+        for inst in case.instances:
+            frame = Frame(inst.model, V, P, np.asarray(case.camera.eye, float),
+                          np.asarray(case.camera.target, float), W, H, case.camera.near, case.camera.far)
+            staged = {b: bytearray(s) for b, s in blocks.items()}
+            for inp in binding.inputs:
+                if inp.kind == "attribute":
+                    continue
+                role = binding.roles[inp.name]
+                value = role_value(role.role, chosen.get(inp.name, role.interpretations[0]), frame)
+                if value is None:
+                    continue
+                value = _fit(value, inp)
+                if inp.kind == "block-member":
+                    _write_block_member(staged[inp.block], value, inp)
+                else:
+                    prog[inp.name].write(_default_block_bytes(value, inp))
+            for b, data in staged.items():
+                block_bufs[b].write(bytes(data))
+            vao, n = self._vao(prog, binding, inst.solid, keep)
+            vao.render(vertices=n)
+            vao.release()
+        colour = np.frombuffer(fbo.read(components=4, dtype="f4"), np.float32).reshape(H, W, 4)
+        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(H, W)
+        for buf in list(block_bufs.values()) + keep:
+            buf.release()
+        colour = np.nan_to_num(colour[::-1, :, :3], nan=0.0, posinf=1e3, neginf=-1e3)
+        depth = depth[::-1].copy()
+        return Image(np.ascontiguousarray(colour), depth, depth < 1.0)

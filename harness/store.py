@@ -1,0 +1,144 @@
+"""The batch's results store: one SQLite row per submission, written as each one finishes.
+
+The database (``OUT/results.sqlite``) runs in WAL mode and each row is one transaction, so a
+batch killed part-way loses at most the submissions in flight. ``--resume`` skips a
+submission whose content hash, harness version, suite hash and grading options are those of
+its stored row; ``attempts`` counts how often a submission was graded and ``graded_at`` says
+when, so a test can tell that nothing was regraded.
+"""
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+SCHEMA_VERSION = 1
+DB_NAME = "results.sqlite"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS submissions (
+    student TEXT PRIMARY KEY,
+    source TEXT NOT NULL,              -- the submission's path as given
+    content_hash TEXT NOT NULL,
+    harness_version TEXT NOT NULL,
+    suite_hash TEXT NOT NULL,
+    options_hash TEXT NOT NULL,
+    status TEXT NOT NULL,              -- passed / failed / error / timeout / crashed
+    passed INTEGER NOT NULL,
+    score REAL NOT NULL,
+    max_score REAL NOT NULL,
+    main_diagnosis TEXT,               -- code of the first failed check's diagnosis, or error kind
+    result_json TEXT NOT NULL,         -- CheckResult.to_json(): checks, diagnoses, errors, timings
+    notes_json TEXT NOT NULL,          -- discovery and unpacking notes
+    timings_json TEXT NOT NULL,        -- wall-clock seconds of the whole task, worker id
+    report_path TEXT,                  -- relative to the output folder
+    graded_at REAL NOT NULL,           -- unix time the row was written
+    attempts INTEGER NOT NULL DEFAULT 1
+);
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+"""
+
+
+@dataclass
+class Row:
+    student: str
+    source: str
+    content_hash: str
+    harness_version: str
+    suite_hash: str
+    options_hash: str
+    status: str
+    passed: bool
+    score: float
+    max_score: float
+    main_diagnosis: str | None
+    result: dict[str, Any]
+    notes: list[str]
+    timings: dict[str, Any]
+    report_path: str | None
+    graded_at: float
+    attempts: int
+
+
+_COLUMNS = ("student, source, content_hash, harness_version, suite_hash, options_hash, status, passed, "
+            "score, max_score, main_diagnosis, result_json, notes_json, timings_json, report_path, "
+            "graded_at, attempts")
+
+
+class Store:
+    def __init__(self, out_dir: str | Path):
+        self.path = Path(out_dir) / DB_NAME
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.db = sqlite3.connect(self.path, timeout=30, isolation_level=None)
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.execute("PRAGMA synchronous=NORMAL")
+        self.db.executescript(_SCHEMA)
+        self.db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+
+    def close(self) -> None:
+        self.db.close()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def put(self, student: str, source: str, content_hash: str, harness_version: str, suite_hash: str,
+            options_hash: str, result: dict[str, Any], notes: list[str], timings: dict[str, Any],
+            report_path: str | None) -> Row:
+        """Write (or overwrite) one submission's row in its own transaction."""
+        diag = main_diagnosis_code(result)
+        now = time.time()
+        with self.db:  # BEGIN ... COMMIT
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.execute(
+                f"INSERT INTO submissions ({_COLUMNS}) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,1) "
+                "ON CONFLICT(student) DO UPDATE SET source=excluded.source, content_hash=excluded.content_hash, "
+                "harness_version=excluded.harness_version, suite_hash=excluded.suite_hash, "
+                "options_hash=excluded.options_hash, status=excluded.status, passed=excluded.passed, "
+                "score=excluded.score, max_score=excluded.max_score, main_diagnosis=excluded.main_diagnosis, "
+                "result_json=excluded.result_json, notes_json=excluded.notes_json, "
+                "timings_json=excluded.timings_json, report_path=excluded.report_path, "
+                "graded_at=excluded.graded_at, attempts=submissions.attempts + 1",
+                (student, source, content_hash, harness_version, suite_hash, options_hash,
+                 result.get("status", "error"), int(bool(result.get("passed"))), float(result.get("score") or 0.0),
+                 float(result.get("max_score") or 0.0), diag, json.dumps(result, sort_keys=True),
+                 json.dumps(notes), json.dumps(timings, sort_keys=True), report_path, now))
+        return self.get(student)  # type: ignore[return-value]
+
+    def get(self, student: str) -> Row | None:
+        cur = self.db.execute(f"SELECT {_COLUMNS} FROM submissions WHERE student = ?", (student,))
+        r = cur.fetchone()
+        return _row(r) if r else None
+
+    def all(self) -> list[Row]:
+        cur = self.db.execute(f"SELECT {_COLUMNS} FROM submissions ORDER BY student")
+        return [_row(r) for r in cur.fetchall()]
+
+    def is_current(self, student: str, content_hash: str, harness_version: str, suite_hash: str,
+                   options_hash: str) -> Row | None:
+        """The stored row when it can be reused as is (harness errors are always regraded)."""
+        row = self.get(student)
+        if row and (row.content_hash, row.harness_version, row.suite_hash, row.options_hash) == \
+                (content_hash, harness_version, suite_hash, options_hash) and row.status != "error":
+            return row
+        return None
+
+
+def _row(r) -> Row:
+    return Row(r[0], r[1], r[2], r[3], r[4], r[5], r[6], bool(r[7]), r[8], r[9], r[10], json.loads(r[11]),
+               json.loads(r[12]), json.loads(r[13]), r[14], r[15], r[16])
+
+
+def main_diagnosis_code(result: dict[str, Any]) -> str | None:
+    for c in result.get("checks") or []:
+        if not c.get("passed") and c.get("diagnosis"):
+            return c["diagnosis"].get("code")
+    errs = result.get("errors") or []
+    if errs:
+        return errs[0].get("kind")
+    return None

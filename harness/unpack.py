@@ -1,0 +1,293 @@
+"""Unpack a submission safely: a ZIP archive, a folder or a few loose files, copied into a
+work folder that nothing can escape.
+
+Submissions are untrusted. An archive entry may name ``../../x``, ``/etc/x`` or ``C:\\x``,
+may be a symbolic link (zip entries with the symlink mode bits), may declare small sizes and
+inflate to gigabytes, or may be encrypted or corrupt. A submitted folder may hold symbolic
+links pointing anywhere. Every such case ends in :class:`UnpackError`, whose message says
+what was found and what the student should hand in instead; nothing is ever written outside
+the destination folder.
+"""
+from __future__ import annotations
+
+import os
+import re
+import stat
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+
+ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".jar")
+_CHUNK = 64 * 1024
+
+
+class UnpackError(Exception):
+    """The submission cannot be unpacked safely; the message is meant for the student."""
+
+    def __init__(self, message: str, reason: str = "unsafe"):
+        super().__init__(message)
+        self.reason = reason  # unsafe-path, symlink, too-large, too-many-files, encrypted, corrupt, ...
+
+
+@dataclass(frozen=True)
+class Limits:
+    max_total: int = 64 * 2**20  # bytes unpacked in all
+    max_files: int = 2000
+    max_file: int = 16 * 2**20  # bytes per file
+    max_ratio: int = 200  # compressed-to-uncompressed ratio above which an entry is a bomb
+
+
+DEFAULT_LIMITS = Limits()
+
+
+def _mib(n: int) -> str:
+    return f"{n / 2**20:.0f} MiB" if n >= 2**20 else f"{n / 1024:.0f} KiB"
+
+
+def safe_relpath(name: str) -> PurePosixPath:
+    """An archive member name as a relative path inside the destination, or UnpackError."""
+    if "\x00" in name:
+        raise UnpackError(f"archive entry {name!r} has a NUL byte in its name", "unsafe-path")
+    norm = name.replace("\\", "/")
+    if norm.startswith("/") or re.match(r"^[A-Za-z]:", norm) or norm.startswith("//"):
+        raise UnpackError(f"archive entry {name!r} is an absolute path; an archive must hold "
+                          "relative paths only (zip the folder, not its full path)", "unsafe-path")
+    parts = [p for p in norm.split("/") if p not in ("", ".")]
+    if any(p == ".." for p in parts):
+        raise UnpackError(f"archive entry {name!r} points outside the archive ('..'); "
+                          "repack the submission without such paths", "unsafe-path")
+    if any(":" in p for p in parts):  # NTFS streams, drive letters inside paths
+        raise UnpackError(f"archive entry {name!r} has ':' in its name", "unsafe-path")
+    return PurePosixPath(*parts) if parts else PurePosixPath(".")
+
+
+def _inside(dest: Path, rel: PurePosixPath) -> Path:
+    target = dest.joinpath(*rel.parts)
+    real_dest = os.path.realpath(dest)
+    real = os.path.realpath(target)
+    if real != real_dest and not real.startswith(real_dest + os.sep):
+        raise UnpackError(f"entry {str(rel)!r} would be written outside the work folder", "unsafe-path")
+    return target
+
+
+def _is_nested_archive(name: str) -> bool:
+    low = name.lower()
+    return low.endswith(ARCHIVE_SUFFIXES)
+
+
+def _open_new(target: Path):
+    target.parent.mkdir(parents=True, exist_ok=True)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
+    return os.fdopen(os.open(target, flags, 0o644), "wb")
+
+
+def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
+    """Extract a ZIP archive (path or bytes) into ``dest``; returns notes (what was skipped)."""
+    import io
+
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    notes: list[str] = []
+    src = io.BytesIO(archive) if isinstance(archive, (bytes, bytearray)) else archive
+    try:
+        zf = zipfile.ZipFile(src)
+    except zipfile.BadZipFile as e:
+        raise UnpackError(f"not a readable ZIP archive ({e}); hand in a ZIP file made with a "
+                          "standard tool", "corrupt") from None
+    except (OSError, EOFError, ValueError) as e:
+        raise UnpackError(f"the ZIP archive cannot be read ({e})", "corrupt") from None
+    with zf:
+        infos = zf.infolist()
+        # declared sizes first: refuse a bomb before writing anything
+        files = [i for i in infos if not i.is_dir()]
+        if len(infos) > limits.max_files:
+            raise UnpackError(f"the archive holds {len(infos)} entries, more than the limit of "
+                              f"{limits.max_files}; hand in only the sources and shaders", "too-many-files")
+        declared = sum(i.file_size for i in files)
+        if declared > limits.max_total:
+            raise UnpackError(f"the archive would unpack to {_mib(declared)}, more than the limit of "
+                              f"{_mib(limits.max_total)} (a zip bomb, or build outputs included); "
+                              "hand in only the sources and shaders", "too-large")
+        rels: list[tuple[zipfile.ZipInfo, PurePosixPath]] = []
+        for info in infos:
+            rel = safe_relpath(info.filename)
+            mode = info.external_attr >> 16
+            if stat.S_ISLNK(mode):
+                raise UnpackError(f"archive entry {info.filename!r} is a symbolic link; links are "
+                                  "not accepted, put the real file in the archive", "symlink")
+            if info.flag_bits & 0x1:
+                raise UnpackError(f"archive entry {info.filename!r} is encrypted; hand in an archive "
+                                  "without a password", "encrypted")
+            if mode and not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)) and stat.S_IFMT(mode):
+                raise UnpackError(f"archive entry {info.filename!r} is not a plain file or folder",
+                                  "unsafe-path")
+            if not info.is_dir():
+                if info.file_size > limits.max_file:
+                    raise UnpackError(f"archive entry {info.filename!r} is {_mib(info.file_size)}, "
+                                      f"more than the limit of {_mib(limits.max_file)} per file", "too-large")
+                if info.compress_size and info.file_size > 1 << 20 and \
+                        info.file_size / info.compress_size > limits.max_ratio:
+                    raise UnpackError(f"archive entry {info.filename!r} compresses "
+                                      f"{info.file_size / info.compress_size:.0f}:1 (a zip bomb?)", "too-large")
+            rels.append((info, rel))
+
+        total = 0
+        seen: set[str] = set()
+        for info, rel in rels:
+            if str(rel) == ".":
+                continue
+            target = _inside(dest, rel)
+            if info.is_dir():
+                target.mkdir(parents=True, exist_ok=True)
+                continue
+            if _is_nested_archive(rel.name):
+                notes.append(f"nested archive {rel} was not unpacked (archives inside the "
+                             "submission are not opened; hand in one ZIP)")
+                continue
+            key = str(rel).lower()
+            if key in seen:
+                notes.append(f"duplicate archive entry {rel} skipped")
+                continue
+            seen.add(key)
+            written = 0
+            try:
+                with zf.open(info) as fin, _open_new(target) as fout:
+                    while True:
+                        chunk = fin.read(_CHUNK)
+                        if not chunk:
+                            break
+                        written += len(chunk)
+                        total += len(chunk)
+                        # sizes in the headers can lie: count what really comes out
+                        if written > limits.max_file or written > info.file_size:
+                            raise UnpackError(f"archive entry {info.filename!r} unpacks to more than it "
+                                              "declares or than the per-file limit (a zip bomb?)", "too-large")
+                        if total > limits.max_total:
+                            raise UnpackError(f"the archive unpacks to more than {_mib(limits.max_total)} "
+                                              "(a zip bomb?)", "too-large")
+                        fout.write(chunk)
+            except FileExistsError:
+                notes.append(f"duplicate archive entry {rel} skipped")
+            except RuntimeError as e:  # zipfile: "File ... is encrypted, password required"
+                raise UnpackError(f"archive entry {info.filename!r} cannot be read: {e}", "encrypted") from None
+            except NotImplementedError as e:
+                raise UnpackError(f"archive entry {info.filename!r} uses an unsupported compression "
+                                  f"({e}); make the ZIP with standard (deflate) compression", "corrupt") from None
+            except (zipfile.BadZipFile, zlib.error, EOFError, ValueError) as e:
+                raise UnpackError(f"archive entry {info.filename!r} is corrupt ({e}); make the ZIP again",
+                                  "corrupt") from None
+    return notes
+
+
+def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
+    """Copy a submitted folder into ``dest`` without following any symbolic link."""
+    src, dest = Path(src), Path(dest)
+    if src.is_symlink():
+        raise UnpackError(f"{src.name} is a symbolic link; hand in the real folder", "symlink")
+    dest.mkdir(parents=True, exist_ok=True)
+    notes: list[str] = []
+    count = total = 0
+    stack = [PurePosixPath(".")]
+    while stack:
+        rel_dir = stack.pop()
+        with os.scandir(src.joinpath(*rel_dir.parts)) as it:
+            entries = sorted(it, key=lambda e: e.name)
+        for e in entries:
+            rel = rel_dir / e.name if str(rel_dir) != "." else PurePosixPath(e.name)
+            count += 1
+            if count > limits.max_files:
+                raise UnpackError(f"the folder holds more than {limits.max_files} files; hand in only "
+                                  "the sources and shaders", "too-many-files")
+            if e.is_symlink():
+                raise UnpackError(f"{rel} is a symbolic link (to {os.readlink(e.path)!r}); links are "
+                                  "not accepted, hand in the real file", "symlink")
+            st = e.stat(follow_symlinks=False)
+            if stat.S_ISDIR(st.st_mode):
+                _inside(dest, rel).mkdir(parents=True, exist_ok=True)
+                stack.append(rel)
+                continue
+            if not stat.S_ISREG(st.st_mode):
+                raise UnpackError(f"{rel} is not a plain file (a device, socket or pipe)", "unsafe-path")
+            if _is_nested_archive(e.name):
+                notes.append(f"nested archive {rel} was not unpacked (hand in the shaders as files)")
+                continue
+            if st.st_size > limits.max_file:
+                raise UnpackError(f"{rel} is {_mib(st.st_size)}, more than the limit of "
+                                  f"{_mib(limits.max_file)} per file", "too-large")
+            total += st.st_size
+            if total > limits.max_total:
+                raise UnpackError(f"the folder holds more than {_mib(limits.max_total)}; hand in only "
+                                  "the sources and shaders", "too-large")
+            _copy_file(Path(e.path), _inside(dest, rel), limits)
+    return notes
+
+
+def _copy_file(src: Path, target: Path, limits: Limits) -> None:
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
+    try:
+        fd = os.open(src, flags)
+    except OSError as e:
+        raise UnpackError(f"{src.name} cannot be read ({e.strerror})", "unsafe-path") from None
+    written = 0
+    with os.fdopen(fd, "rb") as fin, _open_new(target) as fout:
+        while chunk := fin.read(_CHUNK):
+            written += len(chunk)
+            if written > limits.max_file:  # the file grew while being copied
+                raise UnpackError(f"{src.name} is more than {_mib(limits.max_file)}", "too-large")
+            fout.write(chunk)
+
+
+def copy_files(files: list[str | Path], dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
+    """Copy loose files (e.g. a ``student.vert``/``student.frag`` pair) into ``dest``."""
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    total = 0
+    for f in sorted(Path(x) for x in files):
+        if f.is_symlink():
+            raise UnpackError(f"{f.name} is a symbolic link; hand in the real file", "symlink")
+        size = f.stat().st_size
+        if size > limits.max_file:
+            raise UnpackError(f"{f.name} is {_mib(size)}, more than the limit of {_mib(limits.max_file)}",
+                              "too-large")
+        total += size
+        if total > limits.max_total:
+            raise UnpackError(f"the files hold more than {_mib(limits.max_total)}", "too-large")
+        _copy_file(f, _inside(dest, safe_relpath(f.name)), limits)
+    return []
+
+
+def write_files(files: dict[str, bytes], dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
+    """Write files given as ``{name: bytes}`` (a submission sent over the network) into ``dest``."""
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    if len(files) > limits.max_files:
+        raise UnpackError(f"more than {limits.max_files} files", "too-many-files")
+    total = 0
+    for name, data in sorted(files.items()):
+        if len(data) > limits.max_file:
+            raise UnpackError(f"{name} is {_mib(len(data))}, more than the limit of {_mib(limits.max_file)}",
+                              "too-large")
+        total += len(data)
+        if total > limits.max_total:
+            raise UnpackError(f"the files hold more than {_mib(limits.max_total)}", "too-large")
+        with _open_new(_inside(dest, safe_relpath(name))) as f:
+            f.write(data)
+    return []
+
+
+def unpack(path: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
+    """A submission given as a path: ZIP archive, folder or single file."""
+    p = Path(path)
+    if p.is_symlink():
+        raise UnpackError(f"{p.name} is a symbolic link; hand in the real file or folder", "symlink")
+    if p.is_dir():
+        return copy_tree(p, dest, limits)
+    if not p.exists():
+        raise UnpackError(f"{p} does not exist", "missing")
+    if p.suffix.lower() == ".zip":
+        return extract_zip(p, dest, limits)
+    if _is_nested_archive(p.name):
+        raise UnpackError(f"{p.name}: this archive format is not accepted; hand in a ZIP archive",
+                          "unsupported")
+    return copy_files([p], dest, limits)

@@ -1,0 +1,19 @@
+#version 450 core
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+
+layout(location = 0) uniform mat4 model;
+layout(location = 1) uniform mat4 view;
+layout(location = 2) uniform mat4 projection;
+
+layout(location = 0) out vec3 world_position;
+layout(location = 1) out vec3 world_normal;
+
+void main()
+{
+    vec4 p = model * vec4(in_position, 1.0);
+    world_position = p.xyz;
+    world_normal = transpose(inverse(mat3(model))) * in_normal;
+    gl_Position = projection * view * p;
+}

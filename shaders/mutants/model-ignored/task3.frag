@@ -1,0 +1,19 @@
+#version 450 core
+
+layout(location = 0) in vec3 world_position;
+layout(location = 1) in vec3 world_normal;
+
+layout(location = 3) uniform vec3 light_position;  // = camera position
+layout(location = 4) uniform vec3 color;           // c_d
+layout(location = 5) uniform vec3 light_color;     // E_L
+
+layout(location = 0) out vec4 frag_color;
+
+const float PI = 3.14159265358979;
+
+void main()
+{
+    vec3 n = normalize(world_normal);
+    vec3 l = normalize(light_position - world_position);
+    frag_color = vec4(color / PI * light_color * max(dot(n, l), 0.0), 1.0);
+}
