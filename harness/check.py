@@ -8,6 +8,7 @@ from __future__ import annotations
 import itertools
 import time
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -60,13 +61,17 @@ class Checker:
         names = binding.ambiguous()
         if not names:
             return
-        options = [binding.roles[n].interpretations for n in names]
+        # a shader keeps its points (light, camera) in one space: decide them together
+        points = [n for n in names if binding.roles[n].role in ("light_position", "camera_position")]
+        groups = [points] if points else []
+        groups += [[n] for n in names if n not in points]
+        options = [binding.roles[g[0]].interpretations for g in groups]
         combos = list(itertools.islice(itertools.product(*options), MAX_CALIBRATION_COMBINATIONS))
         refs = self.references("analytic")
         cases = [self.suite.case(c) for c in self.suite.calibration]
         best, best_err = combos[0], np.inf
         for combo in combos:
-            chosen = dict(zip(names, combo))
+            chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
             images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
             pairs = [(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
                      for c, im in zip(cases, images)]
@@ -77,7 +82,7 @@ class Checker:
                 err += m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
             if err < best_err - 1e-6:  # ties keep the earlier (default) interpretation
                 best, best_err = combo, err
-        binding.chosen.update(zip(names, best))
+        binding.chosen.update({n: choice for g, choice in zip(groups, best) for n in g})
 
     def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
                     bindings: dict[str, str] | None = None) -> np.ndarray:
@@ -104,22 +109,25 @@ class Checker:
             prog = build_program(self.renderer.ctx, vertex, fragment)
         except BuildError as e:
             result.errors = e.errors
+            self._grade_unbuilt(result)
             result.timings["total"] = time.perf_counter() - t0
             return result
         try:
-            self._check_program(prog, result, bindings, keep_images)
+            self._check_program(prog, result, bindings, keep_images, vertex)
         finally:
             prog.release()
         result.timings["total"] = time.perf_counter() - t0
         return result
 
-    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool) -> None:
+    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool,
+                       vertex: ShaderSource) -> None:
         t = time.perf_counter()
         binding = self._bind(prog, bindings)
         result.bindings = [BindingInfo(binding.roles[i.name].role, i.name, i.kind, i.gl_type, "")
                            for i in binding.inputs]
         if binding.problems:
             result.errors = [ErrorInfo("binding", p) for p in binding.problems]
+            self._grade_unbuilt(result)
             return
         refs = {s: self.references(s) for s in self.reference_sources}
         result.timings["references"] = time.perf_counter() - t
@@ -138,6 +146,32 @@ class Checker:
         t = time.perf_counter()
         self._judge(result, binding, images, refs, keep_images)
         result.timings["compare"] = time.perf_counter() - t
+        t = time.perf_counter()
+        self._grade(result, binding, images, vertex)
+        result.timings["diagnosis"] = time.perf_counter() - t
+
+    def _grade_unbuilt(self, result: CheckResult) -> None:
+        from .diagnosis import gate_diagnosis
+        from .rubric import grade
+
+        grade(result, self.suite, gate_diagnosis(self.diagnoser.catalogue, result.errors), True)
+
+    @cached_property
+    def diagnoser(self):
+        from .diagnosis import Diagnoser
+
+        return Diagnoser(self.renderer, self.suite)
+
+    def _grade(self, result: CheckResult, binding: Binding, images: dict[str, Image],
+               vertex: ShaderSource) -> None:
+        from .diagnosis import diagnose
+        from .rubric import grade
+
+        grade(result, self.suite)
+        if result.passed:
+            return
+        diagnosis, explained = diagnose(self.diagnoser, result, binding, images, vertex)
+        grade(result, self.suite, diagnosis, explained)
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image],
                refs: dict[str, dict[str, RefImage]], keep_images: bool) -> None:
@@ -151,7 +185,7 @@ class Checker:
         result.expected_scale = None if expected is None else [round(float(x), 6) for x in expected]
         tol = suite.threshold("shading_tolerance")
         limits = {"coverage_mismatch": suite.threshold("coverage_mismatch"),
-                  "depth_p99": suite.threshold("depth_error"),
+                  "depth_p99": suite.threshold("depth_p99"),
                   "shading_bad_fraction": suite.threshold("shading_bad_fraction")}
         all_ok = True
         for c in suite.cases:

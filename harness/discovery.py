@@ -271,8 +271,8 @@ def choose_pair(found: _Found, preference: tuple[str, ...] | str | None = DEFAUL
             msg += (f"; chosen over {len(others)} other candidate(s) (" +
                     ", ".join(o.path + (f" line {o.first_line}" if o.first_line != 1 else "") for o in others[:4]) +
                     (", ..." if len(others) > 4 else "") +
-                    f") by preference: path containing {' / '.join(repr(p) for p in preference)}, "
-                    "then shaders in their own files, then the pair in one folder, then the shortest path")
+                    f") by preference: path containing {' / '.join(repr(p) for p in preference)}, then "
+                    "own shader files, then one folder, then the shortest path")
         notes.append(msg)
     return best[0], best[1], notes
 
@@ -394,11 +394,15 @@ def to_source(c: Candidate, root: Path, include_dirs: list[Path] | None = None,
 
 
 def discover(root: str | Path, preference=DEFAULT_PREFERENCE, include_dirs=None,
-             max_source: int = MAX_SOURCE) -> tuple[ShaderSource, ShaderSource, list[str]]:
-    """The shader pair in an unpacked submission folder."""
+             max_source: int = MAX_SOURCE, unpack_notes: list[str] | None = None
+             ) -> tuple[ShaderSource, ShaderSource, list[str]]:
+    """The shader pair in an unpacked submission folder (``unpack_notes``: what unpacking
+    skipped, named in the error when no pair is found; not repeated in the returned notes)."""
     root = Path(root)
     found = find_candidates(root, max_source)
+    found.notes = list(unpack_notes or []) + found.notes
     v, f, notes = choose_pair(found, preference)
+    notes = [n for n in notes if n not in (unpack_notes or [])]
     return to_source(v, root, include_dirs, max_source), to_source(f, root, include_dirs, max_source), notes
 
 
@@ -419,5 +423,5 @@ def load_submission(path: str | Path, workdir: str | Path | None = None, prefere
         notes = unpack(path, workdir, limits)
     except UnpackError as e:
         raise DiscoveryError(f"{Path(path).name}: {e}", reason=e.reason) from None
-    v, f, more = discover(workdir, preference, include_dirs, max_source)
+    v, f, more = discover(workdir, preference, include_dirs, max_source, notes)
     return v, f, notes + more

@@ -114,7 +114,8 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
     else:  # did not compile / link / bind: a real result for the student
         kind = result.errors[0].kind if result.errors else "check"
         name = {"compile-error": "Shaders compile", "link-error": "Shaders link",
-                "binding": "Shader inputs found"}.get(kind, "Check")
+                "binding": "Shader inputs found", "discovery": "Shader files found",
+                "usage": "Shader files usable"}.get(kind, "Check")
         text = _errors_text(result) or f"status {result.status}"
         tests.append({"name": name, "score": _round(_num(result.score)),
                       "max_score": _round(_num(result.max_score)),

@@ -232,10 +232,11 @@ def main(argv=None) -> int:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--suite", help="scene suite TOML: render all its cases")
     src.add_argument("--cases", help="JSON list of cases (as written by harness.refcache)")
-    p.add_argument("--out", required=True, help="folder for one EXR per case (<index>.exr)")
+    p.add_argument("--out", required=True,
+                   help="folder for one EXR per case: <case id>.exr with --suite, <index>.exr with --cases")
     p.add_argument("--msaa", action="store_true", help="keep pyrender's 4x MSAA (8-bit shade)")
     args = p.parse_args(argv)
-    from .refcache import write_reference_exr
+    from .refcache import cache_path, write_reference_exr
 
     if args.suite:
         from .scenes import load_suite
@@ -250,7 +251,8 @@ def main(argv=None) -> int:
     try:
         for i, case in enumerate(cases):
             ref = r.render(case)
-            write_reference_exr(out / f"{i}.exr", ref, case, "pyrender-msaa" if args.msaa else "pyrender")
+            name = f"{i}.exr" if args.cases else cache_path(case, "", out).name
+            write_reference_exr(out / name, ref, case, "pyrender-msaa" if args.msaa else "pyrender")
     finally:
         r.close()
     print(f"pyrender_ref: {len(cases)} references in {time.perf_counter() - t0:.2f} s", file=sys.stderr)

@@ -124,7 +124,7 @@ class Renderer:
         return self.ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES), n
 
     def render(self, prog: moderngl.Program, binding: Binding, case: RenderCase,
-               chosen: dict[str, str] | None = None) -> Image:
+               chosen: dict[str, str] | None = None, extra: dict[str, int] | None = None) -> Image:
         ctx = self.ctx
         chosen = {**binding.chosen, **(chosen or {})}
         W, H = case.width, case.height
@@ -141,6 +141,9 @@ class Renderer:
             prog[bname].binding = k
             block_bufs[bname] = ctx.buffer(reserve=max(size, 16))
             block_bufs[bname].bind_to_uniform_block(k)
+        for name, value in (extra or {}).items():
+            if name in prog:
+                prog[name].value = value
         keep: list = []
         V, P = case.view, case.projection
         for inst in case.instances:

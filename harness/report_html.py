@@ -210,8 +210,6 @@ figcaption { font-size: .8rem; color: var(--muted); text-align: center; margin-t
 .metrics td, .metrics th { padding: 3px 10px; }
 .metrics tr.bad td { color: var(--fail); font-weight: 600; }
 ul.failures { margin: 0 0 8px; padding-left: 20px; color: var(--fail); overflow-wrap:anywhere; }
-.cols { display:flex; gap: 18px; flex-wrap: wrap; }
-.cols > div { flex: 1 1 300px; min-width: 0; }
 footer { margin-top: 32px; font-size: .85rem; color: var(--muted); }
 footer table { width: auto; font-size: .85rem; background: transparent; }
 footer td { padding: 2px 12px 2px 0; border: 0; }

@@ -41,6 +41,22 @@ _SUITES: dict[str, Any] = {}
 
 # ---------------------------------------------------------------- the task
 
+def _suite_path(options: dict[str, Any]) -> str | None:
+    """The suite file; a remote worker without it gets the text shipped in the options."""
+    path = options.get("suite")
+    if path and not os.path.exists(path) and options.get("suite_text"):
+        import hashlib
+
+        text = options["suite_text"]
+        d = Path(tempfile.gettempdir()) / "harness-suites"
+        d.mkdir(exist_ok=True)
+        p = d / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}-{Path(path).name}"
+        if not p.exists():
+            p.write_text(text, encoding="utf-8")
+        return str(p)
+    return path
+
+
 def _suite(path: str | None):
     from .scenes import DEFAULT_SUITE, load_suite
 
@@ -53,16 +69,17 @@ def _suite(path: str | None):
 def get_checker(options: dict[str, Any]):
     """The process's Checker for these options (created once, then reused)."""
     spec = options.get("checker") or DEFAULT_CHECKER
-    key = (spec, str(options.get("suite") or ""))
+    path = _suite_path(options)
+    key = (spec, str(path or ""))
     if key not in _CHECKERS:
         module, _, name = spec.partition(":")
         factory = getattr(importlib.import_module(module), name)
-        _CHECKERS[key] = factory(_suite(options.get("suite")))
+        _CHECKERS[key] = factory(_suite(path))
     return _CHECKERS[key]
 
 
 def suite_info(options: dict[str, Any]) -> dict[str, Any]:
-    s = _suite(options.get("suite"))
+    s = _suite(_suite_path(options))
     return {"name": s.name, "hash": s.content_hash(), "path": str(s.path)}
 
 
@@ -119,7 +136,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     A submission's own failure is in the result; a harness failure gives status "error".
     """
     from . import discovery
-    from .result import ErrorInfo
+    from .source import decode
     from .unpack import Limits, UnpackError
 
     t0 = time.monotonic()
@@ -129,13 +146,20 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     with tempfile.TemporaryDirectory(prefix="harness-", dir=options.get("scratch")) as tmp:
         tmp = Path(tmp)
         sources = None
+        shown = None
         try:
             root, notes = _materialize(entry, tmp / "sub", limits)
             vs, fs, more = discovery.discover(root, options.get("preference") or discovery.DEFAULT_PREFERENCE,
                                               options.get("include_dirs") or [],
-                                              options.get("max_source", discovery.MAX_SOURCE))
+                                              options.get("max_source", discovery.MAX_SOURCE), notes)
             notes += more
             sources = {"vertex": vs, "fragment": fs}
+            shown = {}  # the student's own files, whose lines the errors name
+            for stage, src in sources.items():
+                try:
+                    shown[stage] = (src.path, decode((root / src.path).read_bytes()[:400_000]))
+                except OSError:
+                    shown[stage] = (src.path, src.text)
         except UnpackError as e:
             result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
         except discovery.DiscoveryError as e:
@@ -176,7 +200,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
 
                 rdir = tmp / "report"
                 obj = result if result is not None else result_from_json(result_doc)
-                path = write_submission_report(obj, rdir, sources=sources, title=student)
+                path = write_submission_report(obj, rdir, sources=shown, title=student)
                 report_files = _read_tree(rdir)
                 report_name = Path(path).relative_to(rdir).as_posix() if path else None
             except MemoryError:
@@ -251,8 +275,25 @@ def set_memory_limit(limit: int | None) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard if hard != resource.RLIM_INFINITY else limit))
 
 
+def _die_with_parent() -> None:
+    """Linux: SIGKILL this child when the parent dies (a killed batch leaves no hung shader)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    expected = os.environ.get("HARNESS_PARENT_PID")
+    if expected and os.getppid() != int(expected):  # the parent died before prctl
+        os._exit(1)
+
+
 def child_main() -> int:
     """``python -m harness.worker``: answer tasks from the parent until told to quit."""
+    _die_with_parent()
     out_fd = os.dup(1)
     os.dup2(2, 1)  # stray prints (libraries, drivers) go to stderr, not into the protocol
     sys.stdout = os.fdopen(1, "w", buffering=1)
@@ -313,6 +354,7 @@ class WorkerProcess:
         root = str(Path(__file__).resolve().parent.parent)
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("PYOPENGL_PLATFORM", "egl")
+        env["HARNESS_PARENT_PID"] = str(os.getpid())
         self.proc = subprocess.Popen([sys.executable, "-m", "harness.worker"], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=self._log, env=env,
                                      start_new_session=True, close_fds=True)
@@ -459,27 +501,25 @@ class WorkerProcess:
 
 # ---------------------------------------------------------------- for dask workers
 
-_POOL: list[WorkerProcess] = []
-_POOL_LOCK = threading.Lock()
+_LOCAL = threading.local()
 
 
 def run_isolated_task(student: str, entry: dict[str, Any], options: dict[str, Any],
                       timeout: float) -> dict[str, Any]:
     """:func:`grade_task` in a long-lived child of this process, with the same timeout,
     memory limit and crash handling as a local batch: the task a dask worker runs."""
+    # one child per thread: a child dies with the thread that started it (PR_SET_PDEATHSIG)
     key = repr(sorted((k, repr(v)) for k, v in options.items()))
-    with _POOL_LOCK:
-        wp = next((w for w in _POOL if getattr(w, "_key", None) == key), None)
-        if wp is not None:
-            _POOL.remove(wp)
+    children = getattr(_LOCAL, "children", None)
+    if children is None:
+        children = _LOCAL.children = {}
+    wp = children.get(key)
     if wp is None:
-        wp = WorkerProcess(options, name="dask-child")
-        wp._key = key  # type: ignore[attr-defined]
-    try:
-        return wp.run(student, entry, timeout)
-    finally:
-        with _POOL_LOCK:
-            _POOL.append(wp)
+        for old in children.values():
+            old.close()
+        children.clear()
+        wp = children[key] = WorkerProcess(options, name="dask-child")
+    return wp.run(student, entry, timeout)
 
 
 if __name__ == "__main__":

@@ -76,12 +76,6 @@ def run(args) -> int:
 
             result = Checker(suite).check(vertex, fragment, bindings,
                                           keep_images=bool(args.report))
-            try:
-                from ..rubric import grade
-
-                grade(result, suite)
-            except ImportError:
-                pass
         _write_outputs(args, result, vertex, fragment)
     if args.json:
         doc = result.to_json()

@@ -1,0 +1,198 @@
+"""`harness grade SUBMISSIONS --out DIR`: grade a folder of submissions.
+
+SUBMISSIONS holds one entry per student: a ZIP archive in the course layout (root folder
+``rtg``), a folder, or loose shader files sharing a name (``alice.vert`` + ``alice.frag``).
+Each is graded in its own worker process with a wall-clock timeout and a memory limit;
+a submission that hangs, crashes the driver or cannot be unpacked gets a verdict and the
+batch goes on. Written to DIR: a report per submission (DIR/<student>/index.html), the
+class index (DIR/index.html), DIR/results.csv, DIR/junit.xml,
+DIR/gradescope/<student>/results.json and DIR/results.sqlite (the store ``--resume`` uses).
+
+Exit status: 0 every submission graded and passed; 1 some submission failed (wrong, not
+compiling, not found, timed out); 2 usage problem; 3 a harness error or a crashed grading
+process for some submission (not the student's fault; see its report), or the batch
+itself failed.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import sys
+import time
+from pathlib import Path
+
+from ..cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.description = __doc__.split("\n", 1)[1].strip() if __doc__ else None
+    p.add_argument("submissions", metavar="SUBMISSIONS", help="folder with one entry per student")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (reports, results.csv, ...)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
+    p.add_argument("--timeout", type=float, default=60.0, metavar="SECONDS",
+                   help="wall-clock limit per submission (default 60)")
+    p.add_argument("--resume", action="store_true",
+                   help="skip submissions already graded with the same content, harness version, suite "
+                        "and options (after an interruption)")
+    p.add_argument("--dask", metavar="ADDRESS",
+                   help="grade on a dask.distributed cluster (e.g. tcp://scheduler:8786); its workers need "
+                        "this harness version and EGL")
+    p.add_argument("--suite", metavar="FILE", help="scene suite (default reference_scenes/task3.toml)")
+    p.add_argument("--include-dir", action="append", default=[], metavar="DIR",
+                   help="folder for #include files (the course framework's shaders); repeatable")
+    p.add_argument("--prefer", action="append", default=[], metavar="SUBSTRING",
+                   help="when a submission holds several shader pairs, prefer paths containing this "
+                        "(repeatable, in order; default: task3)")
+    p.add_argument("--no-reports", action="store_true", help="skip the HTML reports")
+    p.add_argument("--memory-limit", type=float, default=4.0, metavar="GIB",
+                   help="address-space limit per grading process in GiB (default 4)")
+
+
+def _summary_line(text: str | None, n: int = 60) -> str:
+    text = " ".join((text or "").split())
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..batch import BatchError, BatchOptions, find_submissions, grade_batch
+    from ..discovery import DEFAULT_PREFERENCE
+    from ..scenes import SceneError, load_suite
+    from ..worker import result_from_json
+
+    root = Path(args.submissions)
+    if not root.is_dir():
+        raise UsageError(f"{root} is not a folder; give the folder that holds the submissions")
+    if args.jobs < 1:
+        raise UsageError("--jobs must be at least 1")
+    if args.timeout <= 0:
+        raise UsageError("--timeout must be positive")
+    for d in args.include_dir:
+        if not Path(d).is_dir():
+            raise UsageError(f"--include-dir {d}: not a folder")
+    if args.suite:
+        try:
+            load_suite(args.suite)
+        except SceneError as e:
+            raise UsageError(str(e)) from None
+    out = Path(args.out)
+    subs = find_submissions(root)
+    out_abs = out.resolve()
+    subs = [s for s in subs if not any(p.resolve() == out_abs or out_abs in p.resolve().parents
+                                       or p.resolve() in out_abs.parents for p in s.paths)]
+    if not subs:
+        raise UsageError(f"{root} holds no submissions (ZIP archives, folders or shader files)")
+
+    opts = BatchOptions(out_dir=out, jobs=args.jobs, timeout=args.timeout, resume=args.resume,
+                        dask=args.dask, suite=args.suite, include_dirs=list(args.include_dir),
+                        preference=tuple(args.prefer) or DEFAULT_PREFERENCE, reports=not args.no_reports,
+                        memory_limit=int(args.memory_limit * 2**30))
+    bar = None
+    try:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(subs), file=sys.stderr, unit="sub", desc="grading", disable=not sys.stderr.isatty())
+    except ImportError:  # pragma: no cover
+        pass
+
+    def done(o) -> None:
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(f"{o.student}: {o.row.status}", refresh=False)
+
+    t0 = time.monotonic()
+    try:
+        outcomes = grade_batch(subs, opts, on_done=done)
+    except BatchError as e:
+        if bar is not None:
+            bar.close()
+        print(f"harness grade: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
+    finally:
+        if bar is not None:
+            bar.close()
+    elapsed = time.monotonic() - t0
+
+    results = [(o.student, result_from_json(o.row.result)) for o in outcomes]
+    write_outputs(out, outcomes, results, reports=not args.no_reports)
+    print_summary(outcomes, elapsed, out)
+
+    statuses = {o.row.status for o in outcomes}
+    if statuses & {"error", "crashed"}:
+        return EXIT_INTERNAL
+    if any(not (o.row.passed and o.row.status == "passed") for o in outcomes):
+        return EXIT_FAIL
+    return EXIT_PASS
+
+
+def _message(o) -> str:
+    r = o.row.result
+    for c in r.get("checks") or []:
+        if not c.get("passed") and c.get("diagnosis"):
+            d = c["diagnosis"]
+            return f"{d.get('code')}: {d.get('message')}"
+    for c in r.get("checks") or []:
+        if not c.get("passed"):
+            return f"failed check {c.get('id')}: {c.get('title')}"
+    errs = r.get("errors") or []
+    if errs:
+        e = errs[0]
+        where = f" ({e['file']}:{e['line']})" if e.get("file") and e.get("line") else ""
+        return f"{e.get('kind')}: {e.get('message')}{where}"
+    bad = [c["id"] for c in r.get("cases") or [] if not c.get("passed")]
+    if bad:
+        return f"{len(bad)} of {len(r['cases'])} cases differ: " + ", ".join(bad[:4]) + (", ..." if len(bad) > 4 else "")
+    return ""
+
+
+def write_outputs(out: Path, outcomes, results, reports: bool = True) -> None:
+    from ..gradescope import write_results_json
+    from ..junit import write_junit
+
+    rows = sorted(outcomes, key=lambda o: o.student)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["student", "status", "passed", "score", "max_score", "main_diagnosis", "message",
+                "source", "content_hash", "harness_version", "suite_hash", "report", "attempts"])
+    for o in rows:
+        r = o.row
+        w.writerow([o.student, r.status, int(r.passed), f"{r.score:g}", f"{r.max_score:g}",
+                    r.main_diagnosis or "", _message(o), r.source, r.content_hash, r.harness_version,
+                    r.suite_hash, r.report_path or "", r.attempts])
+    (out / "results.csv").write_text(buf.getvalue(), encoding="utf-8")
+    write_junit(sorted(results, key=lambda x: x[0]), out / "junit.xml")
+    for student, res in results:
+        write_results_json(res, out / "gradescope" / student / "results.json")
+    if reports:
+        from ..class_index import IndexEntry, write_class_index
+
+        by = {o.student: o for o in outcomes}
+        entries = [IndexEntry(s, res, by[s].row.report_path) for s, res in sorted(results, key=lambda x: x[0])]
+        write_class_index(entries, out)
+
+
+def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
+    file = file or sys.stdout
+    rows = sorted(outcomes, key=lambda o: o.student)
+    w_student = max([7] + [len(o.student) for o in rows])
+    print(f"{'student':<{w_student}}  {'verdict':<8}  {'score':>11}  main diagnosis", file=file)
+    for o in rows:
+        r = o.row
+        score = f"{r.score:g}/{r.max_score:g}"
+        mark = " (kept)" if o.reused else ""
+        print(f"{o.student:<{w_student}}  {r.status:<8}  {score:>11}  {_summary_line(_message(o))}{mark}",
+              file=file)
+    counts: dict[str, int] = {}
+    for o in rows:
+        counts[o.row.status] = counts.get(o.row.status, 0) + 1
+    order = ["passed", "failed", "timeout", "crashed", "error"]
+    parts = [f"{counts[k]} {k}" for k in order if counts.get(k)]
+    parts += [f"{v} {k}" for k, v in sorted(counts.items()) if k not in order]
+    kept = sum(1 for o in rows if o.reused)
+    print(f"{len(rows)} submissions: " + ", ".join(parts) +
+          (f"; {kept} kept from an earlier run" if kept else "") + f"; {elapsed:.1f} s", file=file)
+    if counts.get("error") or counts.get("crashed"):
+        print("harness errors or crashed graders: these are not the students' fault; see their reports",
+              file=file)
+    print(f"reports: {out / 'index.html'}  results: {out / 'results.csv'}", file=file)

@@ -1,0 +1,55 @@
+"""`harness reference --case ID -o ref.exr [--source analytic|pyrender]`: a reference image.
+
+The format follows the file extension, through OpenImageIO: ``.exr`` is float32 with channels
+shade, depth, coverage and the case's identity in the header (the cache's own format); any
+other extension (``.png``, ``.tif``, ...) gets the shade as an 8-bit grey image.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..cli import EXIT_PASS, UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", required=True, metavar="ID", help="case id (see `harness scenes`)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="output image (.exr, .png, ...)")
+    p.add_argument("--source", choices=("analytic", "pyrender"), default="analytic",
+                   help="analytic ray cast (default) or the pyrender rasterizer")
+    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument("--no-cache", action="store_true", help="compute afresh in a private cache")
+
+
+def run(args) -> int:
+    import tempfile
+
+    from ..refcache import get_references, write_reference_exr
+    from .scenes import _load
+
+    suite = _load(args.suite)
+    try:
+        case = suite.case(args.case)
+    except KeyError as e:
+        raise UsageError(e.args[0]) from None
+    out = Path(args.output)
+    if not out.suffix:
+        raise UsageError(f"{out}: give a file extension (.exr for float, .png for 8-bit grey)")
+    if out.is_dir():
+        raise UsageError(f"{out} is a folder; give a file name")
+    if args.no_cache:
+        with tempfile.TemporaryDirectory(prefix="harness-ref-") as tmp:
+            ref = get_references([case], args.source, tmp)[case.id]
+    else:
+        ref = get_references([case], args.source)[case.id]
+    if out.suffix.lower() == ".exr":
+        write_reference_exr(out, ref, case, args.source)
+    else:
+        from ..imaging import write_image
+
+        try:
+            write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})
+        except OSError as e:
+            raise UsageError(str(e)) from None
+    print(f"{out}: {args.source} reference of {case.id} ({case.width}x{case.height})")
+    return EXIT_PASS

@@ -1,0 +1,58 @@
+"""`harness render VERT FRAG --case ID -o out.png`: the student's image of one case.
+
+Bindings are found and calibrated exactly as `harness check` does. The format follows the
+extension (OpenImageIO): ``.png`` 8 bit by a plain clamp, ``.exr`` float.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..cli import EXIT_FAIL, EXIT_PASS, UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("vertex", metavar="VERT", help="vertex shader file")
+    p.add_argument("fragment", metavar="FRAG", help="fragment shader file")
+    p.add_argument("--case", required=True, metavar="ID", help="case id (see `harness scenes`)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="output image (.png, .exr, ...)")
+    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument("--bindings", default=None, help="TOML file mapping input names to roles")
+
+
+def run(args) -> int:
+    from ..source import ShaderSource
+    from .scenes import _load
+
+    for f in (args.vertex, args.fragment):
+        if not Path(f).is_file():
+            raise UsageError(f"{f}: no such file")
+    out = Path(args.output)
+    if not out.suffix:
+        raise UsageError(f"{out}: give a file extension (.png for 8 bit, .exr for float)")
+    suite = _load(args.suite)
+    try:
+        suite.case(args.case)
+    except KeyError as e:
+        raise UsageError(e.args[0]) from None
+    bindings = None
+    if args.bindings:
+        from ..binding import load_bindings_file
+
+        bindings = load_bindings_file(args.bindings)
+    from ..check import Checker
+    from ..compile import BuildError
+    from ..imaging import write_image
+
+    try:
+        image = Checker(suite).render_case(ShaderSource.from_file(args.vertex),
+                                           ShaderSource.from_file(args.fragment), args.case, bindings)
+    except BuildError as e:
+        for err in e.errors:
+            where = f"{err.file}:{err.line}: " if err.file and err.line else ""
+            print(f"harness render: {where}{err.kind}: {err.message}", file=sys.stderr)
+        return EXIT_FAIL
+    write_image(out, image, {"harness:case_id": args.case})
+    print(f"{out}: {args.case} ({image.shape[1]}x{image.shape[0]})")
+    return EXIT_PASS

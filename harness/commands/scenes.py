@@ -1,0 +1,48 @@
+"""`harness scenes [--suite FILE]`: the suite's cases, one line each."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..cli import EXIT_PASS, UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument("--json", action="store_true", help="print the cases as a JSON list")
+
+
+def _load(path):
+    from ..scenes import DEFAULT_SUITE, SceneError, load_suite
+
+    try:
+        return load_suite(path or DEFAULT_SUITE)
+    except SceneError as e:
+        raise UsageError(str(e)) from None
+
+
+def _solids(case) -> str:
+    names = [i.solid for i in case.instances]
+    out = []
+    for n in dict.fromkeys(names):
+        k = names.count(n)
+        out.append(n if k == 1 else f"{k}x {n}")
+    return "+".join(out)
+
+
+def run(args) -> int:
+    suite = _load(args.suite)
+    rows = [{"id": c.id, "solids": _solids(c), "viewport": f"{c.width}x{c.height}",
+             "purpose": c.purpose} for c in suite.cases]
+    if args.json:
+        json.dump(rows, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return EXIT_PASS
+    wid = max(len(r["id"]) for r in rows)
+    wso = max(len(r["solids"]) for r in rows)
+    print(f"suite {suite.name} ({suite.path}): {len(rows)} renders")
+    print(f"{'ID':<{wid}}  {'SOLID(S)':<{wso}}  {'VIEWPORT':<8}  PURPOSE")
+    for r in rows:
+        print(f"{r['id']:<{wid}}  {r['solids']:<{wso}}  {r['viewport']:<8}  {r['purpose']}")
+    return EXIT_PASS

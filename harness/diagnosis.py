@@ -1,0 +1,344 @@
+"""Why a submission fails: known mistakes tested as hypotheses against the student's images.
+
+The harness renders, with its own shader (``glsl/hypothesis.*``), the quantities each mistake
+would use (world and view positions, untransformed and wrongly transformed normals, per-vertex
+Lambert) and the silhouettes of each wrong vertex transform. Lighting hypotheses are then
+simple shading models over those buffers, fitted to the student's colours by least squares
+(one scale per channel, plus an offset, a specular lobe or an exponent where the mistake has
+one). A hypothesis explains the submission when it matches the student's images as closely as
+a correct solution matches the reference; the best one is reported, else ``unexplained``.
+"""
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from .binding import Binding, assign_roles
+from .compare import dilate, erode, fuzzy_difference
+from .introspect import inputs_of
+from .render import Image, Renderer
+from .result import Diagnosis
+from .scenes import SCENES_DIR, RenderCase, Suite
+from .source import ShaderSource
+
+GLSL = Path(__file__).resolve().parent / "glsl"
+GEOMETRY_MODES = {"matrix-order": 1, "matrix-transposed": 2, "projection-ignored": 3, "view-ignored": 4,
+                  "model-ignored": 5}
+QUANTITIES = {"world_pos": 0, "view_pos": 1, "object_normal": 2, "model_normal": 3, "point_normal": 4,
+              "world_normal": 5, "vertex_lambert": 6}
+SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
+GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
+
+
+def load_catalogue(path: Path = SCENES_DIR / "diagnoses.toml") -> dict[str, dict[str, str]]:
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+@dataclass
+class Hypothesis:
+    code: str
+    score: float  # mean over cases of the fraction of pixels it leaves unexplained
+    worst_case: str = ""
+    worst: float = 0.0
+    detail: str = ""
+    scores: dict[str, float] = field(default_factory=dict)  # per case
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+
+
+def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
+    return np.maximum((n * l).sum(-1), 0.0)
+
+
+def _mismatch(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric silhouette mismatch tolerant to one-pixel shifts; 0 when both are empty."""
+    bad = (a & ~dilate(b)).sum() + (b & ~dilate(a)).sum()
+    return float(bad / max(int((a | b).sum()), 1))
+
+
+class Diagnoser:
+    """Hypothesis buffers per case are rendered once and kept: the suite does not change."""
+
+    def __init__(self, renderer: Renderer, suite: Suite):
+        self.renderer = renderer
+        self.suite = suite
+        data = suite_rubric(suite)
+        self.cases = [c for c in suite.cases if c.group in data.get("diagnosis_cases", []) or c.id in
+                      data.get("diagnosis_cases", [])] or suite.cases
+        self.catalogue = load_catalogue()
+        self._buffers: dict[str, dict[str, np.ndarray]] = {}
+        self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
+
+    @cached_property
+    def _program(self):
+        from .compile import build_program
+
+        prog = build_program(self.renderer.ctx, ShaderSource.from_file(GLSL / "hypothesis.vert"),
+                             ShaderSource.from_file(GLSL / "hypothesis.frag"))
+        binding = assign_roles(inputs_of(prog), {"eye_world": "camera_position:world",
+                                                 "geometry": "zero", "quantity": "zero"})
+        return prog, binding
+
+    def _render(self, case: RenderCase, geometry: int, quantity: int) -> Image:
+        prog, binding = self._program
+        return self.renderer.render(prog, binding, case, extra={"geometry": geometry, "quantity": quantity})
+
+    def buffers(self, case: RenderCase) -> dict[str, np.ndarray]:
+        if case.id not in self._buffers:
+            out = {}
+            for name, q in QUANTITIES.items():
+                im = self._render(case, 0, q)
+                out[name] = im.colour.astype(np.float64)
+                out["coverage"] = im.coverage
+            self._buffers[case.id] = out
+        return self._buffers[case.id]
+
+    def silhouette(self, case: RenderCase, mode: int) -> np.ndarray:
+        if (case.id, mode) not in self._silhouettes:
+            self._silhouettes[(case.id, mode)] = self._render(case, mode, 0).coverage
+        return self._silhouettes[(case.id, mode)]
+
+    # ------------------------------------------------------------------ geometry
+    def geometry(self, images: dict[str, Image], binding: Binding, vertex: ShaderSource | None,
+                 explain: float) -> list[Hypothesis]:
+        hyps = []
+        drawn = [images[c.id].coverage for c in self.cases]
+        empty = sum(int(d.sum()) for d in drawn) <= 0.0005 * sum(d.size for d in drawn)
+        for code, mode in GEOMETRY_MODES.items():
+            scores = {c.id: _mismatch(images[c.id].coverage, self.silhouette(c, mode)) for c in self.cases}
+            hyps.append(_summarise(code, scores))
+        hyps.append(Hypothesis("nothing-drawn", 0.0 if empty else 1.0))
+        static = source_evidence(vertex, binding)
+        for h in hyps:
+            if h.code in static:
+                h.detail = static[h.code]
+                # source evidence settles ties among equally good renders (an all-empty image)
+                h.score = max(0.0, h.score - 0.5 * explain) if h.score <= explain else min(h.score, explain)
+        return sorted(hyps, key=lambda h: (h.score, h.code != "nothing-drawn" and not h.detail))
+
+    # ------------------------------------------------------------------ lighting
+    def _bases(self, case: RenderCase) -> dict[str, list[np.ndarray]]:
+        b = self.buffers(case)
+        eye = np.asarray(case.camera.eye, float)
+        p = b["world_pos"]
+        n = _unit(b["world_normal"])
+        to_light = eye - p
+        l = _unit(to_light)
+        cos = _lambert(n, l)
+        V = case.view
+        n_view = _unit(n @ V[:3, :3].T)
+        bases = {
+            "correct": [cos],
+            "normals-untransformed": [_lambert(_unit(b["object_normal"]), l)],
+            "normal-matrix": [_lambert(_unit(b["model_normal"]), l)],
+            "normal-w": [_lambert(_unit(b["point_normal"]), l)],
+            "normalization": [_lambert(b["world_normal"], l)],
+            "light-unnormalized": [_lambert(n, to_light)],
+            "light-directional": [_lambert(n, np.broadcast_to(V[2, :3], n.shape))],
+            "mixed-spaces": [_lambert(n, _unit(-b["view_pos"]))],
+            "mixed-spaces/view-normal": [_lambert(n_view, l)],
+            "per-vertex": [b["vertex_lambert"][..., 0]],
+            "unlit": [np.ones_like(cos)],
+            "ambient": [cos, np.ones_like(cos)],
+        }
+        for e in SPECULAR_EXPONENTS:
+            bases[f"specular/{e}"] = [cos, cos**e]
+        for g in GAMMAS:
+            bases[f"gamma/{g:.3f}"] = [cos**g]
+        return bases
+
+    def lighting(self, images: dict[str, Image], tolerance: float) -> list[Hypothesis]:
+        masks, bases, targets = {}, {}, {}
+        for c in self.cases:
+            b = self.buffers(c)
+            masks[c.id] = erode(images[c.id].coverage) & erode(b["coverage"])
+            if masks[c.id].any():
+                bases[c.id] = self._bases(c)
+                targets[c.id] = images[c.id].colour.astype(np.float64)
+        ids = [i for i in masks if i in bases]
+        if not ids:
+            return []
+        self._add_fitted_lights(ids, masks, bases, targets)
+        norm = np.array([max(np.percentile(np.concatenate([targets[i][masks[i]][:, ch] for i in ids]), 95), 1e-6)
+                         for ch in range(3)])
+        live = norm > 0.02 * norm.max()
+        out: dict[str, Hypothesis] = {}
+        for key in bases[ids[0]]:
+            A = np.concatenate([np.stack([f[masks[i]] for f in bases[i][key]], 1) for i in ids])
+            y = np.concatenate([targets[i][masks[i]] for i in ids])
+            coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+            if len(bases[ids[0]][key]) > 1 and (coef[1][live] <= 0.02 * norm[live]).any():
+                continue  # an ambient or specular term must add light to count
+            scores = {}
+            for i in ids:
+                model = np.tensordot(np.stack(bases[i][key], -1), coef, axes=([-1], [0]))
+                err = (fuzzy_difference(targets[i], model) / norm)[..., live].max(-1)[masks[i]]
+                scores[i] = float((err > tolerance).mean())
+            code = key.split("/")[0]
+            h = _summarise(code, scores)
+            h.detail = key if "/" in key else ""
+            if code not in out or h.score < out[code].score:
+                out[code] = h
+        return sorted(out.values(), key=lambda h: h.score)
+
+    def _add_fitted_lights(self, ids, masks, bases, targets) -> None:
+        """A fixed world light position and a fixed world direction, found by grid search."""
+        rng = np.random.default_rng(0)
+        samples = []
+        for i in ids:
+            b = self._buffers[i]
+            idx = np.flatnonzero(masks[i])
+            idx = rng.choice(idx, size=min(400, idx.size), replace=False)
+            samples.append((b["world_pos"].reshape(-1, 3)[idx], _unit(b["world_normal"]).reshape(-1, 3)[idx],
+                            targets[i].reshape(-1, 3)[idx]))
+        p = np.concatenate([s[0] for s in samples])
+        n = np.concatenate([s[1] for s in samples])
+        y = np.concatenate([s[2] for s in samples])
+
+        def sse(shade):  # (K, N) candidate shades -> (K,) residual after the best scale
+            num = shade @ y
+            den = (shade * shade).sum(1, keepdims=True)
+            k = num / np.maximum(den, 1e-12)
+            return ((y[None] - shade[..., None] * k[:, None, :]) ** 2).sum((1, 2))
+
+        centre, step, reach = np.zeros(3), 2.0, 4  # [-8, 8]^3 in steps of 2, then finer
+        for _ in range(6):
+            g = np.arange(-reach, reach + 1) * step
+            cand = centre + np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+            shade = np.maximum((n[None] * _unit(cand[:, None, :] - p[None])).sum(-1), 0)
+            centre = cand[np.argmin(sse(shade))]
+            step, reach = step / 2, 2
+        k = np.arange(400) + 0.5
+        phi, z = np.pi * (1 + 5**0.5) * k, 1 - 2 * k / 400
+        dirs = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
+        best_dir = dirs[np.argmin(sse(np.maximum(n @ dirs.T, 0).T))]
+        self.fitted_light, self.fitted_direction = centre, best_dir
+        for i in ids:
+            b = self._buffers[i]
+            nn = _unit(b["world_normal"])
+            bases[i]["light-position"] = [_lambert(nn, _unit(centre - b["world_pos"]))]
+            bases[i]["light-directional/world"] = [_lambert(nn, np.broadcast_to(best_dir, nn.shape))]
+
+
+def _summarise(code: str, scores: dict[str, float]) -> Hypothesis:
+    worst = max(scores, key=scores.get) if scores else ""
+    return Hypothesis(code, float(np.mean(list(scores.values()))) if scores else 1.0, worst,
+                      scores.get(worst, 0.0), scores=scores)
+
+
+def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, str]:
+    """Facts from the vertex shader's text and active inputs that point at a geometry mistake."""
+    facts: dict[str, str] = {}
+    active = {r.role.removeprefix("inverse_") for r in binding.roles.values()}
+    chosen = {binding.interpretation(n) for n, r in binding.roles.items() if r.role == "matrix"}
+    active |= chosen
+    if not active & {"projection", "viewprojection", "mvp"}:
+        facts["projection-ignored"] = "no projection matrix is used: the uniform is inactive (the compiler removed it)"
+    if not active & {"view", "modelview", "viewprojection", "mvp"}:
+        facts["view-ignored"] = "no view matrix is used: the uniform is inactive (the compiler removed it)"
+    if not active & {"model", "modelview", "mvp"}:
+        facts["model-ignored"] = "no model matrix is used: the uniform is inactive (the compiler removed it)"
+    if vertex is None:
+        return facts
+    names = {}
+    for inp in binding.inputs:
+        role = binding.roles[inp.name].role
+        if role in ("model", "view", "projection"):
+            names[role] = re.escape(inp.name.split(".")[-1])
+    code = re.sub(r"//[^\n]*|/\*.*?\*/", "", vertex.text, flags=re.S)
+    def find(pattern: str) -> str | None:
+        m = re.search(pattern, code)
+        if not m:
+            return None
+        line = code.count("\n", 0, m.start()) + 1
+        return f"{vertex.path}:{line}: {' '.join(m.group(0).split())}"
+    if len(names) == 3:
+        q = r"(?:\w+\.)?"
+        hit = find(rf"\b{q}{names['model']}\s*\*\s*{q}{names['view']}\s*\*\s*{q}{names['projection']}\b")
+        if hit:
+            facts["matrix-order"] = hit
+    hit = find(r"vec4\s*\([^;()]*(?:\([^;()]*\))?[^;()]*\)\s*\*\s*[A-Za-z_]\w*")
+    if hit and any(re.search(rf"\*\s*(?:\w+\.)?{n}\b", hit) for n in names.values() or [r"\w+"]):
+        facts["matrix-transposed"] = hit
+    return facts
+
+
+def suite_rubric(suite: Suite) -> dict:
+    from .rubric import load_rubric
+
+    return load_rubric(suite).get("rubric", {})
+
+
+def _make(catalogue: dict, code: str, evidence: list[str], score: float | None = None,
+          message: str | None = None) -> Diagnosis:
+    entry = catalogue.get(code, catalogue["unexplained"])
+    return Diagnosis(code, message or entry["message"], entry["hint"], evidence, score)
+
+
+def gate_diagnosis(catalogue: dict, errors) -> Diagnosis:
+    first = next(e for e in errors if e.kind in ("compile-error", "link-error", "binding"))
+    where = f"{first.file}:{first.line}: " if first.file and first.line else ""
+    evidence = [f"{where}{e.message}" for e in errors if e.kind == first.kind][:5]
+    return _make(catalogue, first.kind, evidence)
+
+
+def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, Image],
+             vertex: ShaderSource | None) -> tuple[Diagnosis, bool]:
+    """The best explanation of a failing submission, and whether it explains it fully."""
+    suite = diagnoser.suite
+    cat = diagnoser.catalogue
+    failing = {c.id: c for c in result.cases if not c.passed}
+    transform = next((c for c in result.checks if c.id == "transform"), None)
+    if transform is not None and not transform.passed:
+        explain = suite.threshold("explain_geometry")
+        hyps = diagnoser.geometry(images, binding, vertex, explain)
+        best = hyps[0]
+        if best.score <= explain or best.detail:
+            ev = [best.detail] if best.detail else []
+            ev.append(f"the harness's render of this mistake matches your silhouettes: mismatch "
+                      f"{best.score:.3f} on average, worst {best.worst:.3f} in {best.worst_case}"
+                      if best.code != "nothing-drawn" else "your images are empty in every case")
+            return _make(cat, best.code, ev, best.score), True
+        return _make(cat, "unexplained", [f"silhouettes differ in {len(failing)} cases, e.g. "
+                                          + ", ".join(list(failing)[:4])], best.score), False
+    shading_failed = any(c.id in ("normals", "lambert", "point-light", "model-matrix") and not c.passed
+                         for c in result.checks)
+    if shading_failed:
+        explain = suite.threshold("explain_shading")
+        hyps = diagnoser.lighting(images, suite.threshold("shading_tolerance"))
+        correct = next((h for h in hyps if h.code == "correct"), None)
+        wrong = [h for h in hyps if h.code != "correct"]
+        if wrong and wrong[0].score <= explain and (correct is None or wrong[0].score < correct.score):
+            best = wrong[0]
+            ev = [f"a render with this mistake leaves {best.score:.2%} of pixels unexplained "
+                  f"(eq. 7 as written: {correct.score:.2%})" if correct else ""]
+            if correct:
+                clearest = sorted(correct.scores, key=correct.scores.get, reverse=True)[:3]
+                ev.append("clearest in " + ", ".join(f"{c} ({correct.scores[c]:.0%} of pixels off)" for c in clearest))
+            if best.code == "light-position":
+                ev.append("best-fitting fixed light position: " + np.array2string(
+                    diagnoser.fitted_light, precision=1, separator=", "))
+            return _make(cat, best.code, [e for e in ev if e], best.score), True
+        best = wrong[0] if wrong else None
+        return _make(cat, "unexplained", [
+            f"shading differs from eq. (7) in {len(failing)} cases, e.g. {', '.join(list(failing)[:4])}",
+            f"closest known mistake: {best.code} ({best.score:.2%} of pixels unexplained)" if best else ""],
+            best.score if best else None), False
+    radiometry = next((e for e in result.errors if e.kind == "radiometry"), None)
+    if radiometry is not None:
+        ratio = np.asarray(result.fitted_scale) / np.asarray(result.expected_scale)
+        r = float(np.median(ratio))
+        known = {"missing 1/pi": np.pi, "divided by pi twice": 1 / np.pi, "E_L left out": 1 / float(np.mean(
+            np.asarray(result.expected_scale) * np.pi / np.array([0.8, 0.6, 0.4])))}
+        what = next((k for k, v in known.items() if abs(r / v - 1) < 0.03), None)
+        msg = cat["brightness-scale"]["message"] + (f" Your images are {r:.3g} times as bright"
+                                                     + (f": {what}." if what else "."))
+        return _make(cat, "brightness-scale", [radiometry.message], abs(r - 1), msg), True
+    return _make(cat, "unexplained", ["failing cases: " + ", ".join(list(failing)[:6])]), False

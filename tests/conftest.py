@@ -1,0 +1,41 @@
+"""Shared fixtures: one real EGL context (Mesa llvmpipe here, a GPU where there is one) and
+one Checker for the whole session, as moderngl's own tests do."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+ROOT = Path(__file__).resolve().parent.parent
+SHADERS = ROOT / "shaders"
+
+
+@pytest.fixture(scope="session")
+def suite():
+    from harness.scenes import load_suite
+
+    return load_suite()
+
+
+@pytest.fixture(scope="session")
+def renderer():
+    from harness.render import Renderer
+
+    return Renderer()
+
+
+@pytest.fixture(scope="session")
+def checker(suite, renderer):
+    from harness.check import Checker
+
+    return Checker(suite, renderer)
+
+
+def pair(folder: Path):
+    from harness.source import ShaderSource
+
+    return (ShaderSource.from_file(next(folder.glob("*.vert"))),
+            ShaderSource.from_file(next(folder.glob("*.frag"))))

@@ -1,0 +1,259 @@
+"""Finding the shader pair in a submission (no GL needed)."""
+from __future__ import annotations
+
+import io
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from harness.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
+
+VERT = """#version 330 core
+in vec3 position;
+uniform mat4 mvp;
+void main() { gl_Position = mvp * vec4(position, 1.0); }
+"""
+FRAG = """#version 330 core
+out vec4 color;
+void main() { color = vec4(1.0); }
+"""
+FRAG_OLD = """#version 120
+void main() { gl_FragColor = vec4(1.0); }
+"""
+
+
+def write(root: Path, files: dict[str, str | bytes]) -> Path:
+    for name, text in files.items():
+        p = root / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return root
+
+
+def test_classify():
+    assert classify(VERT) == "vertex"
+    assert classify(FRAG) == "fragment"
+    assert classify(FRAG_OLD) == "fragment"
+    assert classify("// gl_Position mentioned in a comment\n" + FRAG) == "fragment"
+    assert classify("vec3 helper(vec3 x) { return x; }") is None  # an include, not a shader
+
+
+def test_by_extension(tmp_path):
+    write(tmp_path, {"rtg/assets/shaders/task3/task3.vert": VERT, "rtg/assets/shaders/task3/task3.frag": FRAG})
+    v, f, notes = discover(tmp_path)
+    assert v.path == "rtg/assets/shaders/task3/task3.vert" and f.path.endswith("task3.frag")
+    assert v.text == VERT and v.line_map is None
+    assert any("vertex shader: rtg/assets/shaders/task3/task3.vert" in n for n in notes)
+
+
+@pytest.mark.parametrize("vname,fname", [("s.vs", "s.fs"), ("s.vsh", "s.fsh"), ("a.glsl", "b.glsl"),
+                                         ("basic_v.shader", "basic_f.shader")])
+def test_other_names(tmp_path, vname, fname):
+    write(tmp_path, {vname: VERT, fname: FRAG})
+    v, f, _ = discover(tmp_path)
+    assert (v.path, f.path) == (vname, fname)
+
+
+def test_content_decides_generic_names(tmp_path):
+    write(tmp_path, {"shaders/one.glsl": FRAG, "shaders/two.glsl": VERT, "shaders/common.glsl": "float sq(float x){return x*x;}"})
+    v, f, notes = discover(tmp_path)
+    assert v.path == "shaders/two.glsl" and f.path == "shaders/one.glsl"
+    assert any("content" in n for n in notes)
+
+
+def test_preference_task3_then_shortest(tmp_path):
+    write(tmp_path, {"rtg/assets/shaders/task2/task2.vert": VERT, "rtg/assets/shaders/task2/task2.frag": FRAG,
+                     "rtg/assets/shaders/task3/task3.vert": VERT, "rtg/assets/shaders/task3/task3.frag": FRAG,
+                     "rtg/assets/shaders/task3/old/backup_task3.vert": VERT,
+                     "rtg/assets/shaders/task3/old/backup_task3.frag": FRAG})
+    v, f, notes = discover(tmp_path)
+    assert v.path == "rtg/assets/shaders/task3/task3.vert"
+    assert f.path == "rtg/assets/shaders/task3/task3.frag"
+    assert any("chosen over 2 other candidate" in n and "task3" in n for n in notes)
+    v, f, _ = discover(tmp_path, preference=("task2",))
+    assert v.path.endswith("task2.vert")
+    v, f, _ = discover(tmp_path, preference="old")
+    assert v.path.endswith("backup_task3.vert")
+
+
+def test_ambiguous_pair_is_a_clear_error(tmp_path):
+    write(tmp_path, {"a/x.vert": VERT, "a/x.frag": FRAG, "b/x.vert": VERT, "b/x.frag": FRAG})
+    with pytest.raises(DiscoveryError) as e:
+        discover(tmp_path)
+    msg = str(e.value)
+    assert "a/x.vert" in msg and "b/x.vert" in msg and "--prefer" in msg
+
+
+def test_missing_fragment(tmp_path):
+    write(tmp_path, {"src/main.cpp": "int main(){}", "shaders/task3.vert": VERT})
+    with pytest.raises(DiscoveryError) as e:
+        discover(tmp_path)
+    msg = str(e.value)
+    assert "no fragment shader" in msg and "shaders/task3.vert" in msg and ".frag" in msg
+
+
+def test_nothing_found(tmp_path):
+    write(tmp_path, {"README.md": "hello"})
+    with pytest.raises(DiscoveryError, match="found no shader files"):
+        discover(tmp_path)
+
+
+def test_raw_strings_in_cpp(tmp_path):
+    cpp = ('#include <cstdio>\n'
+           'static const char* vs = R"(\n' + VERT + ')";\n'
+           'static const char* fs = R"glsl(' + FRAG + ')glsl";\n'
+           'static const char* other = R"(not a shader)";\n')
+    write(tmp_path, {"rtg/src/task3/main.cpp": cpp})
+    v, f, notes = discover(tmp_path)
+    assert v.path == f.path == "rtg/src/task3/main.cpp"
+    assert "gl_Position" in v.text and "color = vec4" in f.text
+    # line 1 of the vertex text is the rest of the R"( line (line 2), #version is line 3
+    assert v.origin(2) == ("rtg/src/task3/main.cpp", 3)
+    fs_line = cpp.split("\n").index('static const char* fs = R"glsl(#version 330 core') + 1
+    assert f.origin(1) == ("rtg/src/task3/main.cpp", fs_line)
+    assert any("raw string" in n for n in notes)
+
+
+def test_shader_files_preferred_over_embedded(tmp_path):
+    cpp = 'const char* vs = R"(' + VERT + ')"; const char* fs = R"(' + FRAG + ')";'
+    write(tmp_path, {"src/main.cpp": cpp, "assets/a.vert": VERT, "assets/a.frag": FRAG})
+    v, f, _ = discover(tmp_path)
+    assert v.path == "assets/a.vert"
+
+
+def test_sections_in_one_file(tmp_path):
+    text = "// basic shader\n#shader vertex\n" + VERT + "\n#shader fragment\n" + FRAG
+    write(tmp_path, {"res/shaders/Basic.shader": text})
+    v, f, notes = discover(tmp_path)
+    assert v.path == f.path == "res/shaders/Basic.shader"
+    assert v.text.startswith("#version") and "gl_Position" in v.text and "color" not in v.text
+    assert v.origin(1) == ("res/shaders/Basic.shader", 3)
+    assert f.text.startswith("#version") and "gl_Position" not in f.text
+    first_frag = text.split("\n").index("#shader fragment") + 2
+    assert f.origin(1) == ("res/shaders/Basic.shader", first_frag)
+
+
+def test_comment_markers(tmp_path):
+    text = "// vertex shader\n" + VERT + "// --- fragment ---\n" + FRAG
+    write(tmp_path, {"both.glsl": text})
+    v, f, _ = discover(tmp_path)
+    assert "gl_Position" in v.text and "gl_Position" not in f.text
+
+
+def test_ifdef_stage_macros(tmp_path):
+    text = ("#version 330 core\n#ifdef VERTEX\nin vec3 p;\nvoid main(){ gl_Position = vec4(p,1.0); }\n"
+            "#endif\n#ifdef FRAGMENT\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n#endif\n")
+    write(tmp_path, {"uber.glsl": text})
+    v, f, _ = discover(tmp_path)
+    assert v.text.split("\n")[1] == "#define VERTEX 1"
+    assert f.text.split("\n")[1] == "#define FRAGMENT 1"
+    assert v.origin(3) == ("uber.glsl", 2)  # lines after the inserted #define keep their numbers
+
+
+def test_includes_inlined_with_line_map(tmp_path):
+    frag = ('#version 330 core\n#extension GL_GOOGLE_include_directive : require\n'
+            '#include "lib/light.glsl"\n#include <camera>\nout vec4 color;\n'
+            'void main() { color = vec4(lambert(), 1.0); }\n')
+    write(tmp_path / "sub", {"shaders/task3.vert": VERT, "shaders/task3.frag": frag,
+                             "shaders/lib/light.glsl": "// light\nvec3 lambert() { return vec3(1.0); }\n"})
+    inc = write(tmp_path / "framework", {"camera.glsl": "uniform vec3 camPos;\n#include \"detail.glsl\"\n",
+                                         "detail.glsl": "const float PI = 3.14159;\n"})
+    v, f, _ = discover(tmp_path / "sub", include_dirs=[inc])
+    lines = f.text.split("\n")
+    assert "#include" not in f.text
+    assert lines[1].startswith("//")  # the include extension is commented out, the line kept
+    i = lines.index("vec3 lambert() { return vec3(1.0); }")
+    assert f.origin(i + 1) == ("shaders/lib/light.glsl", 2)
+    i = lines.index("const float PI = 3.14159;")
+    assert f.origin(i + 1) == (f"{inc.as_posix()}/detail.glsl", 1)
+    i = lines.index("out vec4 color;")
+    assert f.origin(i + 1) == ("shaders/task3.frag", 5)
+    assert f.origin(1) == ("shaders/task3.frag", 1)
+
+
+def test_missing_include(tmp_path):
+    frag = "#version 330 core\n\n#include <camera>\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n"
+    write(tmp_path, {"task3.vert": VERT, "task3.frag": frag})
+    with pytest.raises(DiscoveryError) as e:
+        discover(tmp_path)
+    assert e.value.line == 3 and e.value.file == "task3.frag"
+    assert "--include-dir" in str(e.value)
+
+
+def test_include_cannot_escape(tmp_path):
+    (tmp_path / "secret.glsl").write_text("float secret;\n")
+    frag = '#version 330 core\n#include "../secret.glsl"\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n'
+    write(tmp_path / "sub", {"task3.vert": VERT, "task3.frag": frag})
+    with pytest.raises(DiscoveryError, match="not in the submission"):
+        discover(tmp_path / "sub")
+
+
+def test_include_cycle(tmp_path):
+    frag = '#version 330 core\n#include "a.glsl"\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n'
+    write(tmp_path, {"task3.vert": VERT, "task3.frag": frag, "a.glsl": '#include "b.glsl"\n',
+                     "b.glsl": '#include "a.glsl"\n'})
+    with pytest.raises(DiscoveryError, match="cycle"):
+        discover(tmp_path)
+
+
+def test_crlf_latin1_bom(tmp_path):
+    write(tmp_path, {"task3.vert": b"\xef\xbb\xbf" + VERT.replace("\n", "\r\n").encode(),
+                     "task3.frag": ("// Schattierung f\xfcr Aufgabe 3\n" + FRAG).encode("latin-1")})
+    v, f, _ = discover(tmp_path)
+    assert "\r" not in v.text and v.text.startswith("#version")
+    assert "für" in f.text
+
+
+def test_source_size_cap(tmp_path):
+    big = FRAG + "// " + "x" * 300_000 + "\n"
+    write(tmp_path, {"task3.vert": VERT, "task3.frag": big})
+    with pytest.raises(DiscoveryError) as e:
+        discover(tmp_path)
+    assert e.value.reason == "source-size" and "256 KiB" in str(e.value)
+
+
+def test_binary_shader_file(tmp_path):
+    write(tmp_path, {"task3.vert": VERT, "task3.frag": bytes(range(256)) * 8})
+    with pytest.raises(DiscoveryError, match="binary"):
+        discover(tmp_path)
+
+
+def _zip(files: dict[str, str]) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for k, v in files.items():
+            zf.writestr(k, v)
+    return buf.getvalue()
+
+
+def test_load_submission_zip_and_folder(tmp_path):
+    files = {"rtg/assets/shaders/task3/task3.vert": VERT, "rtg/assets/shaders/task3/task3.frag": FRAG}
+    z = tmp_path / "alice.zip"
+    z.write_bytes(_zip(files))
+    v, f, notes = load_submission(z, tmp_path / "work")
+    assert v.text == VERT and f.text == FRAG
+    write(tmp_path / "bob", files)
+    v, f, _ = load_submission(tmp_path / "bob")  # temporary work folder
+    assert f.path == "rtg/assets/shaders/task3/task3.frag"
+
+
+def test_load_submission_unsafe_zip(tmp_path):
+    z = tmp_path / "mallory.zip"
+    z.write_bytes(_zip({"../../evil.vert": VERT, "x.frag": FRAG}))
+    with pytest.raises(DiscoveryError, match="outside"):
+        load_submission(z, tmp_path / "work")
+    assert not list(tmp_path.parent.glob("evil.vert"))
+
+
+def test_nested_archive_named_in_error(tmp_path):
+    z = tmp_path / "eve.zip"
+    z.write_bytes(_zip({"rtg/shaders.zip": "PK"}))
+    with pytest.raises(DiscoveryError, match="nested archive"):
+        load_submission(z, tmp_path / "work")
+
+
+def test_candidates_skip_build_dirs(tmp_path):
+    write(tmp_path, {"build/task3.vert": VERT, "build/task3.frag": FRAG, "src/a.vert": VERT, "src/a.frag": FRAG})
+    found = find_candidates(tmp_path)
+    assert {c.path for c in found.candidates} == {"src/a.vert", "src/a.frag"}
