@@ -16,11 +16,9 @@ import queue
 import re
 import shutil
 import stat
-import sys
 import threading
-import time
 from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from . import __version__
@@ -348,11 +346,16 @@ def _run_local(todo, opts: BatchOptions, task_opts, record, scratch: Path) -> No
                 sub, h = tasks.get_nowait()
             except queue.Empty:
                 return
-            entry = entry_for(sub, False, opts.limits)
             try:
+                entry = entry_for(sub, False, opts.limits)
                 res = wp.run(sub.student, entry, opts.timeout)
                 failures = 0
-            except WorkerError as e:
+            except Exception as e:
+                if not isinstance(e, WorkerError):  # a harness bug: a verdict, never a lost row
+                    res = {"student": sub.student, "notes": [], "report_files": None, "timings": {},
+                           "result": verdict("error", "harness", f"{type(e).__name__}: {e}", task_opts)}
+                    results.put(("done", sub, h, res))
+                    continue
                 failures += 1
                 res = {"student": sub.student, "notes": [], "report_files": None, "timings": {},
                        "result": verdict("error", "harness", str(e), task_opts)}

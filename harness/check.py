@@ -18,6 +18,7 @@ from .compare import case_metrics, fit_scale, interior
 from .compile import BuildError, build_program
 from .introspect import inputs_of
 from .reference import RefImage
+from .refcache import RefCacheError
 from .render import Image, Renderer
 from .result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
                      ErrorInfo)
@@ -34,23 +35,33 @@ class Rendered:
 
 
 class Checker:
-    def __init__(self, suite: Suite, renderer: Renderer | None = None, reference_sources=("analytic",)):
+    def __init__(self, suite: Suite, renderer: Renderer | None = None,
+                 reference_sources=("analytic", "pyrender")):
         self.suite = suite
         self.renderer = renderer or Renderer()
         self.reference_sources = tuple(reference_sources)
         self._refs: dict[str, dict[str, RefImage]] = {}
+        self._disagreements: dict[str, list[str]] | None = None
 
     # ---------------------------------------------------------------- references
     def references(self, source: str = "analytic") -> dict[str, RefImage]:
         if source not in self._refs:
-            try:
-                from .refcache import get_references
-            except ImportError:  # TEMPORARY until refcache lands
-                from .analytic import render_analytic
-                self._refs[source] = {c.id: render_analytic(c) for c in self.suite.cases}
-                return self._refs[source]
+            from .refcache import get_references
+
             self._refs[source] = get_references(self.suite.cases, source)
         return self._refs[source]
+
+    def disagreements(self) -> dict[str, list[str]]:
+        """Cases whose independent references disagree: the harness is wrong there, not the student."""
+        if self._disagreements is None:
+            from .crosscheck import disagreements
+
+            refs = [self.references(s) for s in self.reference_sources]
+            self._disagreements = {}
+            for other in refs[1:]:
+                for cid, why in disagreements(refs[0], other, self.suite.thresholds).items():
+                    self._disagreements.setdefault(cid, []).extend(why)
+        return self._disagreements
 
     # ---------------------------------------------------------------- steps
     def _bind(self, prog, bindings: dict[str, str] | None) -> Binding:
@@ -114,6 +125,9 @@ class Checker:
             return result
         try:
             self._check_program(prog, result, bindings, keep_images, vertex)
+        except RefCacheError as e:  # references could not be made: never the student's fault
+            result.errors.append(ErrorInfo("harness", f"reference images unavailable: {e}"))
+            result.status, result.passed = ERROR, False
         finally:
             prog.release()
         result.timings["total"] = time.perf_counter() - t0
@@ -130,6 +144,7 @@ class Checker:
             self._grade_unbuilt(result)
             return
         refs = {s: self.references(s) for s in self.reference_sources}
+        broken = self.disagreements()
         result.timings["references"] = time.perf_counter() - t
         t = time.perf_counter()
         self._calibrate(prog, binding)
@@ -149,6 +164,10 @@ class Checker:
         t = time.perf_counter()
         self._grade(result, binding, images, vertex)
         result.timings["diagnosis"] = time.perf_counter() - t
+        if broken:
+            for cid, why in broken.items():
+                result.errors.append(ErrorInfo("harness", f"case {cid}: {'; '.join(why)}"))
+            result.status, result.passed = ERROR, False
 
     def _grade_unbuilt(self, result: CheckResult) -> None:
         from .diagnosis import gate_diagnosis

@@ -58,15 +58,34 @@ def normalised(colour: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.nd
     return (colour[..., live] / scale[live]).astype(np.float32), live
 
 
-def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
-    """Least-squares per-channel k with colour ~ k * shade, over (colour, shade, mask) triples."""
-    num = np.zeros(3)
-    den = 0.0
-    for colour, shade, mask in pairs:
-        r = shade[mask].astype(np.float64)
-        num += (colour[mask].astype(np.float64) * r[:, None]).sum(0)
-        den += float((r * r).sum())
-    return num / den if den > 0 else np.zeros(3)
+def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float) -> np.ndarray:
+    """Least squares that a minority of wrong pixels cannot bias (a non-uniform scale the
+    student gets wrong must not shift the scale of the cases they get right): refit on the
+    better half, then on every pixel that fit explains to within ``tolerance`` of the
+    brightest colour."""
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    norm = np.maximum(np.abs(y).max(axis=0), 1e-9)
+
+    def residual(c):
+        return (np.abs(y - A @ c) / norm).max(axis=1)
+
+    r = residual(coef)
+    half = r <= np.median(r)
+    if half.sum() >= A.shape[1]:
+        coef, *_ = np.linalg.lstsq(A[half], y[half], rcond=None)
+    keep = residual(coef) <= tolerance
+    if keep.sum() >= max(A.shape[1], 0.3 * len(y)):
+        coef, *_ = np.linalg.lstsq(A[keep], y[keep], rcond=None)
+    return coef
+
+
+def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance: float = 0.02) -> np.ndarray:
+    """Per-channel k with colour ~ k * shade over (colour, shade, mask) triples, robustly."""
+    shade = np.concatenate([s[m] for _, s, m in pairs]).astype(np.float64)
+    colour = np.concatenate([c[m] for c, _, m in pairs]).astype(np.float64)
+    if not (shade > 0).any():
+        return np.zeros(3)
+    return robust_lstsq(shade[:, None], colour, tolerance)[0]
 
 
 def case_metrics(colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray, ref: RefImage,

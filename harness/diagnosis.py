@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .binding import Binding, assign_roles
-from .compare import dilate, erode, fuzzy_difference
+from .compare import dilate, erode, fuzzy_difference, robust_lstsq
 from .introspect import inputs_of
 from .render import Image, Renderer
 from .result import Diagnosis
@@ -50,7 +50,7 @@ class Hypothesis:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+    return v / np.sqrt(np.maximum((v * v).sum(-1, keepdims=True), 1e-24))
 
 
 def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
@@ -75,6 +75,7 @@ class Diagnoser:
         self.catalogue = load_catalogue()
         self._buffers: dict[str, dict[str, np.ndarray]] = {}
         self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
+        self._basis_cache: dict[str, tuple[dict[str, list[np.ndarray]], np.ndarray]] = {}
 
     @cached_property
     def _program(self):
@@ -125,6 +126,9 @@ class Diagnoser:
 
     # ------------------------------------------------------------------ lighting
     def _bases(self, case: RenderCase) -> dict[str, list[np.ndarray]]:
+        """Each hypothesis's shading basis images for one case (kept: they need no student)."""
+        if case.id in self._basis_cache:
+            return self._basis_cache[case.id]
         b = self.buffers(case)
         eye = np.asarray(case.camera.eye, float)
         p = b["world_pos"]
@@ -152,55 +156,81 @@ class Diagnoser:
             bases[f"specular/{e}"] = [cos, cos**e]
         for g in GAMMAS:
             bases[f"gamma/{g:.3f}"] = [cos**g]
-        return bases
+        # pixels whose 3x3 neighbourhood stays on one face: a rasterizer and the student's
+        # arithmetic may put a face-edge pixel on either side, so those are not judged
+        flat = erode(b["coverage"])
+        smooth = np.ones_like(flat)
+        for axis in (0, 1):
+            for shift in (-1, 1):
+                smooth &= (np.abs(np.roll(n, shift, axis) - n).max(-1) < 1e-4)
+        self._basis_cache[case.id] = (bases, flat & smooth)
+        return self._basis_cache[case.id]
 
     def lighting(self, images: dict[str, Image], tolerance: float) -> list[Hypothesis]:
-        masks, bases, targets = {}, {}, {}
+        """Fit every lighting hypothesis to the student's colours on one-face pixels."""
+        cols, ys, case_of, ids = {}, [], [], []
         for c in self.cases:
-            b = self.buffers(c)
-            masks[c.id] = erode(images[c.id].coverage) & erode(b["coverage"])
-            if masks[c.id].any():
-                bases[c.id] = self._bases(c)
-                targets[c.id] = images[c.id].colour.astype(np.float64)
-        ids = [i for i in masks if i in bases]
+            bases, flat = self._bases(c)
+            mask = flat & erode(images[c.id].coverage)
+            if not mask.any():
+                continue
+            ids.append(c.id)
+            ys.append(images[c.id].colour[mask].astype(np.float64))
+            case_of.append(np.full(int(mask.sum()), len(ids) - 1))
+            for key, fs in bases.items():
+                cols.setdefault(key, []).append(np.stack([f[mask] for f in fs], 1))
+            for key, f in self._fitted_bases(c, mask).items():
+                cols.setdefault(key, []).append(f)
         if not ids:
             return []
-        self._add_fitted_lights(ids, masks, bases, targets)
-        norm = np.array([max(np.percentile(np.concatenate([targets[i][masks[i]][:, ch] for i in ids]), 95), 1e-6)
-                         for ch in range(3)])
+        y = np.concatenate(ys)
+        case_of = np.concatenate(case_of)
+        counts = np.bincount(case_of, minlength=len(ids))
+        norm = np.maximum(np.percentile(y, 95, axis=0), 1e-6)
         live = norm > 0.02 * norm.max()
         out: dict[str, Hypothesis] = {}
-        for key in bases[ids[0]]:
-            A = np.concatenate([np.stack([f[masks[i]] for f in bases[i][key]], 1) for i in ids])
-            y = np.concatenate([targets[i][masks[i]] for i in ids])
-            coef, *_ = np.linalg.lstsq(A, y, rcond=None)
-            if len(bases[ids[0]][key]) > 1 and (coef[1][live] <= 0.02 * norm[live]).any():
+        for key, parts in cols.items():
+            if len(parts) != len(ids):
+                continue
+            A = np.concatenate(parts)
+            coef = robust_lstsq(A, y, tolerance)
+            if A.shape[1] > 1 and (coef[1][live] <= 0.02 * norm[live]).any():
                 continue  # an ambient or specular term must add light to count
-            scores = {}
-            for i in ids:
-                model = np.tensordot(np.stack(bases[i][key], -1), coef, axes=([-1], [0]))
-                err = (fuzzy_difference(targets[i], model) / norm)[..., live].max(-1)[masks[i]]
-                scores[i] = float((err > tolerance).mean())
+            err = (np.abs(y - A @ coef) / norm)[:, live].max(-1)
+            bad = np.bincount(case_of, weights=(err > tolerance).astype(float), minlength=len(ids)) / counts
             code = key.split("/")[0]
-            h = _summarise(code, scores)
+            h = _summarise(code, dict(zip(ids, bad.tolist())))
             h.detail = key if "/" in key else ""
             if code not in out or h.score < out[code].score:
                 out[code] = h
         return sorted(out.values(), key=lambda h: h.score)
 
-    def _add_fitted_lights(self, ids, masks, bases, targets) -> None:
-        """A fixed world light position and a fixed world direction, found by grid search."""
+    def _fitted_bases(self, case: RenderCase, mask: np.ndarray) -> dict[str, np.ndarray]:
+        b = self.buffers(case)
+        n = _unit(b["world_normal"])[mask]
+        p = b["world_pos"][mask]
+        return {"light-position": _lambert(n, _unit(self.fitted_light - p))[:, None],
+                "light-directional/world": _lambert(n, self.fitted_direction[None])[:, None]}
+
+    def fit_lights(self, images: dict[str, Image]) -> None:
+        """A fixed world light position and a fixed world direction, found by grid search
+        on a fixed sample of the student's one-face pixels."""
         rng = np.random.default_rng(0)
-        samples = []
-        for i in ids:
-            b = self._buffers[i]
-            idx = np.flatnonzero(masks[i])
-            idx = rng.choice(idx, size=min(400, idx.size), replace=False)
-            samples.append((b["world_pos"].reshape(-1, 3)[idx], _unit(b["world_normal"]).reshape(-1, 3)[idx],
-                            targets[i].reshape(-1, 3)[idx]))
-        p = np.concatenate([s[0] for s in samples])
-        n = np.concatenate([s[1] for s in samples])
-        y = np.concatenate([s[2] for s in samples])
+        ps, ns, ys = [], [], []
+        for c in self.cases:
+            bases, flat = self._bases(c)
+            idx = np.flatnonzero(flat & erode(images[c.id].coverage))
+            if not idx.size:
+                continue
+            idx = rng.choice(idx, size=min(120, idx.size), replace=False)
+            b = self.buffers(c)
+            ps.append(b["world_pos"].reshape(-1, 3)[idx])
+            ns.append(_unit(b["world_normal"]).reshape(-1, 3)[idx])
+            ys.append(images[c.id].colour.reshape(-1, 3)[idx].astype(np.float64))
+        self.fitted_light, self.fitted_direction = np.zeros(3), np.array([0.0, 0.0, 1.0])
+        if not ps:
+            return
+        p, n, y = np.concatenate(ps), np.concatenate(ns), np.concatenate(ys)
 
         def sse(shade):  # (K, N) candidate shades -> (K,) residual after the best scale
             num = shade @ y
@@ -218,13 +248,8 @@ class Diagnoser:
         k = np.arange(400) + 0.5
         phi, z = np.pi * (1 + 5**0.5) * k, 1 - 2 * k / 400
         dirs = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
-        best_dir = dirs[np.argmin(sse(np.maximum(n @ dirs.T, 0).T))]
-        self.fitted_light, self.fitted_direction = centre, best_dir
-        for i in ids:
-            b = self._buffers[i]
-            nn = _unit(b["world_normal"])
-            bases[i]["light-position"] = [_lambert(nn, _unit(centre - b["world_pos"]))]
-            bases[i]["light-directional/world"] = [_lambert(nn, np.broadcast_to(best_dir, nn.shape))]
+        self.fitted_light = centre
+        self.fitted_direction = dirs[np.argmin(sse(np.maximum(n @ dirs.T, 0).T))]
 
 
 def _summarise(code: str, scores: dict[str, float]) -> Hypothesis:
@@ -312,6 +337,7 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
                          for c in result.checks)
     if shading_failed:
         explain = suite.threshold("explain_shading")
+        diagnoser.fit_lights(images)
         hyps = diagnoser.lighting(images, suite.threshold("shading_tolerance"))
         correct = next((h for h in hyps if h.code == "correct"), None)
         wrong = [h for h in hyps if h.code != "correct"]
@@ -321,7 +347,8 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
                   f"(eq. 7 as written: {correct.score:.2%})" if correct else ""]
             if correct:
                 clearest = sorted(correct.scores, key=correct.scores.get, reverse=True)[:3]
-                ev.append("clearest in " + ", ".join(f"{c} ({correct.scores[c]:.0%} of pixels off)" for c in clearest))
+                ev.append("clearest in " + ", ".join(f"{c} ({correct.scores[c]:.0%} of pixels off)"
+                                                     for c in clearest if correct.scores[c] > 0))
             if best.code == "light-position":
                 ev.append("best-fitting fixed light position: " + np.array2string(
                     diagnoser.fitted_light, precision=1, separator=", "))

@@ -58,7 +58,10 @@ def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | N
             w(f"  {mark} {ch.points:4.1f}/{ch.max_points:<4.1f} {ch.title}\n")
             if ch.diagnosis and not ch.passed:
                 d = ch.diagnosis
-                w(f"       [{d.code}] {d.message}\n       hint: {d.hint}\n")
+                w(f"       [{d.code}] {d.message}\n")
+                for e in d.evidence[:2]:
+                    w(f"         evidence: {e}\n")
+                w(f"       hint: {d.hint}\n")
     for n in result.not_assessed:
         w(f"  not assessed: {n}\n")
     n_pass = sum(c.passed for c in result.cases)

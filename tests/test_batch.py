@@ -31,9 +31,11 @@ ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"
 MINI_CASES = ("cube-basic", "seed-example", "offaxis-camera")
 
+# A fragment shader that keeps llvmpipe busy for minutes. llvmpipe ends loops after 65,535
+# iterations in all (measured: nesting loops does not multiply the work), so the loop body is
+# unrolled 64 times: about 14 s per 1,024 fragments, several minutes per 256x256 case.
+_HEAVY_STEP = "        x = sin(x * 1.0001 + float(i)) * cos(x + 0.5) + exp(-x * x) + sqrt(abs(x) + 1.0);\n"
 HEAVY_FRAG = """#version 330 core
-// runs for hours on llvmpipe: each loop stops after 65,535 iterations there, so the work is
-// nested loops with expensive bodies whose result is used
 in vec3 worldPosition;
 in vec3 worldNormal;
 uniform vec3 lightPosition;
@@ -42,12 +44,7 @@ void main()
 {
     float x = gl_FragCoord.x * 1e-3 + dot(worldNormal, lightPosition) * 1e-6;
     for (int i = 0; i < 60000; i++) {
-        for (int j = 0; j < 60000; j++) {
-            for (int k = 0; k < 60000; k++) {
-                x = sin(x * 1.0001 + float(j)) * cos(x + float(k)) + exp(-x * x) + sqrt(abs(x) + float(i));
-            }
-        }
-    }
+""" + _HEAVY_STEP * 64 + """    }
     fragColor = vec4(vec3(fract(x)), 1.0);
 }
 """

@@ -1,0 +1,72 @@
+"""End to end on llvmpipe: the reference and every correct variant pass with full marks;
+every planted mistake fails with its own diagnosis as the top one."""
+from __future__ import annotations
+
+import tomllib
+
+import pytest
+
+from conftest import SHADERS, pair
+
+VARIANTS = sorted(p for p in (SHADERS / "variants").iterdir() if p.is_dir())
+MUTANTS = sorted(p for p in (SHADERS / "mutants").iterdir() if p.is_dir())
+
+
+def test_reference_solution_passes_every_case(checker):
+    result = checker.check(*pair(SHADERS / "reference"))
+    assert result.passed and result.status == "passed", [c.failures for c in result.cases if not c.passed]
+    assert len(result.cases) == len(checker.suite.cases) >= 30
+    assert result.score == result.max_score == 20
+    assert "llvmpipe" in result.renderer or "NVIDIA" in result.renderer or result.renderer
+    # the harness set c_d and E_L through uniforms, so brightness is judged absolutely
+    assert result.expected_scale is not None
+    assert result.fitted_scale == pytest.approx(result.expected_scale, rel=1e-3)
+
+
+@pytest.mark.parametrize("folder", VARIANTS, ids=[p.name for p in VARIANTS])
+def test_correct_variant_gets_full_marks(checker, folder):
+    result = checker.check(*pair(folder))
+    failing = {c.id: c.failures for c in result.cases if not c.passed}
+    assert result.passed, (failing, [e.message for e in result.errors], result.interpretation)
+    assert result.score == result.max_score
+
+
+@pytest.mark.parametrize("folder", MUTANTS, ids=[p.name for p in MUTANTS])
+def test_mutant_fails_with_its_diagnosis(checker, folder):
+    meta = tomllib.loads((folder / "meta.toml").read_text())
+    result = checker.check(*pair(folder))
+    assert not result.passed and result.status == "failed"
+    assert result.score < result.max_score
+    diagnosis = result.main_diagnosis
+    assert diagnosis is not None
+    assert diagnosis.code == meta["code"], (diagnosis, [(c.id, c.passed) for c in result.checks])
+    assert diagnosis.hint and diagnosis.message
+    if "line" in meta:  # compile errors name the student's own file and line
+        error = result.errors[0]
+        assert error.file.endswith(f"task3.{meta['stage'][:4]}") and error.line == meta["line"]
+
+
+def test_one_mistake_costs_one_check(checker):
+    result = checker.check(*pair(SHADERS / "mutants" / "normal-matrix"))
+    failed = [c.id for c in result.checks if not c.passed]
+    assert failed == ["normals"]
+    assert result.score == result.max_score - 4
+    normals = next(c for c in result.checks if c.id == "normals")
+    assert set(normals.cases) <= {"nonuniform-scale-cube", "nonuniform-scale-icosahedron", "trs-composition"}
+
+
+def test_ambiguous_bindings_are_calibrated_and_reported(checker):
+    world = checker.check(*pair(SHADERS / "variants" / "normal-matrix-mat3-world"))
+    assert world.interpretation == {"normalMatrix": "world", "lightPos": "world"}
+    view = checker.check(*pair(SHADERS / "variants" / "modelview-viewspace-lightpos"))
+    assert view.interpretation == {"lightPos": "view"}
+    text = {b.name: b.interpretation for b in view.bindings}
+    assert "view coordinates" in text["lightPos"] and "calibration" in text["lightPos"]
+
+
+def test_constant_colours_fit_one_scale_for_the_whole_submission(checker):
+    result = checker.check(*pair(SHADERS / "mutants" / "normalization"))
+    # the brightness changes with the model's scale, so cases differ from the one global fit
+    ratios = {c.id: c.metrics["brightness_ratio"] for c in result.cases}
+    assert ratios["uniform-scale-small"] > 1.5 * ratios["cube-basic"]
+    assert not next(c for c in result.cases if c.id == "uniform-scale-small").passed
