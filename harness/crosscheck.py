@@ -23,9 +23,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-import cv2
 import numpy as np
 
+from .compare import dilate, erode, fuzzy_difference
 from .reference import RefImage
 
 METRICS = ("coverage", "depth", "shading")
@@ -35,18 +35,6 @@ THRESHOLD_KEYS = {"coverage": "xref_coverage", "depth": "xref_depth", "shading":
 # so a planar face's second difference is below 4 steps = 2.4e-7. Face kinks in the suite are
 # above 1e-5 (the flattest: loose-planes, n = 0.05 crowds depth towards 1).
 EDGE_SECOND_DIFFERENCE = 2e-6
-
-_K3 = np.ones((3, 3), np.uint8)
-
-
-def _dilate(mask: np.ndarray) -> np.ndarray:
-    return cv2.dilate(mask.astype(np.uint8), _K3).astype(bool)
-
-
-def _erode(mask: np.ndarray) -> np.ndarray:
-    # default border: outside the image does not erode (objects may run off the image edge)
-    return cv2.erode(mask.astype(np.uint8), _K3).astype(bool)
-
 
 def _edges(depth: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """Pixels where the depth is not locally affine (face kinks, occlusion edges, silhouettes)."""
@@ -59,28 +47,17 @@ def _edges(depth: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     return e
 
 
-def _fuzzy(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per pixel of a: min over the 3x3 neighbourhood of b of |a - b| (edges replicated)."""
-    H, W = a.shape
-    bp = np.pad(b.astype(np.float64), 1, mode="edge")
-    best = np.full((H, W), np.inf)
-    for dy in range(3):
-        for dx in range(3):
-            np.minimum(best, np.abs(a - bp[dy:dy + H, dx:dx + W]), out=best)
-    return best
-
-
 def compare_references(a: RefImage, b: RefImage) -> dict[str, float]:
     if a.shade.shape != b.shade.shape:
         raise ValueError(f"references differ in size: {a.shade.shape} vs {b.shade.shape}")
     ca, cb = a.coverage.astype(bool), b.coverage.astype(bool)
     union = int((ca | cb).sum())
-    beyond = (ca & ~_dilate(cb)) | (cb & ~_dilate(ca))
-    interior = _erode(ca) & _erode(cb)
-    smooth = interior & ~_dilate(_edges(a.depth, ca) | _edges(b.depth, cb))
+    beyond = (ca & ~dilate(cb)) | (cb & ~dilate(ca))
+    interior = erode(ca) & erode(cb)
+    smooth = interior & ~dilate(_edges(a.depth, ca) | _edges(b.depth, cb))
     da, db = a.depth.astype(np.float64), b.depth.astype(np.float64)
     sa, sb = a.shade.astype(np.float64), b.shade.astype(np.float64)
-    fuzzy = np.maximum(_fuzzy(sa, sb), _fuzzy(sb, sa))
+    fuzzy = fuzzy_difference(sa, sb)
 
     def worst(x, m):
         return float(x[m].max()) if m.any() else 0.0

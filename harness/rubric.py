@@ -54,20 +54,21 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
     doc = load_rubric(suite)
     result.not_assessed = list(doc.get("not_assessed", {}).get("items", []))
     checks = doc.get("check", [])
-    result.max_score = float(sum(c["points"] for c in checks))
     gate_error = next((e for e in result.errors if e.kind in GATE_KINDS), None)
     items: list[CheckItem] = []
     limits = {k: t.value for k, t in suite.thresholds.items()}
     for spec in checks:
         item = CheckItem(spec["id"], spec["title"], True, float(spec["points"]), float(spec["points"]))
-        if gate_error is not None:
+        if gate_error is not None:  # nothing else can be judged: every check scores 0
             item.passed = False
-            item.assessed = not spec.get("gate") is None or spec.get("gate", False)
             if spec.get("gate"):
                 item.diagnosis = diagnosis
         elif spec.get("requires") == "expected_scale":
             if result.expected_scale is None:
-                item.assessed = False  # the shader's colours are its own constants: nothing to judge
+                # the shader's colours are its own constants: the TA judges this by reading it
+                item.assessed = False
+                result.not_assessed.append(f"{spec['title']}: your shader's colours are constants, "
+                                           "so the harness cannot see c_d, E_L and the 1/pi")
             else:
                 item.passed = not any(e.kind == "radiometry" for e in result.errors)
         elif "metrics" in spec:
@@ -80,11 +81,13 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
     if gate_error is None and diagnosis is not None:
         _attribute(items, checks, diagnosis, explained)
     for item in items:
-        if not item.passed:
+        if not item.passed or not item.assessed:
             item.points = 0.0
     result.checks = items
+    # checks the harness cannot judge are left to the TA: out of the automatic total
+    result.max_score = float(sum(i.max_points for i in items if i.assessed))
     result.score = float(sum(i.points for i in items))
-    result.passed = gate_error is None and all(i.passed for i in items)
+    result.passed = gate_error is None and all(i.passed for i in items if i.assessed)
     if result.status != "error":
         result.status = "passed" if result.passed else "failed"
 

@@ -29,6 +29,8 @@ def test_correct_variant_gets_full_marks(checker, folder):
     failing = {c.id: c.failures for c in result.cases if not c.passed}
     assert result.passed, (failing, [e.message for e in result.errors], result.interpretation)
     assert result.score == result.max_score
+    # full marks: 20, less only the radiometry point a TA judges where colours are constants
+    assert result.max_score == (20 if result.expected_scale is not None else 19)
 
 
 @pytest.mark.parametrize("folder", MUTANTS, ids=[p.name for p in MUTANTS])

@@ -10,7 +10,7 @@ import pytest
 
 from harness import refcache
 from harness.cli import main
-from harness.crosscheck import _dilate
+from harness.compare import dilate
 from harness.scenes import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -90,7 +90,7 @@ def test_render_reference_shaders(cache, tmp_path):
     ref = refcache.get_references([SUITE.case("portrait-240x320")], "analytic", cache)["portrait-240x320"]
     lit = px.max(axis=-1) > 0
     assert lit.sum() > 0.9 * ref.coverage.sum()
-    assert not (lit & ~_dilate(ref.coverage)).any()  # the student's image is the same geometry
+    assert not (lit & ~dilate(ref.coverage)).any()  # the student's image is the same geometry
 
 
 def test_render_compile_error_exits_1(cache, tmp_path, capsys):
