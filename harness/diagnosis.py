@@ -118,11 +118,15 @@ class Diagnoser:
         hyps.append(Hypothesis("nothing-drawn", 0.0 if empty else 1.0))
         static = source_evidence(vertex, binding)
         for h in hyps:
-            if h.code in static:
-                h.detail = static[h.code]
-                # source evidence settles ties among equally good renders (an all-empty image)
-                h.score = max(0.0, h.score - 0.5 * explain) if h.score <= explain else min(h.score, explain)
-        return sorted(hyps, key=lambda h: (h.score, h.code != "nothing-drawn" and not h.detail))
+            h.detail = static.get(h.code, "")
+
+        def rank(h: Hypothesis):
+            # a render that matches and the source agreeing beats either alone; the source
+            # alone (an unused matrix, M*V*P written out) beats a render that does not match;
+            # among renders that match equally (all empty), nothing-drawn is the plainest
+            matches = h.score <= explain
+            return (not (matches and h.detail), not h.detail, not matches, h.score, h.code != "nothing-drawn")
+        return sorted(hyps, key=rank)
 
     # ------------------------------------------------------------------ lighting
     def _bases(self, case: RenderCase) -> dict[str, list[np.ndarray]]:
@@ -327,10 +331,13 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
         best = hyps[0]
         if best.score <= explain or best.detail:
             ev = [best.detail] if best.detail else []
-            ev.append(f"the harness's render of this mistake matches your silhouettes: mismatch "
-                      f"{best.score:.3f} on average, worst {best.worst:.3f} in {best.worst_case}"
-                      if best.code != "nothing-drawn" else "your images are empty in every case")
-            return _make(cat, best.code, ev, best.score), True
+            if best.code == "nothing-drawn":
+                ev.append("your images are empty in every case")
+            elif best.score <= explain:
+                ev.append(f"the harness's render of this mistake matches your silhouettes: mismatch "
+                          f"{best.score:.3f} on average, worst {best.worst:.3f} in {best.worst_case}")
+            # explained by the source alone: no render figure to report
+            return _make(cat, best.code, ev, best.score if best.score <= explain else None), True
         return _make(cat, "unexplained", [f"silhouettes differ in {len(failing)} cases, e.g. "
                                           + ", ".join(list(failing)[:4])], best.score), False
     shading_failed = any(c.id in ("normals", "lambert", "point-light", "model-matrix") and not c.passed

@@ -39,3 +39,16 @@ def pair(folder: Path):
 
     return (ShaderSource.from_file(next(folder.glob("*.vert"))),
             ShaderSource.from_file(next(folder.glob("*.frag"))))
+
+
+@pytest.fixture(scope="session")
+def checked(checker):
+    """check(folder) -> CheckResult, each pair checked once per session."""
+    cache = {}
+
+    def check(folder: Path):
+        if folder not in cache:
+            cache[folder] = checker.check(*pair(folder))
+        return cache[folder]
+
+    return check

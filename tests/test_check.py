@@ -6,14 +6,14 @@ import tomllib
 
 import pytest
 
-from conftest import SHADERS, pair
+from conftest import SHADERS
 
 VARIANTS = sorted(p for p in (SHADERS / "variants").iterdir() if p.is_dir())
 MUTANTS = sorted(p for p in (SHADERS / "mutants").iterdir() if p.is_dir())
 
 
-def test_reference_solution_passes_every_case(checker):
-    result = checker.check(*pair(SHADERS / "reference"))
+def test_reference_solution_passes_every_case(checker, checked):
+    result = checked(SHADERS / "reference")
     assert result.passed and result.status == "passed", [c.failures for c in result.cases if not c.passed]
     assert len(result.cases) == len(checker.suite.cases) >= 30
     assert result.score == result.max_score == 20
@@ -24,8 +24,8 @@ def test_reference_solution_passes_every_case(checker):
 
 
 @pytest.mark.parametrize("folder", VARIANTS, ids=[p.name for p in VARIANTS])
-def test_correct_variant_gets_full_marks(checker, folder):
-    result = checker.check(*pair(folder))
+def test_correct_variant_gets_full_marks(checked, folder):
+    result = checked(folder)
     failing = {c.id: c.failures for c in result.cases if not c.passed}
     assert result.passed, (failing, [e.message for e in result.errors], result.interpretation)
     assert result.score == result.max_score
@@ -34,9 +34,9 @@ def test_correct_variant_gets_full_marks(checker, folder):
 
 
 @pytest.mark.parametrize("folder", MUTANTS, ids=[p.name for p in MUTANTS])
-def test_mutant_fails_with_its_diagnosis(checker, folder):
+def test_mutant_fails_with_its_diagnosis(checked, folder):
     meta = tomllib.loads((folder / "meta.toml").read_text())
-    result = checker.check(*pair(folder))
+    result = checked(folder)
     assert not result.passed and result.status == "failed"
     assert result.score < result.max_score
     diagnosis = result.main_diagnosis
@@ -48,8 +48,8 @@ def test_mutant_fails_with_its_diagnosis(checker, folder):
         assert error.file.endswith(f"task3.{meta['stage'][:4]}") and error.line == meta["line"]
 
 
-def test_one_mistake_costs_one_check(checker):
-    result = checker.check(*pair(SHADERS / "mutants" / "normal-matrix"))
+def test_one_mistake_costs_one_check(checked):
+    result = checked(SHADERS / "mutants" / "normal-matrix")
     failed = [c.id for c in result.checks if not c.passed]
     assert failed == ["normals"]
     assert result.score == result.max_score - 4
@@ -57,18 +57,36 @@ def test_one_mistake_costs_one_check(checker):
     assert set(normals.cases) <= {"nonuniform-scale-cube", "nonuniform-scale-icosahedron", "trs-composition"}
 
 
-def test_ambiguous_bindings_are_calibrated_and_reported(checker):
-    world = checker.check(*pair(SHADERS / "variants" / "normal-matrix-mat3-world"))
+def test_ambiguous_bindings_are_calibrated_and_reported(checked):
+    world = checked(SHADERS / "variants" / "normal-matrix-mat3-world")
     assert world.interpretation == {"normalMatrix": "world", "lightPos": "world"}
-    view = checker.check(*pair(SHADERS / "variants" / "modelview-viewspace-lightpos"))
+    view = checked(SHADERS / "variants" / "modelview-viewspace-lightpos")
     assert view.interpretation == {"lightPos": "view"}
     text = {b.name: b.interpretation for b in view.bindings}
     assert "view coordinates" in text["lightPos"] and "calibration" in text["lightPos"]
 
 
-def test_constant_colours_fit_one_scale_for_the_whole_submission(checker):
-    result = checker.check(*pair(SHADERS / "mutants" / "normalization"))
+def test_constant_colours_fit_one_scale_for_the_whole_submission(checked):
+    result = checked(SHADERS / "mutants" / "normalization")
     # the brightness changes with the model's scale, so cases differ from the one global fit
     ratios = {c.id: c.metrics["brightness_ratio"] for c in result.cases}
     assert ratios["uniform-scale-small"] > 1.5 * ratios["cube-basic"]
     assert not next(c for c in result.cases if c.id == "uniform-scale-small").passed
+
+
+def test_thresholds_sit_inside_the_measured_margins(checker, checked):
+    """benchmarks/thresholds.py's figures: every threshold between correct pairs and mistakes."""
+    import sys
+
+    from conftest import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from thresholds import collect, margins
+
+    rows = margins(checker.suite, *collect(checked))
+    names = {m.name for m in rows}
+    for check in ("transform", "normals", "lambert", "point-light"):
+        assert any(n.startswith(check + "/") for n in names), f"no measured margin for check {check}"
+    assert {"shading_tolerance", "radiometry", "explain_shading"} <= names
+    outside = [m for m in rows if not m.inside]
+    assert not outside, outside

@@ -1,0 +1,112 @@
+"""Measured margins behind the thresholds in reference_scenes/task3.toml.
+
+For every rubric check and metric: the worst figure over the correct pairs (they must pass),
+the best figure over the planted mistakes that check must catch (they must fail), the
+threshold in use and where it sits between them. Also the per-pixel shading tolerance, the
+radiometry tolerance and the diagnosis engine's "explained" thresholds.
+
+    python benchmarks/thresholds.py            # all variants and mutants, under a minute
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from harness.rubric import _cases_of, load_rubric  # noqa: E402
+from harness.source import ShaderSource  # noqa: E402
+
+GEOMETRY = {"matrix-order", "matrix-transposed", "projection-ignored", "view-ignored", "model-ignored",
+            "nothing-drawn"}
+
+
+@dataclass
+class Margin:
+    name: str  # check/metric or threshold key
+    threshold: float
+    worst_correct: float
+    best_mistake: float
+    mistake: str
+
+    @property
+    def inside(self) -> bool:
+        return self.worst_correct < self.threshold < self.best_mistake
+
+
+def pair(folder: Path):
+    return (ShaderSource.from_file(next(folder.glob("*.vert"))), ShaderSource.from_file(next(folder.glob("*.frag"))))
+
+
+def collect(check, shaders: Path = ROOT / "shaders"):
+    """check(folder) for every correct pair and labelled mistake: ({name: r}, {name: (code, r)})."""
+    variants = [shaders / "reference"] + sorted(p for p in (shaders / "variants").iterdir() if p.is_dir())
+    mutants = sorted(p for p in (shaders / "mutants").iterdir() if p.is_dir())
+    good = {p.name: check(p) for p in variants}
+    bad = {p.name: (tomllib.loads((p / "meta.toml").read_text())["code"], check(p)) for p in mutants}
+    return good, bad
+
+
+def _radiometry_error(r) -> float:
+    return float(np.max(np.abs(np.array(r.fitted_scale) / np.array(r.expected_scale) - 1)))
+
+
+def margins(suite, good: dict, bad: dict) -> list[Margin]:
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+    rows = []
+    for spec in load_rubric(suite)["check"]:
+        for metric in spec.get("metrics", []):
+            def worst(result):
+                return max((c.metrics.get(metric, 0.0) for c in _cases_of(spec, result)), default=0.0)
+            caught = [(worst(r), name) for name, (code, r) in bad.items() if code in spec.get("codes", []) and r.cases]
+            shown = [x for x in caught if x[0] > limits[metric]]  # the mistakes this metric catches
+            if shown:
+                high, name = min(shown)
+                rows.append(Margin(f"{spec['id']}/{metric}", limits[metric], max(worst(r) for r in good.values()),
+                                   high, name))
+    p99 = max(c.metrics.get("shading_p99", 0.0) for r in good.values() for c in r.cases)
+    if "per-vertex" in bad:
+        subtle = max(c.metrics.get("shading_p99", 0.0) for c in bad["per-vertex"][1].cases)
+        rows.append(Margin("shading_tolerance", limits["shading_tolerance"], p99, subtle, "per-vertex"))
+    rad = [_radiometry_error(r) for r in good.values() if r.expected_scale]
+    wrong = [(_radiometry_error(r), n) for n, (code, r) in bad.items() if code == "brightness-scale"]
+    if rad and wrong:
+        rows.append(Margin("radiometry", limits["radiometry"], max(rad), *min(wrong)))
+    explained = [(r.main_diagnosis.score, n, code) for n, (code, r) in bad.items()
+                 if r.main_diagnosis and r.main_diagnosis.code == code and r.main_diagnosis.score is not None
+                 and code not in {"brightness-scale", "unexplained"}]
+    unexplained = [(r.main_diagnosis.score, n) for n, (code, r) in bad.items()
+                   if code == "unexplained" and r.main_diagnosis.score is not None]
+    mine = [(s, n) for s, n, c in explained if c not in GEOMETRY]
+    if mine and unexplained:  # a lighting hypothesis that explains, against the closest that does not
+        rows.append(Margin("explain_shading", limits["explain_shading"], max(mine)[0], *min(unexplained)))
+    return rows
+
+
+def main() -> int:
+    from harness.check import Checker
+    from harness.scenes import load_suite
+
+    suite = load_suite()
+    checker = Checker(suite)
+    good, bad = collect(lambda folder: checker.check(*pair(folder)))
+    print(f"{len(good)} correct pairs, {len(bad)} planted mistakes, renderer {checker.renderer.renderer}\n")
+    print(f"{'check/metric or threshold':34s} {'worst correct':>13s} {'threshold':>10s} {'best mistake':>13s}  closest mistake")
+    for m in margins(suite, good, bad):
+        ratio = m.best_mistake / m.threshold if m.threshold else math.inf
+        where = "inside the margin" if m.inside else "OUTSIDE THE MARGIN"
+        print(f"{m.name:34s} {m.worst_correct:13.3g} {m.threshold:10.3g} {m.best_mistake:13.3g}  "
+              f"{m.mistake} ({ratio:.3g}x the threshold); {where}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
