@@ -15,18 +15,29 @@ from .reference import RefImage
 _K3 = np.ones((3, 3), np.uint8)
 
 
+def _u8(mask: np.ndarray) -> np.ndarray:
+    mask = np.ascontiguousarray(mask)
+    return mask.view(np.uint8) if mask.dtype == bool else mask.astype(np.uint8)
+
+
 def erode(mask: np.ndarray) -> np.ndarray:
-    return cv2.erode(mask.astype(np.uint8), _K3, borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
+    return cv2.erode(_u8(mask), _K3, borderType=cv2.BORDER_CONSTANT, borderValue=0).view(bool)
 
 
 def dilate(mask: np.ndarray) -> np.ndarray:
-    return cv2.dilate(mask.astype(np.uint8), _K3).astype(bool)
+    return cv2.dilate(_u8(mask), _K3).view(bool)
+
+
+def range_of(b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The [min, max] of each pixel's 3x3 neighbourhood (edges replicated)."""
+    b = np.ascontiguousarray(b)
+    return (cv2.erode(b, _K3, borderType=cv2.BORDER_REPLICATE),
+            cv2.dilate(b, _K3, borderType=cv2.BORDER_REPLICATE))
 
 
 def _range_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance from a to the [min, max] of b's 3x3 neighbourhood, per pixel and channel."""
-    lo = cv2.erode(b, _K3, borderType=cv2.BORDER_REPLICATE)
-    hi = cv2.dilate(b, _K3, borderType=cv2.BORDER_REPLICATE)
+    lo, hi = range_of(b)
     return np.maximum(np.maximum(lo - a, a - hi), 0.0)
 
 
@@ -37,6 +48,24 @@ def fuzzy_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum(_range_distance(a, b), _range_distance(b, a))
 
 
+def fuzzy_at(a, a_lo, a_hi, b, b_lo, b_hi) -> np.ndarray:
+    """:func:`fuzzy_difference` from values and 3x3 ranges already picked at some pixels."""
+    d = np.maximum(b_lo - a, a - b_hi)
+    np.maximum(d, a_lo - b, out=d)
+    np.maximum(d, b - a_hi, out=d)
+    return np.maximum(d, 0.0, out=d)
+
+
+def max_columns(x: np.ndarray) -> np.ndarray:
+    """x.max(axis=-1) for a few columns, without numpy's slow reduction over a short axis."""
+    if x.shape[-1] == 1:
+        return x[..., 0].copy()
+    out = np.maximum(x[..., 0], x[..., 1])
+    for c in range(2, x.shape[-1]):
+        np.maximum(out, x[..., c], out=out)
+    return out
+
+
 def coverage_mismatch(student: np.ndarray, reference: np.ndarray) -> float:
     """Pixels drawn outside the dilated reference or missing inside the eroded one, per reference pixel."""
     extra = student & ~dilate(reference)
@@ -44,9 +73,34 @@ def coverage_mismatch(student: np.ndarray, reference: np.ndarray) -> float:
     return float((extra.sum() + missing.sum()) / max(int(reference.sum()), 1))
 
 
+class _RefPrep:
+    """What the comparison needs of a reference, whatever the student: computed once per
+    reference (a batch worker keeps its references, so once per process)."""
+
+    __slots__ = ("eroded", "dilated_not", "count", "inner_count", "depth_lo", "depth_hi",
+                 "shade_lo", "shade_hi")
+
+    def __init__(self, ref: RefImage):
+        cov = ref.coverage
+        self.eroded = erode(cov)
+        self.dilated_not = ~dilate(cov)
+        self.count = int(np.count_nonzero(cov))
+        self.inner_count = int(np.count_nonzero(self.eroded))
+        self.depth_lo, self.depth_hi = range_of(np.asarray(ref.depth, np.float32))
+        self.shade_lo, self.shade_hi = range_of(np.asarray(ref.shade, np.float32))
+
+
+def _prep(ref: RefImage) -> _RefPrep:
+    p = ref.__dict__.get("_compare_prep")
+    if p is None or p[0] is not ref.shade or p[1] is not ref.depth or p[2] is not ref.coverage:
+        p = (ref.shade, ref.depth, ref.coverage, _RefPrep(ref))
+        ref.__dict__["_compare_prep"] = p
+    return p[3]
+
+
 def interior(student_coverage: np.ndarray, reference: RefImage) -> np.ndarray:
     """Pixels well inside both silhouettes: where depth and shading are compared."""
-    return erode(student_coverage) & erode(reference.coverage)
+    return erode(student_coverage) & _prep(reference).eroded
 
 
 def normalised(colour: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +121,10 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float) -> np.ndarray:
     norm = np.maximum(np.abs(y).max(axis=0), 1e-9)
 
     def residual(c):
-        return (np.abs(y - A @ c) / norm).max(axis=1)
+        r = y - A @ c
+        np.abs(r, out=r)
+        r /= norm
+        return max_columns(r)
 
     r = residual(coef)
     half = r <= np.median(r)
@@ -88,26 +145,73 @@ def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance:
     return robust_lstsq(shade[:, None], colour, tolerance)[0]
 
 
+class StudentImage:
+    """One render of the student's, with what every comparison of it needs computed once
+    (its eroded coverage, its 3x3 depth range and, per scale, its normalised colour and that
+    colour's 3x3 range), so comparing it with several references shares the work."""
+
+    def __init__(self, colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray):
+        self.colour, self.depth, self.coverage = colour, np.asarray(depth, np.float32), coverage
+        self._eroded = None
+        self._depth_range = None
+        self._norm: tuple | None = None
+
+    @property
+    def eroded(self) -> np.ndarray:
+        if self._eroded is None:
+            self._eroded = erode(self.coverage)
+        return self._eroded
+
+    @property
+    def depth_range(self):
+        if self._depth_range is None:
+            self._depth_range = range_of(self.depth)
+        return self._depth_range
+
+    def normalised(self, scale) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        key = np.asarray(scale, dtype=np.float64).tobytes()
+        if self._norm is None or self._norm[0] != key:
+            norm, _ = normalised(self.colour, scale)
+            lo, hi = range_of(norm) if norm.shape[-1] else (norm, norm)
+            self._norm = (key, norm, lo, hi)
+        return self._norm[1:]
+
+
 def case_metrics(colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray, ref: RefImage,
-                 scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
-    inner = interior(coverage, ref)
-    m: dict[str, float] = {"coverage_mismatch": coverage_mismatch(coverage, ref.coverage)}
-    ref_inner = int(erode(ref.coverage).sum())
+                 scale: np.ndarray, shading_tolerance: float,
+                 student: StudentImage | None = None) -> dict[str, float]:
+    """Coverage, depth and shading metrics of one render against one reference. Pass the
+    same ``student`` (a :class:`StudentImage` of colour, depth, coverage) to compare one
+    render with several references without repeating the work that does not depend on them."""
+    st = student if student is not None else StudentImage(colour, depth, coverage)
+    rp = _prep(ref)
+    cov = st.coverage
+    mismatch = np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov)
+    m: dict[str, float] = {"coverage_mismatch": float(mismatch / max(rp.count, 1))}
+    ref_inner = rp.inner_count
+    inner = st.eroded & rp.eroded
     if not inner.any():
         m.update(depth_p99=1.0 if ref_inner else 0.0, shading_bad_fraction=1.0 if ref_inner else 0.0,
                  shading_p99=1.0 if ref_inner else 0.0, brightness_ratio=0.0 if ref_inner else 1.0)
         return m
-    dd = fuzzy_difference(depth, ref.depth)[inner]
+    idx = np.flatnonzero(inner)
+    d_lo, d_hi = st.depth_range
+    ref_depth = np.asarray(ref.depth, np.float32)
+    dd = fuzzy_at(st.depth.ravel()[idx], d_lo.ravel()[idx], d_hi.ravel()[idx],
+                  ref_depth.ravel()[idx], rp.depth_lo.ravel()[idx], rp.depth_hi.ravel()[idx])
     m["depth_p99"] = float(np.percentile(dd, 99))
-    norm, live = normalised(colour, scale)
-    if norm.shape[-1] == 0:  # nothing lit in any channel
+    norm, n_lo, n_hi = st.normalised(scale)
+    nch = norm.shape[-1]
+    if nch == 0:  # nothing lit in any channel
         m.update(shading_bad_fraction=1.0, shading_p99=1.0, brightness_ratio=0.0)
         return m
-    shade = np.repeat(ref.shade[..., None], norm.shape[-1], axis=-1)
-    err = fuzzy_difference(norm, shade).max(axis=-1)[inner]
-    m["shading_bad_fraction"] = float((err > shading_tolerance).mean())
+    a = norm.reshape(-1, nch)[idx]
+    shade = np.asarray(ref.shade, np.float32).ravel()[idx]
+    err = max_columns(fuzzy_at(a, n_lo.reshape(-1, nch)[idx], n_hi.reshape(-1, nch)[idx], shade[:, None],
+                               rp.shade_lo.ravel()[idx][:, None], rp.shade_hi.ravel()[idx][:, None]))
+    m["shading_bad_fraction"] = float(np.count_nonzero(err > shading_tolerance) / err.size)
     m["shading_p99"] = float(np.percentile(err, 99))
-    r = ref.shade[inner].astype(np.float64)
-    s = norm[inner].mean(axis=-1).astype(np.float64)
+    r = ref.shade.ravel()[idx].astype(np.float64)
+    s = a.mean(axis=-1).astype(np.float64)
     m["brightness_ratio"] = float((s * r).sum() / max((r * r).sum(), 1e-12))
     return m
