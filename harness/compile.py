@@ -15,7 +15,7 @@ from .result import ErrorInfo
 from .source import ShaderSource
 
 DEFAULT_VERSION = "#version 330 core"
-_VERSION = re.compile(r"^\s*#\s*version\b.*$", re.M)
+_VERSION = re.compile(r"^[ \t]*#[ \t]*version\b.*$", re.M)
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C0000: ..."; others "ERROR: 0:12: ..."
 _MESSAGE = re.compile(r"(?:ERROR:\s*)?(\d+)[:(](\d+)\)?(?:\((\d+)\))?\s*:\s*(error|warning)?:?\s*(.*)", re.I)
 

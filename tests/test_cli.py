@@ -1,0 +1,101 @@
+"""`harness check` as a user runs it: exit codes, JSON, messages naming file and line."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT, SHADERS
+
+REF = [str(SHADERS / "reference" / "task3.vert"), str(SHADERS / "reference" / "task3.frag")]
+
+
+def harness(*args, env=None, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "harness", *args], capture_output=True, text=True,
+                          cwd=cwd, env={**os.environ, **(env or {})}, timeout=300)
+
+
+def test_reference_exits_0_with_json_document():
+    p = harness("check", *REF, "--json")
+    assert p.returncode == 0, p.stderr
+    doc = json.loads(p.stdout)
+    assert doc["passed"] is True and doc["status"] == "passed"
+    assert doc["renderer"] and doc["score"] == doc["max_score"] == 20
+    roles = {b["role"]: b for b in doc["bindings"]}
+    assert roles["model"]["name"] == "model" and roles["light_position"]["interpretation"]
+    assert {"id", "passed", "metrics"} <= set(doc["cases"][0]) and len(doc["cases"]) >= 30
+    assert doc["errors"] == []
+    check = doc["checks"][0]
+    assert {"id", "title", "passed", "points", "max_points", "diagnosis"} <= set(check)
+
+
+def test_compile_error_exits_1_naming_the_students_line(tmp_path):
+    frag = (SHADERS / "reference" / "task3.frag").read_text().splitlines()
+    line = next(i for i, t in enumerate(frag) if "fragColor =" in t)
+    frag[line] = frag[line].rstrip().rstrip(";")  # drop the semicolon
+    bad = tmp_path / "broken.frag"
+    bad.write_text("\n".join(frag) + "\n")
+    p = harness("check", REF[0], str(bad), "--json")
+    assert p.returncode == 1
+    doc = json.loads(p.stdout)
+    err = doc["errors"][0]
+    assert err["kind"] == "compile-error" and err["file"].endswith("broken.frag")
+    assert err["line"] in (line + 1, line + 2)  # the line itself, or the next where the parser notices
+    text = harness("check", REF[0], str(bad)).stdout
+    assert f"broken.frag:{err['line']}" in text and "compile-error" in text and "hint:" in text
+
+
+def test_mutant_exits_1_with_diagnosis_and_hint_in_text():
+    m = SHADERS / "mutants" / "light-directional"
+    p = harness("check", str(m / "task3.vert"), str(m / "task3.frag"))
+    assert p.returncode == 1
+    assert "[light-directional]" in p.stdout and "hint:" in p.stdout and "Verdict: FAIL" in p.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["check", "no-such.vert", REF[1]], "no such file"),
+    (["check", *REF, "--suite", "missing.toml"], "scene file not found"),
+    (["check", *REF, "--frobnicate"], "unrecognized arguments"),
+    (["check", *REF, "--bindings", str(SHADERS / "reference" / "task3.frag")], "not valid TOML"),
+])
+def test_usage_problems_exit_2(args, message, tmp_path):
+    gs = tmp_path / "results.json"
+    p = harness(*args, "--gradescope", str(gs)) if "--frobnicate" not in args else harness(*args)
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    assert message in p.stderr
+    if "--frobnicate" not in args:  # Gradescope still gets a results.json that blames the harness
+        doc = json.loads(gs.read_text())
+        assert doc["score"] == 0 and "not your fault" in doc["output"].lower()
+
+
+def test_unreadable_scene_file_names_file_and_case(tmp_path):
+    bad = tmp_path / "suite.toml"
+    bad.write_text((ROOT / "reference_scenes" / "task3.toml").read_text().replace(
+        'solid = "tetrahedron"\ninstance = [{ transform = [{ rotate_y = 20 }', 'solid = "sphere"\ninstance = [{ transform = [{ rotate_y = 20 }', 1))
+    p = harness("check", *REF, "--suite", str(bad))
+    assert p.returncode == 2
+    assert "suite.toml" in p.stderr and "tetrahedron-basic" in p.stderr and "sphere" in p.stderr
+
+
+def test_harness_failure_is_exit_3_not_a_student_failure(tmp_path):
+    blocker = tmp_path / "cache"
+    blocker.write_text("a file where the reference cache folder should be")
+    p = harness("check", *REF, "--json", env={"HARNESS_CACHE_DIR": str(blocker)})
+    assert p.returncode == 3, (p.stdout[-2000:], p.stderr[-2000:])
+    assert "not the submission's fault" in p.stderr or json.loads(p.stdout)["status"] == "error"
+
+
+def test_bindings_file_overrides_names(tmp_path):
+    m = SHADERS / "mutants" / "binding"
+    bindings = tmp_path / "b.toml"
+    bindings.write_text('[bindings]\na = "model"\nb = "view"\nc = "projection"\n')
+    plain = harness("check", str(m / "task3.vert"), str(m / "task3.frag"))
+    assert plain.returncode == 1 and "cannot tell which matrix is which" in plain.stdout
+    assert "a (mat4)" in plain.stdout and "bindings" in plain.stdout
+    fixed = harness("check", str(m / "task3.vert"), str(m / "task3.frag"), "--bindings", str(bindings), "--json")
+    assert fixed.returncode == 0, fixed.stdout[-3000:]
+    doc = json.loads(fixed.stdout)
+    assert {b["name"]: b["role"] for b in doc["bindings"]}["c"] == "projection"
