@@ -6,7 +6,7 @@ import tomllib
 
 import pytest
 
-from conftest import SHADERS
+from conftest import SHADERS, pair
 
 VARIANTS = sorted(p for p in (SHADERS / "variants").iterdir() if p.is_dir())
 MUTANTS = sorted(p for p in (SHADERS / "mutants").iterdir() if p.is_dir())
@@ -90,3 +90,23 @@ def test_thresholds_sit_inside_the_measured_margins(checker, checked):
     assert {"shading_tolerance", "radiometry", "explain_shading"} <= names
     outside = [m for m in rows if not m.inside]
     assert not outside, outside
+
+
+def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suite, tmp_path, monkeypatch):
+    """Break eq. (4) in the harness (aspect ratio inverted): the student's render and the
+    analytic reference both use it, pyrender (its own camera, its own process) does not."""
+    import dataclasses
+
+    from harness import transforms
+    from harness.check import Checker
+
+    monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
+    good = transforms.perspective
+    monkeypatch.setattr(transforms, "perspective", lambda fov, aspect, n, f: good(fov, 1 / aspect, n, f))
+    small = dataclasses.replace(suite, cases=[suite.case(c) for c in
+                                              ("landscape-320x240", "offaxis-camera", "seed-example")])
+    result = Checker(small, renderer).check(*pair(SHADERS / "reference"))
+    assert result.status == "error" and not result.passed
+    harness_errors = [e for e in result.errors if e.kind == "harness"]
+    assert harness_errors and "landscape-320x240" in harness_errors[0].message
+    assert "references disagree" in harness_errors[0].message

@@ -99,3 +99,18 @@ def test_bindings_file_overrides_names(tmp_path):
     assert fixed.returncode == 0, fixed.stdout[-3000:]
     doc = json.loads(fixed.stdout)
     assert {b["name"]: b["role"] for b in doc["bindings"]}["c"] == "projection"
+
+
+def test_second_check_reuses_the_reference_cache_and_a_corrupt_file_is_redone(tmp_path):
+    env = {"HARNESS_CACHE_DIR": str(tmp_path / "cache")}
+    assert harness("check", *REF, env=env).returncode == 0
+    files = sorted((tmp_path / "cache").rglob("*.exr"))
+    assert len(files) == 2 * 40  # analytic and pyrender, every render of the suite
+    stamps = {f: f.stat().st_mtime_ns for f in files}
+    assert harness("check", *REF, env=env).returncode == 0
+    assert {f: f.stat().st_mtime_ns for f in files} == stamps  # nothing rendered again
+    victim = files[3]
+    victim.write_bytes(victim.read_bytes()[:200])  # truncated
+    assert harness("check", *REF, env=env).returncode == 0
+    changed = [f for f in files if f.stat().st_mtime_ns != stamps[f]]
+    assert changed == [victim]
