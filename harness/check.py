@@ -14,7 +14,7 @@ import numpy as np
 
 from . import __version__
 from .binding import Binding, assign_roles, describe
-from .compare import case_metrics, fit_scale, interior
+from .compare import StudentImage, case_metrics, fit_scale, interior
 from .compile import BuildError, build_program
 from .introspect import inputs_of
 from .reference import RefImage
@@ -84,12 +84,13 @@ class Checker:
         for combo in combos:
             chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
             images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
+            students = [StudentImage(im.colour, im.depth, im.coverage) for im in images]
             pairs = [(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
-                     for c, im in zip(cases, images)]
+                     for c, im, st in zip(cases, images, students)]
             k = fit_scale(pairs)
             err = 0.0
-            for c, im in zip(cases, images):
-                m = case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02)
+            for c, im, st in zip(cases, images, students):
+                m = case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02, student=st)
                 err += m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
             if err < best_err - 1e-6:  # ties keep the earlier (default) interpretation
                 best, best_err = combo, err
@@ -196,6 +197,8 @@ class Checker:
                refs: dict[str, dict[str, RefImage]], keep_images: bool) -> None:
         suite = self.suite
         primary = refs["analytic"]
+        students = {c.id: StudentImage(images[c.id].colour, images[c.id].depth, images[c.id].coverage)
+                    for c in suite.cases}  # shared by the comparisons with every reference
         # one scale for the whole submission: its constants are the same in every case
         k = fit_scale([(images[c.id].colour, primary[c.id].shade, interior(images[c.id].coverage, primary[c.id]))
                        for c in suite.cases])
@@ -211,7 +214,7 @@ class Checker:
             im = images[c.id]
             per_source = {}
             for source, table in refs.items():
-                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol)
+                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol, student=students[c.id])
                 per_source[source] = (m, [f"{key} {m[key]:.4g} > {lim:.4g}" for key, lim in limits.items()
                                           if m[key] > lim])
             metrics, failures = per_source["analytic"]

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import os
 import statistics
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
+from .atomic import atomic_path, atomic_write
 from .report_html import (BASE_CSS, CSP, clean, esc, fmt_points, is_harness_problem, page,
                           verdict)
 from .result import CheckResult
@@ -103,22 +103,6 @@ footer { margin-top: 28px; font-size: .85rem; color: var(--muted); }
 """
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 def safe_href(link: str | None) -> str | None:
     """A relative link, percent-encoded so it can neither carry a scheme nor leave the page."""
     if not link:
@@ -164,13 +148,9 @@ def _histogram_png(entries: list[IndexEntry], path: Path) -> str:
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     fig.tight_layout()
-    fig.savefig(_tmp_for(path), format="png")
-    os.replace(_tmp_for(path), path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
     return f"{ASSETS}/{path.name}"
-
-
-def _tmp_for(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp")
 
 
 def check_failure_rates(entries: list[IndexEntry]) -> list[tuple[str, str, int, int]]:
@@ -215,8 +195,8 @@ def _failure_png(rates: list[tuple[str, str, int, int]], path: Path) -> str:
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     fig.tight_layout()
-    fig.savefig(_tmp_for(path), format="png")
-    os.replace(_tmp_for(path), path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
     return f"{ASSETS}/{path.name}"
 
 
@@ -251,7 +231,7 @@ def write_class_index(entries: list[IndexEntry], out_dir: str | Path) -> Path:
     out_dir = Path(out_dir)
     assets = out_dir / ASSETS
     assets.mkdir(parents=True, exist_ok=True)
-    _atomic_write(assets / "sort.js", SORT_JS.encode())
+    atomic_write(assets / "sort.js", SORT_JS.encode())
     hist = _histogram_png(entries, assets / "histogram.png")
     rates = check_failure_rates(entries)
     fails = _failure_png(rates, assets / "check-failures.png")
@@ -328,5 +308,5 @@ def write_class_index(entries: list[IndexEntry], out_dir: str | Path) -> Path:
     head_extra = f'<script src="{ASSETS}/sort.js" defer></script>\n'
     html_text = page("Class results — shader-harness", body, INDEX_CSS, head_extra, csp=INDEX_CSP)
     index = out_dir / "index.html"
-    _atomic_write(index, html_text.encode("utf-8"))
+    atomic_write(index, html_text.encode("utf-8"))
     return index

@@ -15,17 +15,19 @@ from .reference import RefImage
 _K3 = np.ones((3, 3), np.uint8)
 
 
-def _u8(mask: np.ndarray) -> np.ndarray:
-    mask = np.ascontiguousarray(mask)
-    return mask.view(np.uint8) if mask.dtype == bool else mask.astype(np.uint8)
+def _morph(op, mask: np.ndarray, **kw) -> np.ndarray:
+    mask = np.asarray(mask)
+    if mask.dtype == bool:  # 0/1 bytes: no conversions either way
+        return op(np.ascontiguousarray(mask).view(np.uint8), _K3, **kw).view(bool)
+    return op(mask.astype(np.uint8), _K3, **kw).astype(bool)
 
 
 def erode(mask: np.ndarray) -> np.ndarray:
-    return cv2.erode(_u8(mask), _K3, borderType=cv2.BORDER_CONSTANT, borderValue=0).view(bool)
+    return _morph(cv2.erode, mask, borderType=cv2.BORDER_CONSTANT, borderValue=0)
 
 
 def dilate(mask: np.ndarray) -> np.ndarray:
-    return cv2.dilate(_u8(mask), _K3).view(bool)
+    return _morph(cv2.dilate, mask)
 
 
 def range_of(b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -15,31 +15,15 @@ import json
 import math
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from .atomic import atomic_write
 from .result import CRASHED, ERROR, TIMEOUT, CheckResult
 
 HARNESS_PROBLEM = "harness error — not your fault, tell your TA"
 VISIBILITY = "visible"
 STDOUT_VISIBILITY = "hidden"
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def _num(v: Any) -> float:
@@ -155,5 +139,5 @@ def write_results_json(result: CheckResult | None, path: str | Path, error: str 
                                   f"{type(ex).__name__}: {ex}")
     path = Path(path)
     data = json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False).encode("utf-8") + b"\n"
-    _atomic_write(path, data)
+    atomic_write(path, data)
     return path

@@ -12,12 +12,11 @@ one testcase per case, or a single testcase that describes the error. The counts
 """
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from .atomic import atomic_write
 from .result import CRASHED, ERROR, TIMEOUT, CheckResult, ErrorInfo
 
 _BAD_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
@@ -29,23 +28,6 @@ def xml_text(s: object) -> str:
     """Text that XML 1.0 can hold: ANSI codes dropped, other forbidden characters replaced."""
     t = "" if s is None else str(s)
     return _BAD_XML.sub("\ufffd", _ANSI.sub("", t))
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def _error_text(errors: list[ErrorInfo]) -> str:
@@ -195,5 +177,5 @@ def write_junit(results: list[tuple[str, CheckResult]], path: str | Path) -> Pat
     ET.indent(root)
     data = ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n"
     path = Path(path)
-    _atomic_write(path, data)
+    atomic_write(path, data)
     return path
