@@ -34,6 +34,16 @@ class Rendered:
     image: Image
 
 
+def _failure_text(metric: str, value: float, limit: float) -> str:
+    """A failed metric in words a student can act on."""
+    if metric == "coverage_mismatch":
+        return (f"silhouette differs: {value:.1%} of the object's pixels are missing or extra "
+                f"(allowed {limit:.1%})")
+    if metric == "depth_p99":
+        return f"depth differs by up to {value:.3g} (allowed {limit:.3g}): check the projection, eq. (4)"
+    return f"{value:.1%} of the object's pixels are shaded differently from eq. (7) (allowed {limit:.1%})"
+
+
 class Checker:
     def __init__(self, suite: Suite, renderer: Renderer | None = None,
                  reference_sources=("analytic", "pyrender")):
@@ -215,7 +225,7 @@ class Checker:
             per_source = {}
             for source, table in refs.items():
                 m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol, student=students[c.id])
-                per_source[source] = (m, [f"{key} {m[key]:.4g} > {lim:.4g}" for key, lim in limits.items()
+                per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])
             metrics, failures = per_source["analytic"]
             # a case fails only where the student disagrees with every reference

@@ -17,7 +17,8 @@ def source_context(src: ShaderSource | None, file: str | None, line: int | None,
 
 
 def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | None,
-                 fragment: ShaderSource | None, out=sys.stdout) -> None:
+                 fragment: ShaderSource | None, out=sys.stdout, verbose: bool = False,
+                 report: str | None = None) -> None:
     w = out.write
     w(f"shader-harness {result.harness_version} | {result.renderer} | suite {result.suite.get('name', '?')}"
       f" ({len(result.cases)} renders)\n")
@@ -44,13 +45,12 @@ def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | N
             w(f" (expected {result.expected_scale} for the c_d and E_L the harness set)")
         w("\n")
     if result.cases:
-        w(f"\nCases{'':29s}coverage   depth      shading\n")
-        for c in sorted(result.cases, key=lambda c: c.passed):
-            m = c.metrics
-            w(f"  {'PASS' if c.passed else 'FAIL'} {c.id:28s} {m.get('coverage_mismatch', 0):8.4f}  "
-              f"{m.get('depth_p99', 0):9.2e}  {m.get('shading_bad_fraction', 0):8.4f}\n")
-            if not c.passed:
-                w(f"       {c.purpose}\n       {'; '.join(c.failures)}\n")
+        failing = [c for c in result.cases if not c.passed]
+        w(f"\nCases: {len(result.cases) - len(failing)} of {len(result.cases)} pass\n")
+        for c in (result.cases if verbose else failing):
+            w(f"  {'PASS' if c.passed else 'FAIL'} {c.id:28s} {c.purpose}\n")
+            for f in c.failures:
+                w(f"       {f}\n")
     if result.checks:
         w("\nRubric\n")
         for ch in result.checks:
@@ -71,3 +71,7 @@ def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | N
         verdict = "PASS" if result.passed else "FAIL"
     score = f", score {result.score:g}/{result.max_score:g}" if result.max_score else ""
     w(f"\nVerdict: {verdict} ({n_pass}/{len(result.cases)} cases passed{score})\n")
+    if report:
+        w(f"Report with pictures: {report}/index.html\n")
+    elif not result.passed and result.cases:
+        w("For pictures of each case, add --report DIR and open DIR/index.html\n")

@@ -64,7 +64,7 @@ jobs:
         # problems as <error>, wrong results as <failure>.
         run: |
           set +e
-          harness grade "$SUBMISSIONS" --out reports --junit reports/junit.xml --jobs 2
+          harness grade "$SUBMISSIONS" --out reports --jobs 2   # writes reports/junit.xml too
           rc=$?
           echo "harness grade exited with $rc"
           if [ "$rc" -ge 2 ]; then exit "$rc"; fi

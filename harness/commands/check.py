@@ -18,6 +18,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="+", metavar="PATH",
                    help="VERT FRAG, or one submission (a ZIP archive or a folder) found as `harness grade` finds it")
     p.add_argument("--json", action="store_true", help="print the result as one JSON document on stdout")
+    p.add_argument("-v", "--verbose", action="store_true", help="list every case, not only the failing ones")
     p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
     p.add_argument("--bindings", default=None, help="TOML file with a [bindings] table: input name -> role")
     p.add_argument("--report", metavar="DIR", help="write an HTML report (index.html and images) into DIR")
@@ -103,7 +104,7 @@ def _run(args) -> int:
     else:
         from ..textreport import print_result
 
-        print_result(result, notes, vertex, fragment)
+        print_result(result, notes, vertex, fragment, verbose=args.verbose, report=args.report)
     if result.status == ERROR:
         return EXIT_INTERNAL
     return EXIT_PASS if result.passed else EXIT_FAIL
