@@ -159,6 +159,9 @@ def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
         role = SPAN.get((min(src), max(dst))) if src and dst else None
         if role:
             return Role(("inverse_" if inverse else "") + role, note="name: from-to spaces")
+    if set(words) - {"matrix", "mat", "transform"} <= {"camera", "cam", "eye"} and set(words) & {"camera", "cam", "eye"}:
+        # "camera" means the view matrix in some courses, projection times view in others
+        return Role("matrix", ("view", "viewprojection"), "name: view or view-projection, decided by calibration")
     comps = frozenset(_spaces(words))
     role = MATRIX_ROLES.get(comps)
     if role:
@@ -243,14 +246,16 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -
         else:
             r = _vector_role(parts, inp)
         roles[inp.name] = r or Role("zero", note="not recognised: fed zeros")
-    has_matrix = any(r.role in MATRIX_CANDIDATES for r in roles.values())
-    if len(unknown_mats) == 1 and not has_matrix:
-        roles[unknown_mats[0].name] = Role("matrix", MATRIX_CANDIDATES, "the only matrix: decided by calibration")
+    has_matrix = any(r.role in MATRIX_CANDIDATES or r.role == "matrix" for r in roles.values())
+    if len(unknown_mats) == 1:
+        # one matrix the name does not explain: calibration tries what it could be
+        extra = ("normal_matrix/world", "normal_matrix/view", "identity") if has_matrix else ()
+        roles[unknown_mats[0].name] = Role("matrix", MATRIX_CANDIDATES + extra,
+                                           "name not recognised: meaning decided by calibration")
     elif unknown_mats:
         for m in unknown_mats:
             roles[m.name] = Role("identity", note="not recognised: fed the identity")
-        if not has_matrix or len(unknown_mats) > 1:
-            problems.append(
+        problems.append(
                 "cannot tell which matrix is which: " + ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
                 + "; name them model/view/projection (or MVP, modelView, ...), or map them in a bindings file")
     ordered = [i for i in inputs]
@@ -327,8 +332,8 @@ def _matrix(frame: Frame, role: str) -> np.ndarray:
 
 def role_value(role: str, interp: str, frame: Frame) -> np.ndarray | float | None:
     """The value the harness gives an input of this role; None: leave at zero."""
-    if role == "matrix":
-        role = interp
+    if role == "matrix":  # a calibrated guess: "view", "normal_matrix/world", ...
+        role, _, interp = interp.partition("/")
     if role.removeprefix("inverse_") in MATRIX_CANDIDATES:
         return _matrix(frame, role)
     if role == "identity":
@@ -380,7 +385,8 @@ DESCRIPTIONS = {
 def describe(role: Role, interp: str) -> str:
     text = DESCRIPTIONS.get((role.role, interp), "")
     if role.role == "matrix":
-        text = f"taken as the {interp} matrix"
+        base, _, space = interp.partition("/")
+        text = DESCRIPTIONS.get((base, space)) or f"taken as the {interp} matrix"
     if len(role.interpretations) > 1:
         text += " (chosen by calibration)"
     return text or role.note

@@ -6,6 +6,7 @@ batch worker pays for them once.
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from dataclasses import dataclass
 from functools import cached_property
@@ -78,7 +79,10 @@ class Checker:
         return assign_roles(inputs_of(prog), bindings)
 
     def _calibrate(self, prog, binding: Binding) -> None:
-        """Choose interpretations for ambiguous roles by the renders that match eq. (7) best."""
+        """Choose interpretations for ambiguous roles by the renders that match eq. (7) best.
+
+        Few combinations are tried exhaustively; many (an unnamed matrix besides two ambiguous
+        points) by coordinate descent, one group at a time, until nothing improves."""
         names = binding.ambiguous()
         if not names:
             return
@@ -87,23 +91,40 @@ class Checker:
         groups = [points] if points else []
         groups += [[n] for n in names if n not in points]
         options = [binding.roles[g[0]].interpretations for g in groups]
-        combos = list(itertools.islice(itertools.product(*options), MAX_CALIBRATION_COMBINATIONS))
         refs = self.references("analytic")
         cases = [self.suite.case(c) for c in self.suite.calibration]
-        best, best_err = combos[0], np.inf
-        for combo in combos:
-            chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
-            images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
-            students = [StudentImage(im.colour, im.depth, im.coverage) for im in images]
-            pairs = [(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
-                     for c, im, st in zip(cases, images, students)]
-            k = fit_scale(pairs)
-            err = 0.0
-            for c, im, st in zip(cases, images, students):
-                m = case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02, student=st)
-                err += m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
-            if err < best_err - 1e-6:  # ties keep the earlier (default) interpretation
-                best, best_err = combo, err
+        memo: dict[tuple, float] = {}
+
+        def error(combo: tuple) -> float:
+            if combo not in memo:
+                chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
+                images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
+                k = fit_scale([(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
+                               for c, im in zip(cases, images)])
+                memo[combo] = sum(
+                    m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
+                    for m in (case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02,
+                                           student=StudentImage(im.colour, im.depth, im.coverage))
+                              for c, im in zip(cases, images)))
+            return memo[combo]
+
+        def better(a: tuple, b: tuple) -> bool:  # ties keep the earlier (default) interpretation
+            return error(a) < error(b) - 1e-6
+
+        best = tuple(o[0] for o in options)
+        if math.prod(len(o) for o in options) <= MAX_CALIBRATION_COMBINATIONS // 4:
+            for combo in itertools.product(*options):
+                if better(combo, best):
+                    best = combo
+        else:
+            improved = True
+            while improved:
+                improved = False
+                for i, opts in enumerate(options):
+                    for choice in opts:
+                        trial = best[:i] + (choice,) + best[i + 1:]
+                        if better(trial, best):
+                            best, improved = trial, True
         binding.chosen.update({n: choice for g, choice in zip(groups, best) for n in g})
 
     def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
@@ -163,6 +184,8 @@ class Checker:
             role = binding.roles[b.name]
             interp = binding.interpretation(b.name)
             b.interpretation = describe(role, interp)
+            if role.role == "matrix":  # a calibrated guess: show what it was taken as
+                b.role = interp.replace("/", ":")
             if len(role.interpretations) > 1:
                 result.interpretation[b.name] = interp
         result.timings["calibration"] = time.perf_counter() - t

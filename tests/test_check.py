@@ -104,7 +104,7 @@ def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suit
     good = transforms.perspective
     monkeypatch.setattr(transforms, "perspective", lambda fov, aspect, n, f: good(fov, 1 / aspect, n, f))
     small = dataclasses.replace(suite, cases=[suite.case(c) for c in
-                                              ("landscape-320x240", "offaxis-camera", "seed-example")])
+                                              ("landscape-320x240", *suite.calibration)])
     result = Checker(small, renderer).check(*pair(SHADERS / "reference"))
     assert result.status == "error" and not result.passed
     harness_errors = [e for e in result.errors if e.kind == "harness"]
