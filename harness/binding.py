@@ -176,6 +176,8 @@ def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
     if t in ("float", "int") and inp.array_size == 1:
         if ws & {"pi"}:
             return Role("pi", note="name")
+        if ws & {"shininess", "gloss", "ambient", "specular", "spec"}:
+            return Role("zero", note="not part of eq. (7): fed zero")
         if ws & {"time", "t", "elapsed", "seconds", "frame", "angle"}:
             return Role("zero", note="time: the harness animates through the model matrix, fed 0")
         if "aspect" in ws:
@@ -193,11 +195,14 @@ def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
         return None
     if t not in ("vec3", "vec4"):
         return None
+    if ws & {"ambient", "specular", "spec", "emissive", "emission"}:
+        # not part of eq. (7): zero, as a Lambert-only application would set it
+        return Role("zero", note="not part of eq. (7): fed zero")
     light = bool(ws & {"light", "lamp", "lights"}) or words[:1] == ["l"] and len(words) > 1
     if light:
         if ws & {"dir", "direction", "vector", "vec"}:
             return Role("light_direction", ("world", "view"), "name: a directional light")
-        if ws & LIGHT_COLOUR_WORDS:
+        if ws & (LIGHT_COLOUR_WORDS | {"diffuse"}):
             return Role("light_colour", note="name: E_L")
         if ws & POSITION_WORDS or len(ws - {"light", "lamp", "lights", "world", "view", "eye", "u"}) == 0:
             if ws & {"view", "eye", "camera", "cam"}:

@@ -112,3 +112,18 @@ def test_values_follow_the_interpretation():
     np.testing.assert_allclose(role_value("light_position", "view", f)[:3], 0)
     np.testing.assert_allclose(role_value("light_position", "world", f)[:3], [0, 0, 5])
     np.testing.assert_allclose(role_value("mvp", "", f), f.P @ V @ M)
+
+
+@pytest.mark.parametrize("name, t, role", [
+    ("light.diffuse", "vec3", "light_colour"), ("material.diffuse", "vec3", "diffuse_colour"),
+    ("light.ambient", "vec3", "zero"), ("material.specular", "vec3", "zero"), ("shininess", "float", "zero"),
+    ("uNMatrix", "mat3", "normal_matrix"), ("uMVMatrix", "mat4", "modelview"), ("uPMatrix", "mat4", "projection"),
+    ("modelViewProjectionMatrix", "mat4", "mvp"), ("lightPosition_worldspace", "vec3", "light_position"),
+])
+def test_more_course_and_tutorial_names(name, t, role):
+    assert assign_roles([a("aVertexPosition"), u("MVP"), u(name, t)]).roles[name].role == role
+
+
+def test_camera_named_matrix_is_calibrated_between_view_and_view_projection():
+    r = assign_roles([a("vert"), u("model"), u("camera")]).roles["camera"]
+    assert r.role == "matrix" and set(r.interpretations) == {"view", "viewprojection"}
