@@ -230,8 +230,6 @@ class Checker:
                refs: dict[str, dict[str, RefImage]], keep_images: bool) -> None:
         suite = self.suite
         primary = refs["analytic"]
-        students = {c.id: StudentImage(images[c.id].colour, images[c.id].depth, images[c.id].coverage)
-                    for c in suite.cases}  # shared by the comparisons with every reference
         # one scale for the whole submission: its constants are the same in every case
         k = fit_scale([(images[c.id].colour, primary[c.id].shade, interior(images[c.id].coverage, primary[c.id]))
                        for c in suite.cases])
@@ -245,9 +243,10 @@ class Checker:
         all_ok = True
         for c in suite.cases:
             im = images[c.id]
+            student = StudentImage(im.colour, im.depth, im.coverage)  # shared by every reference
             per_source = {}
             for source, table in refs.items():
-                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol, student=students[c.id])
+                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol, student=student)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])
             metrics, failures = per_source["analytic"]

@@ -114,27 +114,63 @@ def normalised(colour: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.nd
     return (colour[..., live] / scale[live]).astype(np.float32), live
 
 
-def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float) -> np.ndarray:
+def _lstsq(A: np.ndarray, y: np.ndarray, fast: bool) -> np.ndarray:
+    """Least squares; ``fast``: through the normal equations when A is narrow and well
+    conditioned (its condition number below 1e4, so the coefficients agree with the SVD
+    solution to about 1e-8), else numpy's SVD solver."""
+    if fast and A.shape[1] <= 4 and len(A) > 4 * A.shape[1]:
+        AtA = A.T @ A
+        if np.isfinite(AtA).all():
+            w = np.linalg.eigvalsh(AtA)
+            if w[0] > 1e-8 * w[-1] > 0:
+                return np.linalg.solve(AtA, A.T @ y)
+    return np.linalg.lstsq(A, y, rcond=None)[0]
+
+
+def _median(x: np.ndarray) -> float:
+    """np.median of a 1-D array (the same value), through one partition instead of numpy's
+    several (about 7x faster on 150,000 residuals)."""
+    n = x.size
+    if n == 0 or np.isnan(x).any():
+        return np.median(x)
+    k = n // 2
+    if n % 2:
+        return np.partition(x, k)[k]
+    part = np.partition(x, (k - 1, k))
+    return (part[k - 1] + part[k]) / 2
+
+
+def _abs_max_columns(y: np.ndarray) -> np.ndarray:
+    """np.abs(y).max(axis=0) of an (N, k) array, column by column (the same values)."""
+    if y.ndim != 2 or not len(y):
+        return np.abs(y).max(axis=0)
+    return np.array([max(y[:, j].max(), -y[:, j].min()) for j in range(y.shape[1])], dtype=y.dtype)
+
+
+def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = False) -> np.ndarray:
     """Least squares that a minority of wrong pixels cannot bias (a non-uniform scale the
     student gets wrong must not shift the scale of the cases they get right): refit on the
     better half, then on every pixel that fit explains to within ``tolerance`` of the
-    brightest colour."""
-    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
-    norm = np.maximum(np.abs(y).max(axis=0), 1e-9)
+    brightest colour. ``fast`` solves the normal equations where that is accurate (see
+    :func:`_lstsq`): for ranking hypotheses, not for the verdict's scale."""
+    coef = _lstsq(A, y, fast)
+    norm = np.maximum(_abs_max_columns(y), 1e-9)
+    buf = np.empty(np.broadcast_shapes(y.shape, (len(A), coef.shape[-1]) if coef.ndim > 1 else (len(A),)),
+                   np.result_type(A, y, coef))
 
     def residual(c):
-        r = y - A @ c
+        r = np.subtract(y, A @ c, out=buf)
         np.abs(r, out=r)
         r /= norm
-        return max_columns(r)
+        return max_columns(r) if r.ndim > 1 else r.copy()
 
     r = residual(coef)
-    half = r <= np.median(r)
+    half = r <= _median(r)
     if half.sum() >= A.shape[1]:
-        coef, *_ = np.linalg.lstsq(A[half], y[half], rcond=None)
+        coef = _lstsq(A[half], y[half], fast)
     keep = residual(coef) <= tolerance
     if keep.sum() >= max(A.shape[1], 0.3 * len(y)):
-        coef, *_ = np.linalg.lstsq(A[keep], y[keep], rcond=None)
+        coef = _lstsq(A[keep], y[keep], fast)
     return coef
 
 
@@ -148,15 +184,17 @@ def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance:
 
 
 class StudentImage:
-    """One render of the student's, with what every comparison of it needs computed once
-    (its eroded coverage, its 3x3 depth range and, per scale, its normalised colour and that
-    colour's 3x3 range), so comparing it with several references shares the work."""
+    """One render of the student's, with what every comparison of it needs computed once:
+    its eroded coverage, the 3x3 range of its depth and of each colour channel. Comparing it
+    with several references (or at several scales) shares that work, and the colour is
+    normalised only at the pixels compared: x -> float32(x / k) is monotonic, so the 3x3
+    range of the normalised colour is the normalised 3x3 range (bounds swapped for k < 0)."""
 
     def __init__(self, colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray):
         self.colour, self.depth, self.coverage = colour, np.asarray(depth, np.float32), coverage
         self._eroded = None
         self._depth_range = None
-        self._norm: tuple | None = None
+        self._channels = None
 
     @property
     def eroded(self) -> np.ndarray:
@@ -167,16 +205,24 @@ class StudentImage:
     @property
     def depth_range(self):
         if self._depth_range is None:
-            self._depth_range = range_of(self.depth)
+            self._depth_range = tuple(x.ravel() for x in range_of(self.depth))
         return self._depth_range
 
-    def normalised(self, scale) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        key = np.asarray(scale, dtype=np.float64).tobytes()
-        if self._norm is None or self._norm[0] != key:
-            norm, _ = normalised(self.colour, scale)
-            lo, hi = range_of(norm) if norm.shape[-1] else (norm, norm)
-            self._norm = (key, norm, lo, hi)
-        return self._norm[1:]
+    @property
+    def channels(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(values, 3x3 min, 3x3 max) of each colour channel, flattened."""
+        if self._channels is None:
+            col = np.ascontiguousarray(self.colour, dtype=np.float32)
+            lo, hi = range_of(col)
+            n = col.shape[-1]
+            self._channels = [(np.ascontiguousarray(col[..., c]).ravel(), np.ascontiguousarray(lo[..., c]).ravel(),
+                               np.ascontiguousarray(hi[..., c]).ravel()) for c in range(n)]
+        return self._channels
+
+
+def _normalise_at(x: np.ndarray, k: np.float64) -> np.ndarray:
+    """float32(x / k) computed in float64, as :func:`normalised` does."""
+    return np.true_divide(x, k, dtype=np.float64).astype(np.float32)
 
 
 def case_metrics(colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray, ref: RefImage,
@@ -198,22 +244,30 @@ def case_metrics(colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray, re
         return m
     idx = np.flatnonzero(inner)
     d_lo, d_hi = st.depth_range
-    ref_depth = np.asarray(ref.depth, np.float32)
-    dd = fuzzy_at(st.depth.ravel()[idx], d_lo.ravel()[idx], d_hi.ravel()[idx],
-                  ref_depth.ravel()[idx], rp.depth_lo.ravel()[idx], rp.depth_hi.ravel()[idx])
+    ref_depth = np.asarray(ref.depth, np.float32).ravel()
+    dd = fuzzy_at(st.depth.ravel()[idx], d_lo[idx], d_hi[idx],
+                  ref_depth[idx], rp.depth_lo.ravel()[idx], rp.depth_hi.ravel()[idx])
     m["depth_p99"] = float(np.percentile(dd, 99))
-    norm, n_lo, n_hi = st.normalised(scale)
-    nch = norm.shape[-1]
-    if nch == 0:  # nothing lit in any channel
+    scale = np.asarray(scale, dtype=np.float64)
+    live = np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))  # as normalised()
+    if not live.any():  # nothing lit in any channel
         m.update(shading_bad_fraction=1.0, shading_p99=1.0, brightness_ratio=0.0)
         return m
-    a = norm.reshape(-1, nch)[idx]
     shade = np.asarray(ref.shade, np.float32).ravel()[idx]
-    err = max_columns(fuzzy_at(a, n_lo.reshape(-1, nch)[idx], n_hi.reshape(-1, nch)[idx], shade[:, None],
-                               rp.shade_lo.ravel()[idx][:, None], rp.shade_hi.ravel()[idx][:, None]))
+    s_lo, s_hi = rp.shade_lo.ravel()[idx], rp.shade_hi.ravel()[idx]
+    err = total = None
+    for c in np.flatnonzero(live):
+        k = scale[c]
+        values, lo, hi = st.channels[c]
+        if k < 0:
+            lo, hi = hi, lo
+        a = _normalise_at(values[idx], k)
+        e = fuzzy_at(a, _normalise_at(lo[idx], k), _normalise_at(hi[idx], k), shade, s_lo, s_hi)
+        err = e if err is None else np.maximum(err, e, out=err)
+        total = a if total is None else total + a
     m["shading_bad_fraction"] = float(np.count_nonzero(err > shading_tolerance) / err.size)
     m["shading_p99"] = float(np.percentile(err, 99))
     r = ref.shade.ravel()[idx].astype(np.float64)
-    s = a.mean(axis=-1).astype(np.float64)
+    s = (total / np.float32(np.count_nonzero(live))).astype(np.float64)  # the channels' mean
     m["brightness_ratio"] = float((s * r).sum() / max((r * r).sum(), 1e-12))
     return m

@@ -25,7 +25,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .compare import dilate, erode, fuzzy_difference
+from .compare import _prep, dilate, fuzzy_at
 from .reference import RefImage
 
 METRICS = ("coverage", "depth", "shading")
@@ -51,25 +51,34 @@ def compare_references(a: RefImage, b: RefImage) -> dict[str, float]:
     if a.shade.shape != b.shade.shape:
         raise ValueError(f"references differ in size: {a.shade.shape} vs {b.shade.shape}")
     ca, cb = a.coverage.astype(bool), b.coverage.astype(bool)
-    union = int((ca | cb).sum())
-    beyond = (ca & ~dilate(cb)) | (cb & ~dilate(ca))
-    interior = erode(ca) & erode(cb)
+    pa, pb = _prep(a), _prep(b)  # eroded and dilated coverage, 3x3 shade ranges (kept per reference)
+    union = int(np.count_nonzero(ca | cb))
+    beyond = (ca & pb.dilated_not) | (cb & pa.dilated_not)
+    interior = pa.eroded & pb.eroded
     smooth = interior & ~dilate(_edges(a.depth, ca) | _edges(b.depth, cb))
-    da, db = a.depth.astype(np.float64), b.depth.astype(np.float64)
-    sa, sb = a.shade.astype(np.float64), b.shade.astype(np.float64)
-    fuzzy = fuzzy_difference(sa, sb)
+    inner, flat = np.flatnonzero(interior), np.flatnonzero(smooth)
 
-    def worst(x, m):
-        return float(x[m].max()) if m.any() else 0.0
+    def at(x, idx):
+        return np.asarray(x).ravel()[idx]
+
+    # the fuzzy difference (float32, as fuzzy_difference computes it) at interior pixels only
+    fuzzy = fuzzy_at(at(a.shade, inner).astype(np.float32), at(pa.shade_lo, inner), at(pa.shade_hi, inner),
+                     at(b.shade, inner).astype(np.float32), at(pb.shade_lo, inner), at(pb.shade_hi, inner))
+
+    def worst(x):
+        return float(x.max()) if x.size else 0.0
+
+    def f64(x, idx):
+        return at(x, idx).astype(np.float64)
 
     return {
-        "coverage": float(beyond.sum()) / max(union, 1),
-        "depth": worst(np.abs(da - db), smooth),
-        "shading": worst(fuzzy, interior),
-        "coverage_pointwise": float((ca ^ cb).sum()) / max(union, 1),
-        "shading_pointwise": worst(np.abs(sa - sb), smooth),
-        "interior_pixels": float(interior.sum()),
-        "smooth_pixels": float(smooth.sum()),
+        "coverage": float(np.count_nonzero(beyond)) / max(union, 1),
+        "depth": worst(np.abs(f64(a.depth, flat) - f64(b.depth, flat))),
+        "shading": worst(fuzzy),
+        "coverage_pointwise": float(np.count_nonzero(ca ^ cb)) / max(union, 1),
+        "shading_pointwise": worst(np.abs(f64(a.shade, flat) - f64(b.shade, flat))),
+        "interior_pixels": float(inner.size),
+        "smooth_pixels": float(flat.size),
     }
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .binding import Binding, assign_roles
-from .compare import dilate, erode, fuzzy_difference, robust_lstsq
+from .compare import dilate, erode, fuzzy_difference, max_columns, robust_lstsq
 from .introspect import inputs_of
 from .render import Image, Renderer
 from .result import Diagnosis
@@ -33,6 +33,7 @@ QUANTITIES = {"world_pos": 0, "view_pos": 1, "object_normal": 2, "model_normal":
               "world_normal": 5, "vertex_lambert": 6}
 SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
 GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
+FIT_STRIDE = 4  # lighting hypotheses are fitted on every 4th one-face pixel, judged on all
 
 
 def load_catalogue(path: Path = SCENES_DIR / "diagnoses.toml") -> dict[str, dict[str, str]]:
@@ -49,12 +50,21 @@ class Hypothesis:
     scores: dict[str, float] = field(default_factory=dict)  # per case
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(a * b).sum(-1) for 3-vectors, the same sums in the same order, without numpy's slow
+    reduction over a short last axis."""
+    out = a[..., 0] * b[..., 0]
+    out += a[..., 1] * b[..., 1]
+    out += a[..., 2] * b[..., 2]
+    return out
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.sqrt(np.maximum((v * v).sum(-1, keepdims=True), 1e-24))
+    return v / np.sqrt(np.maximum(_dot(v, v), 1e-24))[..., None]
 
 
 def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
-    return np.maximum((n * l).sum(-1), 0.0)
+    return np.maximum(_dot(n, l), 0.0)
 
 
 def _mismatch(a: np.ndarray, b: np.ndarray) -> float:
@@ -129,30 +139,42 @@ class Diagnoser:
         return sorted(hyps, key=rank)
 
     # ------------------------------------------------------------------ lighting
-    def _bases(self, case: RenderCase) -> dict[str, list[np.ndarray]]:
-        """Each hypothesis's shading basis images for one case (kept: they need no student)."""
+    def _bases(self, case: RenderCase) -> tuple[dict[str, list[np.ndarray]], np.ndarray]:
+        """Each hypothesis's shading basis for one case (kept: they need no student), and the
+        one-face pixels they are judged on. The bases hold values at those pixels only, in
+        image order: ``basis[mask[flat]]`` is the full image's ``basis[mask]`` for a mask
+        within ``flat``."""
         if case.id in self._basis_cache:
             return self._basis_cache[case.id]
         b = self.buffers(case)
+        n_full = _unit(b["world_normal"])
+        # pixels whose 3x3 neighbourhood stays on one face: a rasterizer and the student's
+        # arithmetic may put a face-edge pixel on either side, so those are not judged
+        flat = erode(b["coverage"])
+        smooth = np.ones_like(flat)
+        for axis in (0, 1):
+            for shift in (-1, 1):
+                smooth &= (max_columns(np.abs(np.roll(n_full, shift, axis) - n_full)) < 1e-4)
+        flat = flat & smooth
+        V = case.view
+        n_view = _unit(n_full @ V[:3, :3].T)[flat]
         eye = np.asarray(case.camera.eye, float)
-        p = b["world_pos"]
-        n = _unit(b["world_normal"])
+        p = b["world_pos"][flat]
+        n = n_full[flat]
         to_light = eye - p
         l = _unit(to_light)
         cos = _lambert(n, l)
-        V = case.view
-        n_view = _unit(n @ V[:3, :3].T)
         bases = {
             "correct": [cos],
-            "normals-untransformed": [_lambert(_unit(b["object_normal"]), l)],
-            "normal-matrix": [_lambert(_unit(b["model_normal"]), l)],
-            "normal-w": [_lambert(_unit(b["point_normal"]), l)],
-            "normalization": [_lambert(b["world_normal"], l)],
+            "normals-untransformed": [_lambert(_unit(b["object_normal"][flat]), l)],
+            "normal-matrix": [_lambert(_unit(b["model_normal"][flat]), l)],
+            "normal-w": [_lambert(_unit(b["point_normal"][flat]), l)],
+            "normalization": [_lambert(b["world_normal"][flat], l)],
             "light-unnormalized": [_lambert(n, to_light)],
             "light-directional": [_lambert(n, np.broadcast_to(V[2, :3], n.shape))],
-            "mixed-spaces": [_lambert(n, _unit(-b["view_pos"]))],
+            "mixed-spaces": [_lambert(n, _unit(-b["view_pos"][flat]))],
             "mixed-spaces/view-normal": [_lambert(n_view, l)],
-            "per-vertex": [b["vertex_lambert"][..., 0]],
+            "per-vertex": [b["vertex_lambert"][..., 0][flat]],
             "unlit": [np.ones_like(cos)],
             "ambient": [cos, np.ones_like(cos)],
         }
@@ -160,14 +182,7 @@ class Diagnoser:
             bases[f"specular/{e}"] = [cos, cos**e]
         for g in GAMMAS:
             bases[f"gamma/{g:.3f}"] = [cos**g]
-        # pixels whose 3x3 neighbourhood stays on one face: a rasterizer and the student's
-        # arithmetic may put a face-edge pixel on either side, so those are not judged
-        flat = erode(b["coverage"])
-        smooth = np.ones_like(flat)
-        for axis in (0, 1):
-            for shift in (-1, 1):
-                smooth &= (np.abs(np.roll(n, shift, axis) - n).max(-1) < 1e-4)
-        self._basis_cache[case.id] = (bases, flat & smooth)
+        self._basis_cache[case.id] = (bases, flat)
         return self._basis_cache[case.id]
 
     def lighting(self, images: dict[str, Image], tolerance: float) -> list[Hypothesis]:
@@ -181,8 +196,9 @@ class Diagnoser:
             ids.append(c.id)
             ys.append(images[c.id].colour[mask].astype(np.float64))
             case_of.append(np.full(int(mask.sum()), len(ids) - 1))
+            sub = mask[flat]  # the mask's pixels among the bases' (one-face) pixels
             for key, fs in bases.items():
-                cols.setdefault(key, []).append(np.stack([f[mask] for f in fs], 1))
+                cols.setdefault(key, []).append(np.stack([f[sub] for f in fs], 1))
             for key, f in self._fitted_bases(c, mask).items():
                 cols.setdefault(key, []).append(f)
         if not ids:
@@ -197,10 +213,11 @@ class Diagnoser:
             if len(parts) != len(ids):
                 continue
             A = np.concatenate(parts)
-            coef = robust_lstsq(A, y, tolerance)
+            # fitted on every FIT_STRIDE-th pixel (a fixed sample), judged on all of them
+            coef = robust_lstsq(A[::FIT_STRIDE], y[::FIT_STRIDE], tolerance, fast=True)
             if A.shape[1] > 1 and (coef[1][live] <= 0.02 * norm[live]).any():
                 continue  # an ambient or specular term must add light to count
-            err = (np.abs(y - A @ coef) / norm)[:, live].max(-1)
+            err = max_columns((np.abs(y - A @ coef) / norm)[:, live])
             bad = np.bincount(case_of, weights=(err > tolerance).astype(float), minlength=len(ids)) / counts
             code = key.split("/")[0]
             h = _summarise(code, dict(zip(ids, bad.tolist())))
@@ -240,13 +257,18 @@ class Diagnoser:
             num = shade @ y
             den = (shade * shade).sum(1, keepdims=True)
             k = num / np.maximum(den, 1e-12)
-            return ((y[None] - shade[..., None] * k[:, None, :]) ** 2).sum((1, 2))
+            out = np.empty(len(shade))
+            for i in range(0, len(shade), 64):  # per candidate, so blocks give the same sums
+                out[i:i + 64] = ((y[None] - shade[i:i + 64, :, None] * k[i:i + 64, None, :]) ** 2).sum((1, 2))
+            return out
 
         centre, step, reach = np.zeros(3), 2.0, 4  # [-8, 8]^3 in steps of 2, then finer
         for _ in range(6):
             g = np.arange(-reach, reach + 1) * step
             cand = centre + np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
-            shade = np.maximum((n[None] * _unit(cand[:, None, :] - p[None])).sum(-1), 0)
+            # (K, N, 3) temporaries in blocks of candidates: the same values, in the CPU's cache
+            shade = np.concatenate([np.maximum(_dot(n[None], _unit(cand[i:i + 64, None, :] - p[None])), 0)
+                                    for i in range(0, len(cand), 64)])
             centre = cand[np.argmin(sse(shade))]
             step, reach = step / 2, 2
         k = np.arange(400) + 0.5

@@ -13,6 +13,7 @@ framebuffer and that is what the student sees on screen.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from pathlib import Path
@@ -42,6 +43,8 @@ def to_float(img: np.ndarray) -> np.ndarray:
     if a.dtype == np.uint16:
         return a.astype(np.float32) / 65535.0
     a = a.astype(np.float32)
+    if np.isfinite(a).all():  # the usual case: nan_to_num would copy and scan three times
+        return a
     return np.nan_to_num(a, nan=0.0, posinf=1e30, neginf=-1e30)
 
 
@@ -79,6 +82,8 @@ def write_image(path: str | Path, img: np.ndarray, metadata: dict[str, str] | No
         data = to_uint8(img)
         fmt = oiio.UINT8
     h, w, c = data.shape
+    if ext == ".png" and not metadata and c in (1, 3, 4):
+        return _write_png(path, data)
     spec = oiio.ImageSpec(w, h, c, fmt)
     if ext == ".png":
         spec.attribute("png:compressionLevel", 9)
@@ -108,12 +113,57 @@ def write_image(path: str | Path, img: np.ndarray, metadata: dict[str, str] | No
     return path
 
 
+_PNG_CACHE: dict[tuple, bytes] = {}  # pixels -> PNG bytes, most recently used last
+_PNG_CACHE_SIZE = 400
+
+
+def _write_png(path: Path, data: np.ndarray) -> Path:
+    """8-bit PNG through OpenCV's encoder (a report writes hundreds: OpenImageIO's PNG writer
+    at compression level 9 took 4 ms each), written atomically like :func:`write_image`."""
+    import cv2
+
+    data = np.ascontiguousarray(data)
+    key = (data.shape, hashlib.blake2b(data.data, digest_size=16).digest())
+    encoded = _PNG_CACHE.pop(key, None)  # a report repeats images (references at the same scale)
+    if encoded is None:
+        c = data.shape[2]
+        bgr = data[:, :, 0] if c == 1 else cv2.cvtColor(data, cv2.COLOR_RGB2BGR if c == 3 else cv2.COLOR_RGBA2BGRA)
+        ok, buf = cv2.imencode(".png", np.ascontiguousarray(bgr), [cv2.IMWRITE_PNG_COMPRESSION, 3])
+        if not ok:
+            raise OSError(f"cannot encode {path.name} as PNG")
+        encoded = buf.tobytes()
+    _PNG_CACHE[key] = encoded
+    while len(_PNG_CACHE) > _PNG_CACHE_SIZE:
+        _PNG_CACHE.pop(next(iter(_PNG_CACHE)))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(encoded)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
 def resize(img: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Resample a float image to ``width`` x ``height`` (OpenImageIO's filtered resize)."""
+    """Resample a float image to ``width`` x ``height``: area-averaged when shrinking, crisp
+    pixels (nearest) when enlarging a tiny render."""
     a = to_float(img)
     h, w, c = a.shape
     if (w, h) == (width, height):
         return a
+    if c <= 4:
+        import cv2
+
+        shrink = width <= w and height <= h
+        out = cv2.resize(np.ascontiguousarray(a), (int(width), int(height)),
+                         interpolation=cv2.INTER_AREA if shrink else cv2.INTER_NEAREST_EXACT)
+        return _as_hwc(out)
     src = oiio.ImageBuf(np.ascontiguousarray(a))
     roi = oiio.ROI(0, int(width), 0, int(height), 0, 1, 0, c)
     if width >= w and height >= h:  # enlarging a tiny render: keep the pixels crisp
@@ -159,17 +209,34 @@ def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     fb = to_rgb(to_float(b))
     if fa.shape != fb.shape:
         fb = resize(fb, fa.shape[1], fa.shape[0])
-    return np.abs(fa - fb).max(axis=2)
+    d = np.abs(fa - fb)
+    out = d[:, :, 0].copy()
+    for c in range(1, d.shape[2]):  # max over channels (numpy's reduction over a short axis is slow)
+        np.maximum(out, d[:, :, c], out=out)
+    return out
 
 
 def colormap(values: np.ndarray, full_scale: float = 1.0, name: str = "inferno") -> np.ndarray:
     """Map an ``(H, W)`` array 0..full_scale through an OpenImageIO colour map: float RGB."""
     v = np.clip(np.nan_to_num(np.asarray(values, np.float32), nan=1.0) / float(full_scale), 0, 1)
-    buf = oiio.ImageBuf(np.ascontiguousarray(v[:, :, None]))
-    out = oiio.ImageBufAlgo.color_map(buf, 0, name)
-    if out.has_error:
-        raise RuntimeError(f"color_map({name}) failed: {out.geterror()}")
-    return _as_hwc(np.asarray(out.get_pixels(oiio.FLOAT), dtype=np.float32))
+    lut = _colormap_lut(name)
+    idx = (v * np.float32(len(lut) - 1) + np.float32(0.5)).astype(np.intp)
+    return _as_hwc(np.take(lut, idx, axis=0))
+
+
+_LUTS: dict[str, np.ndarray] = {}
+
+
+def _colormap_lut(name: str, n: int = 16384) -> np.ndarray:
+    """OpenImageIO's colour map sampled once at n points (the nearest is used: within 2e-4 of
+    color_map itself, a tenth of its cost per image)."""
+    if name not in _LUTS:
+        ramp = np.linspace(0.0, 1.0, n, dtype=np.float32)[None, :, None]
+        out = oiio.ImageBufAlgo.color_map(oiio.ImageBuf(np.ascontiguousarray(ramp)), 0, name)
+        if out.has_error:
+            raise RuntimeError(f"color_map({name}) failed: {out.geterror()}")
+        _LUTS[name] = np.asarray(out.get_pixels(oiio.FLOAT), dtype=np.float32).reshape(n, 3)
+    return _LUTS[name]
 
 
 def diff_heatmap(a: np.ndarray, b: np.ndarray, full_scale: float = HEATMAP_FULL_SCALE) -> np.ndarray:

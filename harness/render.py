@@ -171,6 +171,8 @@ class Renderer:
         depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(H, W)
         for buf in list(block_bufs.values()) + keep:
             buf.release()
-        colour = np.nan_to_num(colour[::-1, :, :3], nan=0.0, posinf=1e3, neginf=-1e3)
+        colour = colour[::-1, :, :3]
+        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
+            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
         depth = depth[::-1].copy()
         return Image(np.ascontiguousarray(colour), depth, depth < 1.0)

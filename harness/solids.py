@@ -56,23 +56,24 @@ def _corners(name: str) -> np.ndarray:
 def _faces_of_hull(v: np.ndarray) -> list[tuple[int, ...]]:
     """Faces of a convex polytope: planes through corners with all others behind them."""
     n_v = len(v)
+    # every triple (i < j < k) in the order of three nested loops, its plane tested at once
+    i, j, k = (a.ravel() for a in np.meshgrid(np.arange(n_v), np.arange(n_v), np.arange(n_v), indexing="ij"))
+    pick = (i < j) & (j < k)
+    i, j, k = i[pick], j[pick], k[pick]
+    n = np.cross(v[j] - v[i], v[k] - v[i])
+    ln = np.sqrt((n * n).sum(-1))
+    ok = ln >= 1e-9
+    i, n, ln = i[ok], n[ok], ln[ok]
+    n = n / ln[:, None]
+    d = (n * v[i]).sum(-1)
+    flip = d < 0
+    n[flip], d[flip] = -n[flip], -d[flip]
+    s_all = n @ v.T - d[:, None]
     seen: dict[tuple, tuple[int, ...]] = {}
-    for i in range(n_v):
-        for j in range(i + 1, n_v):
-            for k in range(j + 1, n_v):
-                n = np.cross(v[j] - v[i], v[k] - v[i])
-                ln = np.linalg.norm(n)
-                if ln < 1e-9:
-                    continue
-                n /= ln
-                d = n @ v[i]
-                if d < 0:
-                    n, d = -n, -d
-                s = v @ n - d
-                if np.all(s <= 1e-9):
-                    key = tuple(np.round(n, 6))
-                    if key not in seen:
-                        seen[key] = tuple(int(x) for x in np.nonzero(np.abs(s) <= 1e-9)[0])
+    for t in np.flatnonzero(np.all(s_all <= 1e-9, axis=1)):
+        key = tuple(np.round(n[t], 6))
+        if key not in seen:
+            seen[key] = tuple(int(x) for x in np.nonzero(np.abs(s_all[t]) <= 1e-9)[0])
     faces = []
     for key, idx in seen.items():
         n = np.array(key)

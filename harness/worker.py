@@ -209,9 +209,20 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 notes.append(f"report failed: {type(e).__name__}: {e}")
                 report_files = None
     timings = {"discovery_s": round(t_disc, 4), "check_s": round(t_check, 4),
-               "total_s": round(time.monotonic() - t0, 4), "pid": os.getpid()}
+               "total_s": round(time.monotonic() - t0, 4), "pid": os.getpid(),
+               "maxrss_kb": _maxrss_kb()}
     return {"student": student, "result": result_doc, "notes": notes, "report_files": report_files,
             "report_name": report_name, "timings": timings}
+
+
+def _maxrss_kb() -> int | None:
+    """This process's peak resident memory so far (KiB), for the batch store's timings."""
+    try:
+        import resource
+
+        return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+    except (ImportError, OSError):
+        return None
 
 
 def result_from_json(d: dict[str, Any]):

@@ -17,6 +17,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -29,7 +30,8 @@ from harness.worker import WorkerProcess
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"
-MINI_CASES = ("cube-basic", "seed-example", "offaxis-camera")
+# cube-basic plus the standard suite's calibration cases (a suite must contain those)
+MINI_CASES = ("cube-basic", *tomllib.loads(DEFAULT_SUITE.read_text(encoding="utf-8"))["suite"]["calibration"])
 
 # A fragment shader that keeps llvmpipe busy for minutes. llvmpipe ends loops after 65,535
 # iterations in all (measured: nesting loops does not multiply the work), so the loop body is
