@@ -5,7 +5,9 @@ batch worker pays for them once.
 """
 from __future__ import annotations
 
+import hashlib
 import itertools
+import json
 import math
 import time
 from dataclasses import dataclass
@@ -66,12 +68,22 @@ class Checker:
         """Cases whose independent references disagree: the harness is wrong there, not the student."""
         if self._disagreements is None:
             from .crosscheck import disagreements
+            from .refcache import load_note, save_note
 
             refs = [self.references(s) for s in self.reference_sources]
-            self._disagreements = {}
-            for other in refs[1:]:
-                for cid, why in disagreements(refs[0], other, self.suite.thresholds).items():
-                    self._disagreements.setdefault(cid, []).extend(why)
+            # the verdict follows from the cached references and the thresholds: keep it with them
+            key = "crosscheck-" + hashlib.sha256(json.dumps(
+                [__version__, self.reference_sources, [c.content_hash() for c in self.suite.cases],
+                 {k: t.value for k, t in sorted(self.suite.thresholds.items()) if k.startswith("xref_")}]
+            ).encode()).hexdigest()[:16]
+            found = load_note(key)
+            if found is None:
+                found = {}
+                for other in refs[1:]:
+                    for cid, why in disagreements(refs[0], other, self.suite.thresholds).items():
+                        found.setdefault(cid, []).extend(why)
+                save_note(key, found)
+            self._disagreements = found
         return self._disagreements
 
     # ---------------------------------------------------------------- steps

@@ -180,7 +180,7 @@ def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance:
     colour = np.concatenate([c[m] for c, _, m in pairs]).astype(np.float64)
     if not (shade > 0).any():
         return np.zeros(3)
-    return robust_lstsq(shade[:, None], colour, tolerance)[0]
+    return robust_lstsq(shade[:, None], colour, tolerance, fast=True)[0]
 
 
 class StudentImage:

@@ -238,3 +238,21 @@ def get_references(cases, source: str = "analytic", cache_dir=None) -> dict[str,
 
 def get_reference(case, source: str = "analytic", cache_dir=None) -> RefImage:
     return get_references([case], source, cache_dir)[case.id]
+
+
+def load_note(key: str, cache_dir=None):
+    """A small JSON result kept beside the references (None if absent or unreadable)."""
+    path = resolve_cache_dir(cache_dir) / "notes" / f"{key}.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def save_note(key: str, value, cache_dir=None) -> None:
+    from .atomic import atomic_write
+
+    try:
+        atomic_write(resolve_cache_dir(cache_dir) / "notes" / f"{key}.json", json.dumps(value).encode())
+    except OSError:
+        pass  # a cache that cannot be written only costs time
