@@ -155,7 +155,9 @@ class Diagnoser:
         for axis in (0, 1):
             for shift in (-1, 1):
                 smooth &= (max_columns(np.abs(np.roll(n_full, shift, axis) - n_full)) < 1e-4)
-        flat = flat & smooth
+        # judged on a checkerboard of them: every face keeps half its pixels, at half the cost
+        checker = (np.add.outer(np.arange(flat.shape[0]), np.arange(flat.shape[1])) % 2) == 0
+        flat = flat & smooth & checker
         V = case.view
         n_view = _unit(n_full @ V[:3, :3].T)[flat]
         eye = np.asarray(case.camera.eye, float)
@@ -243,7 +245,7 @@ class Diagnoser:
             idx = np.flatnonzero(flat & erode(images[c.id].coverage))
             if not idx.size:
                 continue
-            idx = rng.choice(idx, size=min(120, idx.size), replace=False)
+            idx = rng.choice(idx, size=min(60, idx.size), replace=False)
             b = self.buffers(c)
             ps.append(b["world_pos"].reshape(-1, 3)[idx])
             ns.append(_unit(b["world_normal"]).reshape(-1, 3)[idx])

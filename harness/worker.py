@@ -366,6 +366,8 @@ class WorkerProcess:
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("PYOPENGL_PLATFORM", "egl")
         env["HARNESS_PARENT_PID"] = str(os.getpid())
+        if self.options.get("scratch"):  # Mesa's shader cache stays inside the output folder too
+            env.setdefault("MESA_SHADER_CACHE_DIR", str(Path(self.options["scratch"]) / "mesa-shader-cache"))
         self.proc = subprocess.Popen([sys.executable, "-m", "harness.worker"], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=self._log, env=env,
                                      start_new_session=True, close_fds=True)
