@@ -70,7 +70,6 @@ class Checker:
             from .crosscheck import disagreements
             from .refcache import load_note, save_note
 
-            refs = [self.references(s) for s in self.reference_sources]
             # the verdict follows from the cached references and the thresholds: keep it with them
             key = "crosscheck-" + hashlib.sha256(json.dumps(
                 [__version__, self.reference_sources, [c.content_hash() for c in self.suite.cases],
@@ -78,6 +77,7 @@ class Checker:
             ).encode()).hexdigest()[:16]
             found = load_note(key)
             if found is None:
+                refs = [self.references(s) for s in self.reference_sources]
                 found = {}
                 for other in refs[1:]:
                     for cid, why in disagreements(refs[0], other, self.suite.thresholds).items():
@@ -187,7 +187,7 @@ class Checker:
             result.errors = [ErrorInfo("binding", p) for p in binding.problems]
             self._grade_unbuilt(result)
             return
-        refs = {s: self.references(s) for s in self.reference_sources}
+        self.references("analytic")  # the others are loaded where a case needs them
         broken = self.disagreements()
         result.timings["references"] = time.perf_counter() - t
         t = time.perf_counter()
@@ -205,7 +205,7 @@ class Checker:
         images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
         result.timings["render"] = time.perf_counter() - t
         t = time.perf_counter()
-        self._judge(result, binding, images, refs, keep_images)
+        self._judge(result, binding, images, keep_images)
         result.timings["compare"] = time.perf_counter() - t
         t = time.perf_counter()
         self._grade(result, binding, images, vertex)
@@ -239,9 +239,9 @@ class Checker:
         grade(result, self.suite, diagnosis, explained)
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image],
-               refs: dict[str, dict[str, RefImage]], keep_images: bool) -> None:
+               keep_images: bool) -> None:
         suite = self.suite
-        primary = refs["analytic"]
+        primary = self.references("analytic")
         # one scale for the whole submission: its constants are the same in every case
         k = fit_scale([(images[c.id].colour, primary[c.id].shade, interior(images[c.id].coverage, primary[c.id]))
                        for c in suite.cases])
@@ -257,12 +257,14 @@ class Checker:
             im = images[c.id]
             student = StudentImage(im.colour, im.depth, im.coverage)  # shared by every reference
             per_source = {}
-            for source, table in refs.items():
-                m = case_metrics(im.colour, im.depth, im.coverage, table[c.id], k, tol, student=student)
+            for source in self.reference_sources:
+                m = case_metrics(im.colour, im.depth, im.coverage, self.references(source)[c.id], k, tol,
+                                 student=student)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])
+                if not per_source[source][1]:
+                    break  # a case fails only where the student disagrees with every reference
             metrics, failures = per_source["analytic"]
-            # a case fails only where the student disagrees with every reference
             passed = any(not f for _, f in per_source.values())
             for source, (m, _) in per_source.items():
                 if source != "analytic":
@@ -272,8 +274,8 @@ class Checker:
             if keep_images:
                 result.images[c.id] = CaseImages(
                     im.colour, primary[c.id].expected_colour(k if expected is None else expected),
-                    refs["pyrender"][c.id].expected_colour(k if expected is None else expected)
-                    if "pyrender" in refs else None,
+                    self.references("pyrender")[c.id].expected_colour(k if expected is None else expected)
+                    if "pyrender" in self.reference_sources else None,
                     im.coverage, primary[c.id].coverage)
         radiometry_ok = True
         if expected is not None:
