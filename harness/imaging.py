@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
+
+from .atomic import atomic_path, atomic_write
 
 THUMB_LONG_SIDE = 144
 HEATMAP_FULL_SCALE = 0.25  # a difference of this much (or more) in any channel is full yellow
@@ -89,27 +90,21 @@ def write_image(path: str | Path, img: np.ndarray, metadata: dict[str, str] | No
         spec.attribute("png:compressionLevel", 9)
     for k, v in (metadata or {}).items():
         spec.attribute(str(k), str(v))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        out = oiio.ImageOutput.create(tmp)
+    return write_spec(path, spec, data)
+
+
+def write_spec(path: str | os.PathLike, spec, data: np.ndarray) -> Path:
+    """Write ``data`` as OpenImageIO's ``spec`` says, atomically (format by extension)."""
+    path = Path(path)
+    with atomic_path(path, suffix=path.suffix) as tmp:
+        out = oiio.ImageOutput.create(str(tmp))
         if out is None:
             raise OSError(f"no OpenImageIO writer for {path.name}: {oiio.geterror()}")
         try:
-            if not out.open(tmp, spec):
-                raise OSError(f"cannot write {path}: {out.geterror()}")
-            if not out.write_image(np.ascontiguousarray(data)):
+            if not out.open(str(tmp), spec) or not out.write_image(np.ascontiguousarray(data)):
                 raise OSError(f"cannot write {path}: {out.geterror()}")
         finally:
             out.close()
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
     return path
 
 
@@ -135,18 +130,7 @@ def _write_png(path: Path, data: np.ndarray) -> Path:
     _PNG_CACHE[key] = encoded
     while len(_PNG_CACHE) > _PNG_CACHE_SIZE:
         _PNG_CACHE.pop(next(iter(_PNG_CACHE)))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(encoded)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    atomic_write(path, encoded)
     return path
 
 

@@ -87,27 +87,9 @@ def write_reference_exr(path: str | os.PathLike, ref: RefImage, case=None, sourc
     meta.update(extra or {})
     for k, v in meta.items():
         spec.attribute(k, str(v))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".exr", dir=path.parent)
-    os.close(fd)
-    try:
-        out = oiio.ImageOutput.create(tmp)
-        if out is None:
-            raise OSError(f"no EXR writer: {oiio.geterror()}")
-        try:
-            if not out.open(tmp, spec) or not out.write_image(data):
-                raise OSError(f"cannot write {path}: {out.geterror()}")
-        finally:
-            out.close()
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; the cache may be shared
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    from .imaging import write_spec
+
+    return write_spec(path, spec, data)
 
 
 class BadCacheFile(Exception):
