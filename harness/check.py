@@ -10,7 +10,6 @@ import itertools
 import json
 import math
 import time
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -25,16 +24,10 @@ from .refcache import RefCacheError
 from .render import Image, Renderer
 from .result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
                      ErrorInfo)
-from .scenes import RenderCase, Suite
+from .scenes import Suite
 from .source import ShaderSource
 
 MAX_CALIBRATION_COMBINATIONS = 64
-
-
-@dataclass
-class Rendered:
-    case: RenderCase
-    image: Image
 
 
 def _failure_text(metric: str, value: float, limit: float) -> str:

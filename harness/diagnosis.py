@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .binding import Binding, assign_roles
-from .compare import dilate, erode, fuzzy_difference, max_columns, robust_lstsq
+from .compare import dilate, erode, max_columns, robust_lstsq
 from .introspect import inputs_of
 from .render import Image, Renderer
 from .result import Diagnosis
