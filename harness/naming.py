@@ -37,10 +37,25 @@ def _segment(word: str) -> list[str]:
     return out
 
 
+_WORDS = set(VOCABULARY)
+
+
+def _stem(word: str) -> str:
+    """lighting -> light, lights -> light, matrices -> matrix, colors -> color."""
+    if word in _WORDS:
+        return word
+    if word == "matrices":
+        return "matrix"
+    for suffix in ("ing", "es", "s"):
+        if word.endswith(suffix) and word[: -len(suffix)] in _WORDS:
+            return word[: -len(suffix)]
+    return word
+
+
 def tokens(name: str) -> list[str]:
     """Lowercase tokens of one name component (no dots)."""
     raw = [t.lower() for part in re.split(r"[^A-Za-z0-9]+", name) for t in _CAMEL.findall(part)]
-    words = [w for t in raw for w in (_segment(t) if len(t) > 3 else [t])]
+    words = [_stem(w) for t in raw for w in (_segment(t) if len(t) > 3 else [t])]
     while len(words) > 1 and words[0] in _DROP:
         words = words[1:]
     return words

@@ -127,3 +127,12 @@ def test_more_course_and_tutorial_names(name, t, role):
 def test_camera_named_matrix_is_calibrated_between_view_and_view_projection():
     r = assign_roles([a("vert"), u("model"), u("camera")]).roles["camera"]
     assert r.role == "matrix" and set(r.interpretations) == {"view", "viewprojection"}
+
+
+def test_inflected_words_count_as_their_stem():
+    assert tokens("uPointLightingLocation") == ["point", "light", "location"]
+    assert tokens("modelMatrices") == ["model", "matrix"]
+    b = assign_roles([a("aVertexPosition"), u("uMVMatrix"), u("uPointLightingLocation", "vec3"),
+                      u("uPointLightingColor", "vec3")])
+    assert b.roles["uPointLightingLocation"].role == "light_position"
+    assert b.roles["uPointLightingColor"].role == "light_colour"
