@@ -250,6 +250,10 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -
                 continue
         else:
             r = _vector_role(parts, inp)
+        if r is None and inp.gl_type in ("float", "bool", "vec2", "vec3", "vec4"):
+            # a factor, switch or offset the name does not explain: 1 or 0, whichever renders
+            # eq. (7); 1 first, so that several factors of one product start out switched on
+            r = Role("unknown", ("one", "zero"), "not recognised: 1 or 0, decided by calibration")
         roles[inp.name] = r or Role("zero", note="not recognised: fed zeros")
     has_matrix = any(r.role in MATRIX_CANDIDATES or r.role == "matrix" for r in roles.values())
     if len(unknown_mats) == 1:
@@ -275,7 +279,7 @@ KNOWN_ROLES = {
     "position", "normal", "colour_attribute", "zero", "identity", "model", "view", "projection",
     "modelview", "viewprojection", "mvp", "normal_matrix", "camera_position", "light_position",
     "light_direction", "light_colour", "light_intensity", "diffuse_colour", "brdf", "pi", "aspect",
-    "near", "far", "viewport", "matrix",
+    "near", "far", "viewport", "matrix", "unknown",
 } | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
 
 
@@ -343,6 +347,8 @@ def role_value(role: str, interp: str, frame: Frame) -> np.ndarray | float | Non
         return _matrix(frame, role)
     if role == "identity":
         return np.eye(4)
+    if role == "unknown":
+        return np.ones(4) if interp == "one" else None
     if role == "normal_matrix":
         base = frame.M if interp == "world" else frame.V @ frame.M
         out = np.eye(4)
@@ -384,6 +390,8 @@ DESCRIPTIONS = {
     ("camera_position", "view"): "camera position in view coordinates (the origin)",
     ("light_direction", "world"): "unit vector towards the camera, world coordinates",
     ("light_direction", "view"): "unit vector towards the camera, view coordinates",
+    ("unknown", "zero"): "not recognised: fed 0",
+    ("unknown", "one"): "not recognised: fed 1",
 }
 
 

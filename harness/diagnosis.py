@@ -332,7 +332,7 @@ def suite_rubric(suite: Suite) -> dict:
 def _make(catalogue: dict, code: str, evidence: list[str], score: float | None = None,
           message: str | None = None) -> Diagnosis:
     entry = catalogue.get(code, catalogue["unexplained"])
-    return Diagnosis(code, message or entry["message"], entry["hint"], evidence, score)
+    return Diagnosis(code, message or entry["message"], entry["hint"], [e for e in evidence if e], score)
 
 
 def gate_diagnosis(catalogue: dict, errors) -> Diagnosis:
@@ -383,7 +383,7 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
             if best.code == "light-position":
                 ev.append("best-fitting fixed light position: " + np.array2string(
                     diagnoser.fitted_light, precision=1, separator=", "))
-            return _make(cat, best.code, [e for e in ev if e], best.score), True
+            return _make(cat, best.code, ev, best.score), True
         best = wrong[0] if wrong else None
         return _make(cat, "unexplained", [
             f"shading differs from eq. (7) in {len(failing)} cases, e.g. {', '.join(list(failing)[:4])}",

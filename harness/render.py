@@ -141,7 +141,8 @@ class Renderer:
             prog[bname].binding = k
             block_bufs[bname] = ctx.buffer(reserve=max(size, 16))
             block_bufs[bname].bind_to_uniform_block(k)
-        for name, value in (extra or {}).items():
+        extra = extra or {}
+        for name, value in extra.items():
             if name in prog:
                 prog[name].value = value
         keep: list = []
@@ -153,10 +154,15 @@ class Renderer:
             for inp in binding.inputs:
                 if inp.kind == "attribute":
                     continue
+                if inp.name in extra:
+                    continue
                 role = binding.roles[inp.name]
                 value = role_value(role.role, chosen.get(inp.name, role.interpretations[0]), frame)
                 if value is None:
-                    continue
+                    if inp.kind == "block-member":
+                        continue  # block buffers start from zero bytes every draw
+                    # a program keeps its uniforms: an earlier render's value must go
+                    value = np.zeros((4, 4) if inp.matrix_shape else 4)
                 value = _fit(value, inp)
                 if inp.kind == "block-member":
                     _write_block_member(staged[inp.block], value, inp)
