@@ -14,8 +14,9 @@ $(BIN)/harness: pyproject.toml
 
 setup: $(BIN)/harness
 
+# exit status 1 means some example fails its checks, which the examples are there to show
 run: setup
-	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2
+	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
 test: setup
 	$(BIN)/python -m pytest -q
