@@ -144,13 +144,7 @@ def _histogram_png(entries: list[IndexEntry], path: Path) -> str:
         ax.text(0.5, 0.5, "no graded submissions", ha="center", va="center", transform=ax.transAxes)
         ax.set_xticks([])
     ax.set_ylabel("submissions")
-    ax.set_title("Score distribution", fontsize=11, loc="left")
-    for side in ("top", "right"):
-        ax.spines[side].set_visible(False)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    return f"{ASSETS}/{path.name}"
+    return _save_chart(fig, ax, "Score distribution", path)
 
 
 def check_failure_rates(entries: list[IndexEntry]) -> list[tuple[str, str, int, int]]:
@@ -191,7 +185,11 @@ def _failure_png(rates: list[tuple[str, str, int, int]], path: Path) -> str:
         ax.text(0.5, 0.5, "no rubric checks assessed", ha="center", va="center", transform=ax.transAxes)
         ax.set_yticks([])
     ax.set_xlabel("failing submissions (%)")
-    ax.set_title("Failure rate per check", fontsize=11, loc="left")
+    return _save_chart(fig, ax, "Failure rate per check", path)
+
+
+def _save_chart(fig, ax, title: str, path: Path) -> str:
+    ax.set_title(title, fontsize=11, loc="left")
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
     fig.tight_layout()
