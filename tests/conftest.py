@@ -2,7 +2,9 @@
 one Checker for the whole session, as moderngl's own tests do."""
 from __future__ import annotations
 
+import io
 import os
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -52,3 +54,12 @@ def checked(checker):
         return cache[folder]
 
     return check
+
+
+def zip_bytes(files: dict[str, str | bytes]) -> bytes:
+    """A ZIP archive in memory: archive name -> content."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for name, data in files.items():
+            zf.writestr(name, data)
+    return buf.getvalue()

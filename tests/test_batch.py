@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import importlib.util
-import io
 import json
 import os
 import re
@@ -27,6 +26,8 @@ from harness.batch import BatchOptions, content_hash, find_submissions, grade_ba
 from harness.scenes import DEFAULT_SUITE
 from harness.store import Store
 from harness.worker import WorkerProcess
+
+from conftest import zip_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"
@@ -79,7 +80,7 @@ def _examples_module():
     return mod
 
 
-def course_zip(path: Path, vert: bytes, frag: bytes, extra: dict[str, bytes] | None = None) -> Path:
+def coursezip_bytes(path: Path, vert: bytes, frag: bytes, extra: dict[str, bytes] | None = None) -> Path:
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("rtg/src/task3/main.cpp", "int main() { return 0; }\n")
         zf.writestr("rtg/assets/shaders/task3/task3.vert", vert)
@@ -199,23 +200,15 @@ def test_worker_timeout_crash_oom_and_reuse(tmp_path, monkeypatch):
         r = wp.run("bug", entry("RAISE"), 30)
         assert r["result"]["status"] == "error" and "a bug in the checker" in r["result"]["errors"][0]["message"]
 
-        r = wp.run("traversal", {"kind": "zip-bytes", "data": _zip({"../x.vert": VERT_TXT})}, 30)
+        r = wp.run("traversal", {"kind": "zip-bytes", "data": zip_bytes({"../x.vert": VERT_TXT})}, 30)
         assert r["result"]["status"] == "failed" and r["result"]["errors"][0]["kind"] == "discovery"
         assert wp.starts == 4
     finally:
         wp.close()
 
 
-def _zip(files: dict[str, str | bytes]) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:
-        for k, v in files.items():
-            zf.writestr(k, v)
-    return buf.getvalue()
-
-
 def test_find_submissions_and_hash(tmp_path):
-    (tmp_path / "b.zip").write_bytes(_zip({"x.vert": VERT_TXT}))
+    (tmp_path / "b.zip").write_bytes(zip_bytes({"x.vert": VERT_TXT}))
     (tmp_path / "a").mkdir()
     (tmp_path / "a" / "s.vert").write_text(VERT_TXT)
     (tmp_path / "c.vert").write_text(VERT_TXT)
@@ -264,14 +257,14 @@ def build_hostile(subs: Path) -> dict[str, str]:
         (wrong / f"task3.{stage}").write_bytes(shader("matrix-order", stage))
         (subs / f"broken.{stage}").write_bytes(shader("compile-error", stage))
     ref_v = shader("reference", "vert")
-    course_zip(subs / "endless.zip", ref_v, HEAVY_FRAG.encode())
-    course_zip(subs / "huge.zip", ref_v, shader("reference", "frag") + b"// " + b"x" * 300_000 + b"\n")
+    coursezip_bytes(subs / "endless.zip", ref_v, HEAVY_FRAG.encode())
+    coursezip_bytes(subs / "huge.zip", ref_v, shader("reference", "frag") + b"// " + b"x" * 300_000 + b"\n")
     (subs / "garbage.zip").write_bytes(os.urandom(20_000))
     noise = subs / "noise" / "rtg" / "assets" / "shaders" / "task3"
     noise.mkdir(parents=True)
     (noise / "task3.vert").write_bytes(ref_v)
     (noise / "task3.frag").write_bytes(os.urandom(5000))
-    course_zip(subs / "traversal.zip", ref_v, shader("reference", "frag"),
+    coursezip_bytes(subs / "traversal.zip", ref_v, shader("reference", "frag"),
                {"../../escaped.txt": b"pwned", "rtg/../../../escaped2.txt": b"pwned"})
     with zipfile.ZipFile(subs / "bomb.zip", "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("rtg/assets/shaders/task3/task3.vert", ref_v)
@@ -343,7 +336,7 @@ def small_batch(tmp_path_factory):
     subs.mkdir()
     for name, code in (("s1-ref", "reference"), ("s2-matrix", "matrix-order"), ("s3-broken", "compile-error"),
                        ("s4-normals", "normals-untransformed"), ("s5-ref", "reference")):
-        course_zip(subs / f"{name}.zip", shader(code, "vert"), shader(code, "frag"))
+        coursezip_bytes(subs / f"{name}.zip", shader(code, "vert"), shader(code, "frag"))
     out = base / "baseline"
     p = run_cli(str(subs), "--out", str(out), "--suite", str(suite), "--timeout", "60")
     assert p.returncode == 1, p.stdout + p.stderr

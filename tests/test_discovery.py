@@ -1,13 +1,13 @@
 """Finding the shader pair in a submission (no GL needed)."""
 from __future__ import annotations
 
-import io
-import zipfile
 from pathlib import Path
 
 import pytest
 
 from harness.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
+
+from conftest import zip_bytes
 
 VERT = """#version 330 core
 in vec3 position;
@@ -219,18 +219,10 @@ def test_binary_shader_file(tmp_path):
         discover(tmp_path)
 
 
-def _zip(files: dict[str, str]) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:
-        for k, v in files.items():
-            zf.writestr(k, v)
-    return buf.getvalue()
-
-
 def test_load_submission_zip_and_folder(tmp_path):
     files = {"rtg/assets/shaders/task3/task3.vert": VERT, "rtg/assets/shaders/task3/task3.frag": FRAG}
     z = tmp_path / "alice.zip"
-    z.write_bytes(_zip(files))
+    z.write_bytes(zip_bytes(files))
     v, f, notes = load_submission(z, tmp_path / "work")
     assert v.text == VERT and f.text == FRAG
     write(tmp_path / "bob", files)
@@ -238,9 +230,9 @@ def test_load_submission_zip_and_folder(tmp_path):
     assert f.path == "rtg/assets/shaders/task3/task3.frag"
 
 
-def test_load_submission_unsafe_zip(tmp_path):
+def test_load_submission_unsafezip_bytes(tmp_path):
     z = tmp_path / "mallory.zip"
-    z.write_bytes(_zip({"../../evil.vert": VERT, "x.frag": FRAG}))
+    z.write_bytes(zip_bytes({"../../evil.vert": VERT, "x.frag": FRAG}))
     with pytest.raises(DiscoveryError, match="outside"):
         load_submission(z, tmp_path / "work")
     assert not list(tmp_path.parent.glob("evil.vert"))
@@ -248,7 +240,7 @@ def test_load_submission_unsafe_zip(tmp_path):
 
 def test_nested_archive_named_in_error(tmp_path):
     z = tmp_path / "eve.zip"
-    z.write_bytes(_zip({"rtg/shaders.zip": "PK"}))
+    z.write_bytes(zip_bytes({"rtg/shaders.zip": "PK"}))
     with pytest.raises(DiscoveryError, match="nested archive"):
         load_submission(z, tmp_path / "work")
 
