@@ -61,9 +61,6 @@ class Binding:
     problems: list[str] = field(default_factory=list)  # binding cannot work: say why
     chosen: dict[str, str] = field(default_factory=dict)  # input name -> interpretation
 
-    def by_role(self, role: str) -> list[Input]:
-        return [i for i in self.inputs if self.roles[i.name].role == role]
-
     def has(self, role: str) -> bool:
         return any(r.role == role for r in self.roles.values())
 

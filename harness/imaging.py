@@ -232,9 +232,3 @@ def heatmap_legend(width: int = 144, height: int = 10) -> np.ndarray:
     """A horizontal strip of the heatmap colour scale, 0 on the left, full scale on the right."""
     ramp = np.tile(np.linspace(0.0, 1.0, width, dtype=np.float32), (height, 1))
     return colormap(ramp, 1.0)
-
-
-def mask_image(mask: np.ndarray) -> np.ndarray:
-    """A bool coverage mask as a grey RGB image (white = covered)."""
-    m = np.asarray(mask, dtype=np.float32)
-    return np.repeat(m[:, :, None], 3, axis=2)

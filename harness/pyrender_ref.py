@@ -195,15 +195,6 @@ class PyrenderReference:
         self._renderer.delete()
 
 
-def render_pyrender(cases, msaa: bool = False) -> list[RefImage]:
-    """Render in THIS process (it must hold no moderngl context: see the module doc)."""
-    r = PyrenderReference(msaa=msaa)
-    try:
-        return [r.render(c) for c in cases]
-    finally:
-        r.close()
-
-
 # ------------------------------------------------------------------ child-process protocol
 def case_to_json(case) -> dict:
     c = case.camera

@@ -218,10 +218,6 @@ def get_references(cases, source: str = "analytic", cache_dir=None) -> dict[str,
     return {c.id: result[c.id] for c in cases}
 
 
-def get_reference(case, source: str = "analytic", cache_dir=None) -> RefImage:
-    return get_references([case], source, cache_dir)[case.id]
-
-
 def load_note(key: str, cache_dir=None):
     """A small JSON result kept beside the references (None if absent or unreadable)."""
     path = resolve_cache_dir(cache_dir) / "notes" / f"{key}.json"

@@ -24,10 +24,6 @@ class Solid:
     plane_normals: np.ndarray  # (F, 3) float64 unit outward normals
     plane_offsets: np.ndarray  # (F,) float64: n . x <= d inside
 
-    @property
-    def triangle_count(self) -> int:
-        return len(self.positions) // 3
-
 
 def _corners(name: str) -> np.ndarray:
     p = PHI
