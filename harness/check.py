@@ -40,6 +40,10 @@ def _failure_text(metric: str, value: float, limit: float) -> str:
     return f"{value:.1%} of the object's pixels are shaded differently from eq. (7) (allowed {limit:.1%})"
 
 
+def _student(im: Image) -> StudentImage:
+    return StudentImage(im.colour, im.depth, im.coverage)
+
+
 class Checker:
     def __init__(self, suite: Suite, renderer: Renderer | None = None,
                  reference_sources=("analytic", "pyrender")):
@@ -54,7 +58,7 @@ class Checker:
         if source not in self._refs:
             from .refcache import get_references
 
-            self._refs[source] = get_references(self.suite.cases, source)
+            self._refs[source] = get_references(self.suite.cases, source, pack=True)
         return self._refs[source]
 
     def disagreements(self) -> dict[str, list[str]]:
@@ -103,14 +107,12 @@ class Checker:
         def error(combo: tuple) -> float:
             if combo not in memo:
                 chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
-                images = [self.renderer.render(prog, binding, c, chosen) for c in cases]
-                k = fit_scale([(im.colour, refs[c.id].shade, interior(im.coverage, refs[c.id]))
-                               for c, im in zip(cases, images)])
+                images = [_student(self.renderer.render(prog, binding, c, chosen)) for c in cases]
+                k = fit_scale([(st.colour, refs[c.id].shade, interior(st, refs[c.id]))
+                               for c, st in zip(cases, images)])
                 memo[combo] = sum(
                     m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
-                    for m in (case_metrics(im.colour, im.depth, im.coverage, refs[c.id], k, 0.02,
-                                           student=StudentImage(im.colour, im.depth, im.coverage))
-                              for c, im in zip(cases, images)))
+                    for m in (case_metrics(st, refs[c.id], k, 0.02) for c, st in zip(cases, images)))
             return memo[combo]
 
         def better(a: tuple, b: tuple) -> bool:  # ties keep the earlier (default) interpretation
@@ -235,8 +237,9 @@ class Checker:
                keep_images: bool) -> None:
         suite = self.suite
         primary = self.references("analytic")
+        students = {c.id: _student(images[c.id]) for c in suite.cases}  # shared by every reference
         # one scale for the whole submission: its constants are the same in every case
-        k = fit_scale([(images[c.id].colour, primary[c.id].shade, interior(images[c.id].coverage, primary[c.id]))
+        k = fit_scale([(students[c.id].colour, primary[c.id].shade, interior(students[c.id], primary[c.id]))
                        for c in suite.cases])
         result.fitted_scale = [round(float(x), 6) for x in k]
         expected = binding.expected_scale
@@ -248,11 +251,9 @@ class Checker:
         all_ok = True
         for c in suite.cases:
             im = images[c.id]
-            student = StudentImage(im.colour, im.depth, im.coverage)  # shared by every reference
             per_source = {}
             for source in self.reference_sources:
-                m = case_metrics(im.colour, im.depth, im.coverage, self.references(source)[c.id], k, tol,
-                                 student=student)
+                m = case_metrics(students[c.id], self.references(source)[c.id], k, tol)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])
                 if not per_source[source][1]:

@@ -37,21 +37,9 @@ def range_of(b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             cv2.dilate(b, _K3, borderType=cv2.BORDER_REPLICATE))
 
 
-def _range_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from a to the [min, max] of b's 3x3 neighbourhood, per pixel and channel."""
-    lo, hi = range_of(b)
-    return np.maximum(np.maximum(lo - a, a - hi), 0.0)
-
-
-def fuzzy_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per-pixel difference tolerant to one-pixel shifts, symmetric in a and b."""
-    a = np.ascontiguousarray(a, dtype=np.float32)
-    b = np.ascontiguousarray(b, dtype=np.float32)
-    return np.maximum(_range_distance(a, b), _range_distance(b, a))
-
-
 def fuzzy_at(a, a_lo, a_hi, b, b_lo, b_hi) -> np.ndarray:
-    """:func:`fuzzy_difference` from values and 3x3 ranges already picked at some pixels."""
+    """The fuzzy difference of a and b from their values and 3x3 ranges at some pixels: the
+    distance from each to the other's range, the larger of the two (symmetric)."""
     d = np.maximum(b_lo - a, a - b_hi)
     np.maximum(d, a_lo - b, out=d)
     np.maximum(d, b - a_hi, out=d)
@@ -68,19 +56,33 @@ def max_columns(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def coverage_mismatch(student: np.ndarray, reference: np.ndarray) -> float:
-    """Pixels drawn outside the dilated reference or missing inside the eroded one, per reference pixel."""
-    extra = student & ~dilate(reference)
-    missing = erode(reference) & ~student
-    return float((extra.sum() + missing.sum()) / max(int(reference.sum()), 1))
+class _Window:
+    """An image's values and 3x3 ranges inside the box of a mask, grown by one pixel. They are
+    read only at the mask's pixels, whose neighbourhoods lie in the box, and an object covers
+    about a fifth of a case's image: this is a fraction of the whole image's work."""
+
+    def __init__(self, image: np.ndarray, mask: np.ndarray):
+        H, W = mask.shape
+        x, y, w, h = cv2.boundingRect(np.ascontiguousarray(mask).view(np.uint8))
+        self.y0, self.x0 = max(y - 1, 0), max(x - 1, 0)
+        y1, x1 = (min(y + h + 1, H), min(x + w + 1, W)) if w else (self.y0, self.x0)
+        self.width = x1 - self.x0
+        crop = np.ascontiguousarray(image[self.y0:y1, self.x0:x1], np.float32)
+        self.channels = 1 if crop.ndim == 2 else crop.shape[2]
+        parts = (crop, *range_of(crop)) if w else (crop, crop, crop)
+        # (3, channels, pixels): numpy is slow on a short last axis, fast along a long one
+        self.planes = np.stack([x.reshape(-1, self.channels).T for x in parts])
+
+    def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """(3, channels, n): values, 3x3 minima and 3x3 maxima at pixels of the mask."""
+        return self.planes.take((rows - self.y0) * self.width + (cols - self.x0), axis=2)
 
 
 class _RefPrep:
     """What the comparison needs of a reference, whatever the student: computed once per
     reference (a batch worker keeps its references, so once per process)."""
 
-    __slots__ = ("eroded", "dilated_not", "count", "inner_count", "depth_lo", "depth_hi",
-                 "shade_lo", "shade_hi")
+    __slots__ = ("eroded", "dilated_not", "count", "inner_count", "depth", "shade")
 
     def __init__(self, ref: RefImage):
         cov = ref.coverage
@@ -88,30 +90,26 @@ class _RefPrep:
         self.dilated_not = ~dilate(cov)
         self.count = int(np.count_nonzero(cov))
         self.inner_count = int(np.count_nonzero(self.eroded))
-        self.depth_lo, self.depth_hi = range_of(np.asarray(ref.depth, np.float32))
-        self.shade_lo, self.shade_hi = range_of(np.asarray(ref.shade, np.float32))
+        self.depth = _Window(ref.depth, self.eroded)
+        self.shade = _Window(ref.shade, self.eroded)
 
 
 def _prep(ref: RefImage) -> _RefPrep:
+    """The reference's comparison data, kept with it (references are frozen)."""
     p = ref.__dict__.get("_compare_prep")
-    if p is None or p[0] is not ref.shade or p[1] is not ref.depth or p[2] is not ref.coverage:
-        p = (ref.shade, ref.depth, ref.coverage, _RefPrep(ref))
-        ref.__dict__["_compare_prep"] = p
-    return p[3]
+    if p is None:
+        p = ref.__dict__["_compare_prep"] = _RefPrep(ref)
+    return p
 
 
-def interior(student_coverage: np.ndarray, reference: RefImage) -> np.ndarray:
+def interior(student: StudentImage, reference: RefImage) -> np.ndarray:
     """Pixels well inside both silhouettes: where depth and shading are compared."""
-    return erode(student_coverage) & _prep(reference).eroded
+    return student.eroded & _prep(reference).eroded
 
 
-def normalised(colour: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Colour divided by the per-channel scale; channels with (almost) no light are dropped."""
-    scale = np.asarray(scale, dtype=np.float64)
-    live = np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))
-    if not live.any():
-        return np.zeros(colour.shape[:2] + (0,), np.float32), live
-    return (colour[..., live] / scale[live]).astype(np.float32), live
+def _live(scale: np.ndarray) -> np.ndarray:
+    """Channels with light enough to compare: the others are dropped, not divided by ~0."""
+    return np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))
 
 
 def _lstsq(A: np.ndarray, y: np.ndarray, fast: bool) -> np.ndarray:
@@ -127,17 +125,19 @@ def _lstsq(A: np.ndarray, y: np.ndarray, fast: bool) -> np.ndarray:
     return np.linalg.lstsq(A, y, rcond=None)[0]
 
 
-def _median(x: np.ndarray) -> float:
-    """np.median of a 1-D array (the same value), through one partition instead of numpy's
-    several (about 7x faster on 150,000 residuals)."""
+def _percentile(x: np.ndarray, q: float) -> float:
+    """np.percentile(x, q) (linear interpolation) of a 1-D array through one partition, without
+    numpy's general-purpose steps (1.7x faster on 10,000 values)."""
     n = x.size
     if n == 0 or np.isnan(x).any():
-        return np.median(x)
-    k = n // 2
-    if n % 2:
-        return np.partition(x, k)[k]
-    part = np.partition(x, (k - 1, k))
-    return (part[k - 1] + part[k]) / 2
+        return float(np.percentile(x, q))
+    h = (n - 1) * q / 100
+    lo = int(h)
+    if lo + 1 >= n:
+        return float(np.partition(x, lo)[lo])
+    part = np.partition(x, (lo, lo + 1))
+    a, b = float(part[lo]), float(part[lo + 1])
+    return a + (b - a) * (h - lo)
 
 
 def _abs_max_columns(y: np.ndarray) -> np.ndarray:
@@ -165,7 +165,7 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
         return max_columns(r) if r.ndim > 1 else r.copy()
 
     r = residual(coef)
-    half = r <= _median(r)
+    half = r <= _percentile(r, 50)
     if half.sum() >= A.shape[1]:
         coef = _lstsq(A[half], y[half], fast)
     keep = residual(coef) <= tolerance
@@ -174,100 +174,100 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
     return coef
 
 
+def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -> np.ndarray:
+    """:func:`robust_lstsq` of channel ~ k * s in closed form, k = (s.y) / (s.s), one channel
+    at a time: the pixels a refit leaves out get weight 0 instead of being copied out."""
+    norm = [max(float(y.max()), -float(y.min()), 1e-9) for y in channels]
+    r, t = np.empty_like(s), np.empty_like(s)
+
+    def fit(w: np.ndarray | None) -> np.ndarray:
+        sw = s if w is None else s * w
+        ss = float(sw @ s)
+        return np.array([float(sw @ y) / ss if ss > 0 else 0.0 for y in channels])
+
+    def residual(k: np.ndarray) -> np.ndarray:  # max over channels of |y - k s| / norm
+        for j, (y, kj, nj) in enumerate(zip(channels, k, norm)):
+            np.multiply(s, kj, out=t)
+            np.subtract(y, t, out=t)
+            np.abs(t, out=t)
+            np.divide(t, nj, out=t)
+            if j:
+                np.maximum(r, t, out=r)
+            else:
+                r[:] = t
+        return r
+
+    k = fit(None)
+    r = residual(k)
+    half = r <= _percentile(r, 50)
+    if half.any():
+        k = fit(half)
+    keep = residual(k) <= tolerance
+    if np.count_nonzero(keep) >= max(1, 0.3 * len(s)):
+        k = fit(keep)
+    return k
+
+
 def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance: float = 0.02) -> np.ndarray:
     """Per-channel k with colour ~ k * shade over (colour, shade, mask) triples, robustly."""
-    shade = np.concatenate([s[m] for _, s, m in pairs]).astype(np.float64)
-    colour = np.concatenate([c[m] for c, _, m in pairs]).astype(np.float64)
+    idx = [np.flatnonzero(m) for _, _, m in pairs]
+    shade = np.concatenate([s.ravel()[i] for (_, s, _), i in zip(pairs, idx)]).astype(np.float64)
     if not (shade > 0).any():
         return np.zeros(3)
-    return robust_lstsq(shade[:, None], colour, tolerance, fast=True)[0]
+    n = pairs[0][0].shape[-1]
+    flat = [np.ascontiguousarray(c).ravel() for c, _, _ in pairs]
+    channels = [np.concatenate([f.take(i * n + j) for f, i in zip(flat, idx)]).astype(np.float64)
+                for j in range(n)]
+    return _robust_scale(shade, channels, tolerance)
 
 
 class StudentImage:
     """One render of the student's, with what every comparison of it needs computed once:
-    its eroded coverage, the 3x3 range of its depth and of each colour channel. Comparing it
-    with several references (or at several scales) shares that work, and the colour is
-    normalised only at the pixels compared: x -> float32(x / k) is monotonic, so the 3x3
-    range of the normalised colour is the normalised 3x3 range (bounds swapped for k < 0)."""
+    its eroded coverage and the 3x3 ranges of its depth and colour. Comparing it with several
+    references (or at several scales) shares that work, and the colour is normalised only at
+    the pixels compared: x -> float32(x / k) is monotonic, so the 3x3 range of the normalised
+    colour is the normalised 3x3 range (bounds swapped for k < 0)."""
 
     def __init__(self, colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray):
-        self.colour, self.depth, self.coverage = colour, np.asarray(depth, np.float32), coverage
-        self._eroded = None
-        self._depth_range = None
-        self._channels = None
-
-    @property
-    def eroded(self) -> np.ndarray:
-        if self._eroded is None:
-            self._eroded = erode(self.coverage)
-        return self._eroded
-
-    @property
-    def depth_range(self):
-        if self._depth_range is None:
-            self._depth_range = tuple(x.ravel() for x in range_of(self.depth))
-        return self._depth_range
-
-    @property
-    def channels(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """(values, 3x3 min, 3x3 max) of each colour channel, flattened."""
-        if self._channels is None:
-            col = np.ascontiguousarray(self.colour, dtype=np.float32)
-            lo, hi = range_of(col)
-            n = col.shape[-1]
-            self._channels = [(np.ascontiguousarray(col[..., c]).ravel(), np.ascontiguousarray(lo[..., c]).ravel(),
-                               np.ascontiguousarray(hi[..., c]).ravel()) for c in range(n)]
-        return self._channels
+        self.colour, self.depth, self.coverage = colour, depth, coverage
+        self.eroded = erode(coverage)
+        self.depth_window = _Window(depth, self.eroded)
+        self.colour_window = _Window(colour, self.eroded)
 
 
-def _normalise_at(x: np.ndarray, k: np.float64) -> np.ndarray:
-    """float32(x / k) computed in float64, as :func:`normalised` does."""
-    return np.true_divide(x, k, dtype=np.float64).astype(np.float32)
-
-
-def case_metrics(colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray, ref: RefImage,
-                 scale: np.ndarray, shading_tolerance: float,
-                 student: StudentImage | None = None) -> dict[str, float]:
-    """Coverage, depth and shading metrics of one render against one reference. Pass the
-    same ``student`` (a :class:`StudentImage` of colour, depth, coverage) to compare one
-    render with several references without repeating the work that does not depend on them."""
-    st = student if student is not None else StudentImage(colour, depth, coverage)
+def case_metrics(st: StudentImage, ref: RefImage, scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
+    """Coverage, depth and shading metrics of one render against one reference. One
+    :class:`StudentImage` serves every reference and scale it is compared with."""
     rp = _prep(ref)
     cov = st.coverage
     mismatch = np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov)
     m: dict[str, float] = {"coverage_mismatch": float(mismatch / max(rp.count, 1))}
     ref_inner = rp.inner_count
-    inner = st.eroded & rp.eroded
-    if not inner.any():
+    idx = np.flatnonzero(st.eroded & rp.eroded)
+    if not idx.size:
         m.update(depth_p99=1.0 if ref_inner else 0.0, shading_bad_fraction=1.0 if ref_inner else 0.0,
                  shading_p99=1.0 if ref_inner else 0.0, brightness_ratio=0.0 if ref_inner else 1.0)
         return m
-    idx = np.flatnonzero(inner)
-    d_lo, d_hi = st.depth_range
-    ref_depth = np.asarray(ref.depth, np.float32).ravel()
-    dd = fuzzy_at(st.depth.ravel()[idx], d_lo[idx], d_hi[idx],
-                  ref_depth[idx], rp.depth_lo.ravel()[idx], rp.depth_hi.ravel()[idx])
-    m["depth_p99"] = float(np.percentile(dd, 99))
+    rows, cols = np.divmod(idx, cov.shape[1])
+    d, r = st.depth_window.at(rows, cols)[:, 0], rp.depth.at(rows, cols)[:, 0]
+    m["depth_p99"] = _percentile(fuzzy_at(*d, *r), 99)
     scale = np.asarray(scale, dtype=np.float64)
-    live = np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))  # as normalised()
-    if not live.any():  # nothing lit in any channel
+    live = np.flatnonzero(_live(scale))
+    if not live.size:  # nothing lit in any channel
         m.update(shading_bad_fraction=1.0, shading_p99=1.0, brightness_ratio=0.0)
         return m
-    shade = np.asarray(ref.shade, np.float32).ravel()[idx]
-    s_lo, s_hi = rp.shade_lo.ravel()[idx], rp.shade_hi.ravel()[idx]
-    err = total = None
-    for c in np.flatnonzero(live):
-        k = scale[c]
-        values, lo, hi = st.channels[c]
-        if k < 0:
-            lo, hi = hi, lo
-        a = _normalise_at(values[idx], k)
-        e = fuzzy_at(a, _normalise_at(lo[idx], k), _normalise_at(hi[idx], k), shade, s_lo, s_hi)
-        err = e if err is None else np.maximum(err, e, out=err)
-        total = a if total is None else total + a
+    x = st.colour_window.at(rows, cols)
+    if len(live) < x.shape[1]:
+        x = x[:, live]
+    x /= scale[live].astype(np.float32)[:, None]  # normalised: in units of the shade
+    a, a_lo, a_hi = x  # (live channels, n) each
+    if (scale[live] < 0).any():  # dividing by k < 0 swaps the bounds
+        a_lo, a_hi = np.minimum(a_lo, a_hi), np.maximum(a_lo, a_hi)
+    shade, s_lo, s_hi = rp.shade.at(rows, cols)[:, 0]
+    err = np.max(fuzzy_at(a, a_lo, a_hi, shade, s_lo, s_hi), axis=0)  # the worst channel
     m["shading_bad_fraction"] = float(np.count_nonzero(err > shading_tolerance) / err.size)
-    m["shading_p99"] = float(np.percentile(err, 99))
-    r = ref.shade.ravel()[idx].astype(np.float64)
-    s = (total / np.float32(np.count_nonzero(live))).astype(np.float64)  # the channels' mean
+    m["shading_p99"] = _percentile(err, 99)
+    s = (a.sum(axis=0) / np.float32(len(a))).astype(np.float64)  # the channels' mean
+    r = shade.astype(np.float64)
     m["brightness_ratio"] = float((s * r).sum() / max((r * r).sum(), 1e-12))
     return m

@@ -57,13 +57,12 @@ def compare_references(a: RefImage, b: RefImage) -> dict[str, float]:
     interior = pa.eroded & pb.eroded
     smooth = interior & ~dilate(_edges(a.depth, ca) | _edges(b.depth, cb))
     inner, flat = np.flatnonzero(interior), np.flatnonzero(smooth)
+    rows, cols = np.divmod(inner, ca.shape[1])
+    # the fuzzy difference (float32) of the shades at interior pixels
+    fuzzy = fuzzy_at(*pa.shade.at(rows, cols)[:, 0], *pb.shade.at(rows, cols)[:, 0])
 
     def at(x, idx):
         return np.asarray(x).ravel()[idx]
-
-    # the fuzzy difference (float32, as fuzzy_difference computes it) at interior pixels only
-    fuzzy = fuzzy_at(at(a.shade, inner).astype(np.float32), at(pa.shade_lo, inner), at(pa.shade_hi, inner),
-                     at(b.shade, inner).astype(np.float32), at(pb.shade_lo, inner), at(pb.shade_hi, inner))
 
     def worst(x):
         return float(x.max()) if x.size else 0.0

@@ -9,18 +9,26 @@ harness version, a truncated or corrupt file, an unreadable one) is recomputed, 
 Files are written to a temporary name and moved into place (``os.replace``), so a reader never
 sees half a file.
 
+A whole suite's references are also kept packed in one file, ``<source>/pack-<key>.bin``:
+the raw arrays of every case and a CRC-32 of them, the key hashing the harness version and every
+case's id, content hash and EXR bytes. Reading it is one read instead of decoding an EXR per
+case (about 15 ms against 90 ms for the suite); an EXR that changes in any way, a pack of the
+wrong length or with a wrong CRC, and the pack is not used but rebuilt from the EXRs.
+
 ``source='pyrender'`` renders all missing cases in ONE child process
 (``python -m harness.pyrender_ref``): pyrender is never imported here, so a warm check (every
 reference on disk) stays free of it and of its EGL teardown.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
 import subprocess
 import sys
 import tempfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -187,12 +195,60 @@ def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
     return out
 
 
-def get_references(cases, source: str = "analytic", cache_dir=None) -> dict[str, RefImage]:
+def _pack_path(cases, source: str, root: Path) -> Path | None:
+    """The pack's name for exactly these cases and EXR files (None if an EXR is missing)."""
+    h = hashlib.sha256(json.dumps([__version__, source, [[c.id, c.content_hash()] for c in cases]]).encode())
+    for case in cases:
+        try:
+            h.update(cache_path(case, source, root).read_bytes())
+        except OSError:
+            return None
+    return root / source / f"pack-{h.hexdigest()[:20]}.bin"
+
+
+def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    sizes = [c.width * c.height for c in cases]
+    if len(data) != 9 * sum(sizes) + 4 or zlib.crc32(memoryview(data)[:-4]) != int.from_bytes(data[-4:], "little"):
+        return None
+    out, at = {}, 0
+    for c, n in zip(cases, sizes):  # read-only views of the bytes: references are never written to
+        shade, depth = (np.frombuffer(data, np.float32, n, at + 4 * n * i).reshape(c.height, c.width) for i in (0, 1))
+        cov = np.frombuffer(data, np.bool_, n, at + 8 * n).reshape(c.height, c.width)
+        out[c.id] = RefImage(shade, depth, cov)
+        at += 9 * n
+    return out
+
+
+def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
+    from .atomic import atomic_path
+
+    body = b"".join(np.ascontiguousarray(x, dt).tobytes() for c in cases
+                    for x, dt in ((refs[c.id].shade, np.float32), (refs[c.id].depth, np.float32),
+                                  (refs[c.id].coverage, np.bool_)))
+    try:
+        with atomic_path(path) as tmp:
+            tmp.write_bytes(body + zlib.crc32(body).to_bytes(4, "little"))
+        for old in path.parent.glob("pack-*.bin"):  # one suite's pack per source
+            if old != path:
+                old.unlink(missing_ok=True)
+    except OSError:
+        pass  # a cache that cannot be written only costs time
+
+
+def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool = False) -> dict[str, RefImage]:
     """References for all cases, from the cache where valid; missing ones computed in one batch
-    (for pyrender: one child process) and stored. Keys are case ids."""
+    (for pyrender: one child process) and stored. Keys are case ids. ``pack``: these cases
+    are a whole suite, read (and kept) as one pack."""
     if source not in SOURCES:
         raise ValueError(f"reference source must be one of {SOURCES}, got {source!r}")
     root = resolve_cache_dir(cache_dir)
+    packed = _pack_path(cases, source, root) if pack else None
+    if packed is not None and (found := _read_pack(packed, cases)) is not None:
+        return found
     result: dict[str, RefImage] = {}
     missing = []
     for case in cases:
@@ -201,20 +257,20 @@ def get_references(cases, source: str = "analytic", cache_dir=None) -> dict[str,
             missing.append(case)
         else:
             result[case.id] = ref
-    if not missing:
-        return result
-    if source == "analytic":
+    if missing and source == "analytic":
         for case, ref in zip(missing, _render_analytic(missing)):
             write_reference_exr(cache_path(case, source, root), ref, case, source)
             result[case.id] = ref
             render_count[source] += 1
-    else:
+    elif missing:
         (root / source).mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(prefix=".render-", dir=root / source) as tmp:
             for case, (f, ref) in zip(missing, _render_pyrender(missing, Path(tmp))):
                 os.replace(f, cache_path(case, source, root))  # same folder: atomic
                 result[case.id] = ref
                 render_count[source] += 1
+    if pack and (packed := _pack_path(cases, source, root)) is not None:
+        _write_pack(packed, cases, result)
     return {c.id: result[c.id] for c in cases}
 
 

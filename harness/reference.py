@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)  # frozen: the comparison keeps data derived from it
 class RefImage:
     shade: np.ndarray  # (H, W) float32, max(n.l, 0); 0 where uncovered; rows top-down
     depth: np.ndarray  # (H, W) float32 window depth in [0, 1]; 1.0 where uncovered
