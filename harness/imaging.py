@@ -54,8 +54,7 @@ def to_uint8(img: np.ndarray) -> np.ndarray:
     a = _as_hwc(img)
     if a.dtype == np.uint8:
         return a
-    f = np.nan_to_num(to_float(a), nan=0.0)
-    return (np.clip(f, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    return (np.clip(to_float(a), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)  # to_float: NaN is 0
 
 
 def read_image(path: str | Path) -> np.ndarray:

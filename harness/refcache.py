@@ -10,10 +10,10 @@ Files are written to a temporary name and moved into place (``os.replace``), so 
 sees half a file.
 
 A whole suite's references are also kept packed in one file, ``<source>/pack-<key>.bin``:
-the raw arrays of every case and a CRC-32 of them, the key hashing the harness version and every
-case's id, content hash and EXR bytes. Reading it is one read instead of decoding an EXR per
-case (about 15 ms against 90 ms for the suite); an EXR that changes in any way, a pack of the
-wrong length or with a wrong CRC, and the pack is not used but rebuilt from the EXRs.
+every case's arrays, uncompressed, and a CRC-32 of them, the key hashing the harness version and
+every case's id, content hash and EXR bytes. Reading it is one read instead of decoding an EXR
+per case (about 15 ms against 90 ms for the suite); an EXR that changes in any way, a pack of
+the wrong length or with a wrong CRC, and the pack is not used but rebuilt from the EXRs.
 
 ``source='pyrender'`` renders all missing cases in ONE child process
 (``python -m harness.pyrender_ref``): pyrender is never imported here, so a warm check (every
@@ -206,32 +206,58 @@ def _pack_path(cases, source: str, root: Path) -> Path | None:
     return root / source / f"pack-{h.hexdigest()[:20]}.bin"
 
 
+_BACKGROUND = (0.0, 1.0, False)  # shade, depth, coverage where nothing is drawn
+
+
 def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
+    """Layout: a (cases, 4) int32 table of boxes (y0, y1, x0, x1), then per case the box's
+    shade and depth (float32) and coverage (bytes), then a CRC-32 of all of it. Outside its
+    box a reference is background, so a pack is about a quarter of the raw arrays."""
     try:
         data = path.read_bytes()
     except OSError:
         return None
-    sizes = [c.width * c.height for c in cases]
-    if len(data) != 9 * sum(sizes) + 4 or zlib.crc32(memoryview(data)[:-4]) != int.from_bytes(data[-4:], "little"):
+    head = 16 * len(cases)
+    if len(data) < head + 4:
         return None
-    out, at = {}, 0
-    for c, n in zip(cases, sizes):  # read-only views of the bytes: references are never written to
-        shade, depth = (np.frombuffer(data, np.float32, n, at + 4 * n * i).reshape(c.height, c.width) for i in (0, 1))
-        cov = np.frombuffer(data, np.bool_, n, at + 8 * n).reshape(c.height, c.width)
-        out[c.id] = RefImage(shade, depth, cov)
-        at += 9 * n
+    boxes = np.frombuffer(data, np.int32, 4 * len(cases)).reshape(-1, 4)
+    if any(not (0 <= y0 <= y1 <= c.height and 0 <= x0 <= x1 <= c.width)
+           for c, (y0, y1, x0, x1) in zip(cases, boxes.tolist())):
+        return None
+    areas = (boxes[:, 1] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 2])
+    if len(data) != head + 9 * int(areas.sum()) + 4 or zlib.crc32(memoryview(data)[:-4]) != int.from_bytes(data[-4:], "little"):
+        return None
+    out, at = {}, head
+    for c, (y0, y1, x0, x1), n in zip(cases, boxes.tolist(), areas.tolist()):
+        arrays = []
+        for dtype, size, fill in zip((np.float32, np.float32, np.bool_), (4, 4, 1), _BACKGROUND):
+            full = np.zeros((c.height, c.width), dtype)  # calloc: pages of zeros cost nothing
+            if fill:
+                full.fill(fill)
+            full[y0:y1, x0:x1] = np.frombuffer(data, dtype, n, at).reshape(y1 - y0, x1 - x0)
+            arrays.append(full)
+            at += size * n
+        out[c.id] = RefImage(*arrays)
     return out
 
 
 def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
+    import cv2
+
     from .atomic import atomic_path
 
-    body = b"".join(np.ascontiguousarray(x, dt).tobytes() for c in cases
-                    for x, dt in ((refs[c.id].shade, np.float32), (refs[c.id].depth, np.float32),
-                                  (refs[c.id].coverage, np.bool_)))
+    boxes, body = [], []
+    for c in cases:
+        r = refs[c.id]
+        drawn = r.coverage | (r.shade != _BACKGROUND[0]) | (r.depth != _BACKGROUND[1])
+        x, y, w, h = cv2.boundingRect(drawn.view(np.uint8))
+        boxes.append((y, y + h, x, x + w))
+        body += [np.ascontiguousarray(a[y:y + h, x:x + w], dt).tobytes()
+                 for a, dt in ((r.shade, np.float32), (r.depth, np.float32), (r.coverage, np.bool_))]
+    data = np.asarray(boxes, np.int32).tobytes() + b"".join(body)
     try:
         with atomic_path(path) as tmp:
-            tmp.write_bytes(body + zlib.crc32(body).to_bytes(4, "little"))
+            tmp.write_bytes(data + zlib.crc32(data).to_bytes(4, "little"))
         for old in path.parent.glob("pack-*.bin"):  # one suite's pack per source
             if old != path:
                 old.unlink(missing_ok=True)

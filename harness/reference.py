@@ -18,4 +18,8 @@ class RefImage:
 
     def expected_colour(self, scale) -> np.ndarray:
         """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi."""
-        return self.shade[..., None] * np.asarray(scale, dtype=np.float32)[None, None, :]
+        k = np.asarray(scale, dtype=np.float32)
+        out = np.empty(self.shade.shape + (len(k),), np.float32)
+        for c, kc in enumerate(k):  # a channel at a time: numpy is slow broadcasting a short last axis
+            np.multiply(self.shade, kc, out=out[..., c])
+        return out

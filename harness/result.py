@@ -5,7 +5,7 @@ written from a :class:`CheckResult`, so they cannot disagree.
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -106,6 +106,6 @@ class CheckResult:
         return None
 
     def to_json(self) -> dict[str, Any]:
-        d = asdict(self)
+        d = asdict(replace(self, images={}))  # asdict would deep-copy every case's images
         d.pop("images")
         return d

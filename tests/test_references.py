@@ -231,6 +231,51 @@ def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
     assert refcache.total_rendered() - before == 1
 
 
+def _no_exr_decoding(monkeypatch):
+    def refuse(path):
+        raise AssertionError(f"decoded {path}: the pack should have served it")
+    monkeypatch.setattr(refcache, "read_reference_exr", refuse)
+
+
+def test_suite_pack_serves_a_warm_read_and_follows_its_exrs(tmp_path, monkeypatch):
+    good = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+    (pack,) = (tmp_path / "analytic").glob("pack-*.bin")
+    with monkeypatch.context() as m:  # warm: one read of the pack, no EXR decoded
+        _no_exr_decoding(m)
+        warm = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+    for c in CHEAP:
+        for field in ("shade", "depth", "coverage"):
+            assert np.array_equal(getattr(warm[c.id], field), getattr(good[c.id], field))
+            assert getattr(warm[c.id], field).dtype == getattr(good[c.id], field).dtype
+
+    # an EXR damaged in place, same size: the pack no longer matches, the EXR is recomputed
+    victim = refcache.cache_path(CHEAP[1], "analytic", tmp_path)
+    data = bytearray(victim.read_bytes())
+    data[len(data) // 2:len(data) // 2 + 200] = bytes(200)
+    victim.write_bytes(bytes(data))
+    before = refcache.total_rendered()
+    again = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+    assert refcache.total_rendered() - before == 1
+    assert np.array_equal(again[CHEAP[1].id].shade, good[CHEAP[1].id].shade)
+    (new_pack,) = (tmp_path / "analytic").glob("pack-*.bin")  # the EXR is rewritten as it was
+
+    # a damaged pack is not trusted: the EXRs serve, nothing is rendered, the pack is rebuilt
+    for damage in (lambda b: b[:-1], lambda b: b[:100] + bytes([b[100] ^ 1]) + b[101:]):
+        new_pack.write_bytes(damage(new_pack.read_bytes()))
+        before = refcache.total_rendered()
+        again = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+        assert refcache.total_rendered() == before
+        for c in CHEAP:
+            assert np.array_equal(again[c.id].shade, good[c.id].shade)
+        with monkeypatch.context() as m:
+            _no_exr_decoding(m)
+            refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+
+    refcache.get_references(CHEAP[:2], "analytic", tmp_path, pack=True)  # another suite: its own pack
+    (other,) = (tmp_path / "analytic").glob("pack-*.bin")
+    assert other != new_pack
+
+
 def test_changed_case_or_version_recomputes(tmp_path, monkeypatch):
     case = CHEAP[0]
     refcache.get_references([case], "analytic", tmp_path)
