@@ -83,9 +83,8 @@ class Diagnoser:
         self.cases = [c for c in suite.cases if c.group in data.get("diagnosis_cases", []) or c.id in
                       data.get("diagnosis_cases", [])] or suite.cases
         self.catalogue = load_catalogue()
-        self._buffers: dict[str, dict[str, np.ndarray]] = {}
         self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
-        self._basis_cache: dict[str, tuple[dict[str, list[np.ndarray]], np.ndarray]] = {}
+        self._basis_cache: dict[str, _Bases] = {}
 
     @cached_property
     def _program(self):
@@ -102,14 +101,13 @@ class Diagnoser:
         return self.renderer.render(prog, binding, case, extra={"geometry": geometry, "quantity": quantity})
 
     def buffers(self, case: RenderCase) -> dict[str, np.ndarray]:
-        if case.id not in self._buffers:
-            out = {}
-            for name, q in QUANTITIES.items():
-                im = self._render(case, 0, q)
-                out[name] = im.colour.astype(np.float64)
-                out["coverage"] = im.coverage
-            self._buffers[case.id] = out
-        return self._buffers[case.id]
+        """Every quantity's image of one case (float64), and its coverage."""
+        out = {}
+        for name, q in QUANTITIES.items():
+            im = self._render(case, 0, q)
+            out[name] = im.colour.astype(np.float64)
+            out["coverage"] = im.coverage
+        return out
 
     def silhouette(self, case: RenderCase, mode: int) -> np.ndarray:
         if (case.id, mode) not in self._silhouettes:
@@ -139,11 +137,11 @@ class Diagnoser:
         return sorted(hyps, key=rank)
 
     # ------------------------------------------------------------------ lighting
-    def _bases(self, case: RenderCase) -> tuple[dict[str, list[np.ndarray]], np.ndarray]:
+    def _bases(self, case: RenderCase) -> _Bases:
         """Each hypothesis's shading basis for one case (kept: they need no student), and the
         one-face pixels they are judged on. The bases hold values at those pixels only, in
         image order: ``basis[mask[flat]]`` is the full image's ``basis[mask]`` for a mask
-        within ``flat``."""
+        within ``flat``. The full buffers are not kept (a tenth of a worker's memory)."""
         if case.id in self._basis_cache:
             return self._basis_cache[case.id]
         b = self.buffers(case)
@@ -184,14 +182,15 @@ class Diagnoser:
             bases[f"specular/{e}"] = [cos, cos**e]
         for g in GAMMAS:
             bases[f"gamma/{g:.3f}"] = [cos**g]
-        self._basis_cache[case.id] = (bases, flat)
+        self._basis_cache[case.id] = _Bases(bases, flat, p, n)
         return self._basis_cache[case.id]
 
     def lighting(self, images: dict[str, Image], tolerance: float) -> list[Hypothesis]:
         """Fit every lighting hypothesis to the student's colours on one-face pixels."""
         cols, ys, case_of, ids = {}, [], [], []
         for c in self.cases:
-            bases, flat = self._bases(c)
+            b = self._bases(c)
+            bases, flat = b.bases, b.flat
             mask = flat & erode(images[c.id].coverage)
             if not mask.any():
                 continue
@@ -229,9 +228,9 @@ class Diagnoser:
         return sorted(out.values(), key=lambda h: h.score)
 
     def _fitted_bases(self, case: RenderCase, mask: np.ndarray) -> dict[str, np.ndarray]:
-        b = self.buffers(case)
-        n = _unit(b["world_normal"])[mask]
-        p = b["world_pos"][mask]
+        b = self._bases(case)
+        sub = mask[b.flat]
+        n, p = b.normal[sub], b.position[sub]
         return {"light-position": _lambert(n, _unit(self.fitted_light - p))[:, None],
                 "light-directional/world": _lambert(n, self.fitted_direction[None])[:, None]}
 
@@ -241,15 +240,15 @@ class Diagnoser:
         rng = np.random.default_rng(0)
         ps, ns, ys = [], [], []
         for c in self.cases:
-            bases, flat = self._bases(c)
-            idx = np.flatnonzero(flat & erode(images[c.id].coverage))
-            if not idx.size:
+            b = self._bases(c)
+            at = np.flatnonzero(b.flat)  # image pixel of each one-face pixel
+            pos = np.flatnonzero(erode(images[c.id].coverage).ravel()[at])
+            if not pos.size:
                 continue
-            idx = rng.choice(idx, size=min(60, idx.size), replace=False)
-            b = self.buffers(c)
-            ps.append(b["world_pos"].reshape(-1, 3)[idx])
-            ns.append(_unit(b["world_normal"]).reshape(-1, 3)[idx])
-            ys.append(images[c.id].colour.reshape(-1, 3)[idx].astype(np.float64))
+            pos = rng.choice(pos, size=min(60, pos.size), replace=False)
+            ps.append(b.position[pos])
+            ns.append(b.normal[pos])
+            ys.append(images[c.id].colour.reshape(-1, 3)[at[pos]].astype(np.float64))
         self.fitted_light, self.fitted_direction = np.zeros(3), np.array([0.0, 0.0, 1.0])
         if not ps:
             return
@@ -278,6 +277,14 @@ class Diagnoser:
         dirs = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], 1)
         self.fitted_light = centre
         self.fitted_direction = dirs[np.argmin(sse(np.maximum(n @ dirs.T, 0).T))]
+
+
+@dataclass
+class _Bases:
+    bases: dict[str, list[np.ndarray]]  # hypothesis -> its basis columns at the one-face pixels
+    flat: np.ndarray  # (H, W) bool: the one-face pixels (a checkerboard of them)
+    position: np.ndarray  # (n, 3) world position at those pixels
+    normal: np.ndarray  # (n, 3) unit world normal there
 
 
 def _summarise(code: str, scores: dict[str, float]) -> Hypothesis:
