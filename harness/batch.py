@@ -302,6 +302,18 @@ def grade_batch(subs: list[Submission], opts: BatchOptions,
 def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | None:
     files = res.get("report_files")
     target = out / student
+    name = res.get("report_name") or "index.html"
+    handed = Path(res["report_dir"]).resolve() if res.get("report_dir") else None
+    if handed is not None and handed.parent.parent == (out / WORK_DIR).resolve():  # a local worker's folder
+        from .report_html import replace_dir
+
+        try:
+            replace_dir(handed, target)
+        except FileExistsError:
+            return None
+        finally:
+            shutil.rmtree(handed.parent, ignore_errors=True)
+        return f"{student}/{name}"
     if not files:
         # timeouts, crashes: the parent writes the report from the verdict
         try:
@@ -326,7 +338,6 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
     except FileExistsError:
         shutil.rmtree(tmp, ignore_errors=True)
         return None
-    name = res.get("report_name") or "index.html"
     return f"{student}/{name}"
 
 

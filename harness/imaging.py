@@ -83,7 +83,8 @@ def write_image(path: str | Path, img: np.ndarray, metadata: dict[str, str] | No
         fmt = oiio.UINT8
     h, w, c = data.shape
     if ext == ".png" and not metadata and c in (1, 3, 4):
-        return _write_png(path, data)
+        atomic_write(path, png_bytes(data))
+        return path
     spec = oiio.ImageSpec(w, h, c, fmt)
     if ext == ".png":
         spec.attribute("png:compressionLevel", 9)
@@ -111,26 +112,27 @@ _PNG_CACHE: dict[tuple, bytes] = {}  # pixels -> PNG bytes, most recently used l
 _PNG_CACHE_SIZE = 400
 
 
-def _write_png(path: Path, data: np.ndarray) -> Path:
-    """8-bit PNG through OpenCV's encoder (a report writes hundreds: OpenImageIO's PNG writer
-    at compression level 9 took 4 ms each), written atomically like :func:`write_image`."""
+def png_bytes(img: np.ndarray) -> bytes:
+    """An 8-bit PNG (1, 3 or 4 channels) through OpenCV's encoder: a report writes hundreds,
+    and OpenImageIO's PNG writer at compression level 9 took 4 ms each."""
     import cv2
 
-    data = np.ascontiguousarray(data)
+    data = np.ascontiguousarray(to_uint8(img))
     key = (data.shape, hashlib.blake2b(data.data, digest_size=16).digest())
     encoded = _PNG_CACHE.pop(key, None)  # a report repeats images (references at the same scale)
     if encoded is None:
         c = data.shape[2]
+        if c not in (1, 3, 4):
+            raise ValueError(f"a PNG has 1, 3 or 4 channels, not {c}")
         bgr = data[:, :, 0] if c == 1 else cv2.cvtColor(data, cv2.COLOR_RGB2BGR if c == 3 else cv2.COLOR_RGBA2BGRA)
         ok, buf = cv2.imencode(".png", np.ascontiguousarray(bgr), [cv2.IMWRITE_PNG_COMPRESSION, 3])
         if not ok:
-            raise OSError(f"cannot encode {path.name} as PNG")
+            raise OSError("OpenCV cannot encode this image as PNG")
         encoded = buf.tobytes()
     _PNG_CACHE[key] = encoded
     while len(_PNG_CACHE) > _PNG_CACHE_SIZE:
         _PNG_CACHE.pop(next(iter(_PNG_CACHE)))
-    atomic_write(path, encoded)
-    return path
+    return encoded
 
 
 def resize(img: np.ndarray, width: int, height: int) -> np.ndarray:

@@ -316,7 +316,7 @@ class _Report:
     def save(self, img: np.ndarray, kind: str) -> str:
         self.n_img += 1
         name = f"{self.n_img:03d}-{kind}.png"
-        imaging.write_image(self.img_dir / name, img)
+        (self.img_dir / name).write_bytes(imaging.png_bytes(img))  # the report's own new folder
         return f"img/{name}"
 
     # -- page

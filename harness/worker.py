@@ -127,7 +127,9 @@ def _read_tree(root: Path) -> dict[str, bytes]:
 
 
 def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
-    """Grade one submission; a plain dict: result (CheckResult JSON), notes, report_files, timings.
+    """Grade one submission; a plain dict: result (CheckResult JSON), notes, the report
+    (report_dir: a folder under ``options["scratch"]`` for the parent to move into place, or,
+    without scratch, as in a dask cluster, report_files: its files' bytes), timings.
 
     ``entry`` is ``{"kind": "path", "path": ...}`` (ZIP, folder or file), ``{"kind": "files",
     "paths": [...]}``, ``{"kind": "zip-bytes", "data": b"..."}``, ``{"kind": "file-bytes",
@@ -142,6 +144,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     t0 = time.monotonic()
     notes: list[str] = []
     report_files: dict[str, bytes] | None = None
+    report_dir: str | None = None
     limits = Limits(**options.get("limits", {}))
     with tempfile.TemporaryDirectory(prefix="harness-", dir=options.get("scratch")) as tmp:
         tmp = Path(tmp)
@@ -198,10 +201,15 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             try:
                 from .report_html import write_submission_report
 
-                rdir = tmp / "report"
+                scratch = options.get("scratch")
+                # beside the parent (a local batch): the report folder is handed over as it is
+                rdir = Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) / "report" if scratch else tmp / "report"
                 obj = result if result is not None else result_from_json(result_doc)
                 path = write_submission_report(obj, rdir, sources=shown, title=student)
-                report_files = _read_tree(rdir)
+                if scratch:
+                    report_dir = str(rdir)
+                else:
+                    report_files = _read_tree(rdir)
                 report_name = Path(path).relative_to(rdir).as_posix() if path else None
             except MemoryError:
                 raise
@@ -212,7 +220,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                "total_s": round(time.monotonic() - t0, 4), "pid": os.getpid(),
                "maxrss_kb": _maxrss_kb()}
     return {"student": student, "result": result_doc, "notes": notes, "report_files": report_files,
-            "report_name": report_name, "timings": timings}
+            "report_dir": report_dir, "report_name": report_name, "timings": timings}
 
 
 def _maxrss_kb() -> int | None:

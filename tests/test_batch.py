@@ -311,9 +311,14 @@ def test_hostile_batch(tmp_path):
     assert not list(tmp_path.parent.glob("escaped*.txt")) and not list(tmp_path.rglob("escaped*.txt"))
     assert not (out / ".work").exists()
     # outputs
+    pictures = 0
     for s in expected:
         assert (out / "gradescope" / s / "results.json").is_file()
         assert (out / s / "index.html").is_file(), s
+        shown = set(re.findall(r'src="(img/[^"]+)"', (out / s / "index.html").read_text()))
+        assert all((out / s / name).is_file() for name in shown), s  # handed over whole
+        pictures += len(shown)
+    assert pictures, "no report shows a picture"
     assert (out / "index.html").is_file() and (out / "junit.xml").is_file()
     with open(out / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
