@@ -16,7 +16,7 @@ import numpy as np
 
 from . import __version__
 from .binding import Binding, assign_roles, describe
-from .compare import StudentImage, case_metrics, fit_scale, interior
+from .compare import Comparison, StudentImage, case_metrics, fit_scale
 from .compile import BuildError, build_program
 from .introspect import inputs_of
 from .reference import RefImage
@@ -107,12 +107,11 @@ class Checker:
         def error(combo: tuple) -> float:
             if combo not in memo:
                 chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
-                images = [_student(self.renderer.render(prog, binding, c, chosen)) for c in cases]
-                k = fit_scale([(st.colour, refs[c.id].shade, interior(st, refs[c.id]))
-                               for c, st in zip(cases, images)])
-                memo[combo] = sum(
-                    m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
-                    for m in (case_metrics(st, refs[c.id], k, 0.02) for c, st in zip(cases, images)))
+                comps = [Comparison(_student(self.renderer.render(prog, binding, c, chosen)), refs[c.id])
+                         for c in cases]
+                k = fit_scale(comps)
+                memo[combo] = sum(m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
+                                  for m in (case_metrics(cm, k, 0.02) for cm in comps))
             return memo[combo]
 
         def better(a: tuple, b: tuple) -> bool:  # ties keep the earlier (default) interpretation
@@ -238,9 +237,9 @@ class Checker:
         suite = self.suite
         primary = self.references("analytic")
         students = {c.id: _student(images[c.id]) for c in suite.cases}  # shared by every reference
+        against = {c.id: Comparison(students[c.id], primary[c.id]) for c in suite.cases}
         # one scale for the whole submission: its constants are the same in every case
-        k = fit_scale([(students[c.id].colour, primary[c.id].shade, interior(students[c.id], primary[c.id]))
-                       for c in suite.cases])
+        k = fit_scale(list(against.values()))
         result.fitted_scale = [round(float(x), 6) for x in k]
         expected = binding.expected_scale
         result.expected_scale = None if expected is None else [round(float(x), 6) for x in expected]
@@ -253,7 +252,8 @@ class Checker:
             im = images[c.id]
             per_source = {}
             for source in self.reference_sources:
-                m = case_metrics(students[c.id], self.references(source)[c.id], k, tol)
+                cmp = against[c.id] if source == "analytic" else Comparison(students[c.id], self.references(source)[c.id])
+                m = case_metrics(cmp, k, tol)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])
                 if not per_source[source][1]:

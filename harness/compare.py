@@ -102,11 +102,6 @@ def _prep(ref: RefImage) -> _RefPrep:
     return p
 
 
-def interior(student: StudentImage, reference: RefImage) -> np.ndarray:
-    """Pixels well inside both silhouettes: where depth and shading are compared."""
-    return student.eroded & _prep(reference).eroded
-
-
 def _live(scale: np.ndarray) -> np.ndarray:
     """Channels with light enough to compare: the others are dropped, not divided by ~0."""
     return np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))
@@ -208,25 +203,19 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
     return k
 
 
-def fit_scale(pairs: list[tuple[np.ndarray, np.ndarray, np.ndarray]], tolerance: float = 0.02) -> np.ndarray:
-    """Per-channel k with colour ~ k * shade over (colour, shade, mask) triples, robustly."""
-    idx = [np.flatnonzero(m) for _, _, m in pairs]
-    shade = np.concatenate([s.ravel()[i] for (_, s, _), i in zip(pairs, idx)]).astype(np.float64)
+def fit_scale(comparisons: list[Comparison], tolerance: float = 0.02) -> np.ndarray:
+    """Per-channel k with colour ~ k * shade over the compared pixels of every case, robustly."""
+    shade = np.concatenate([c.shade[0] for c in comparisons]).astype(np.float64)
     if not (shade > 0).any():
         return np.zeros(3)
-    n = pairs[0][0].shape[-1]
-    flat = [np.ascontiguousarray(c).ravel() for c, _, _ in pairs]
-    channels = [np.concatenate([f.take(i * n + j) for f, i in zip(flat, idx)]).astype(np.float64)
-                for j in range(n)]
+    channels = [np.concatenate([c.colour[0, j] for c in comparisons]).astype(np.float64)
+                for j in range(comparisons[0].colour.shape[1])]
     return _robust_scale(shade, channels, tolerance)
 
 
 class StudentImage:
     """One render of the student's, with what every comparison of it needs computed once:
-    its eroded coverage and the 3x3 ranges of its depth and colour. Comparing it with several
-    references (or at several scales) shares that work, and the colour is normalised only at
-    the pixels compared: x -> float32(x / k) is monotonic, so the 3x3 range of the normalised
-    colour is the normalised 3x3 range (bounds swapped for k < 0)."""
+    its eroded coverage and the 3x3 ranges of its depth and colour."""
 
     def __init__(self, colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray):
         self.colour, self.depth, self.coverage = colour, depth, coverage
@@ -235,35 +224,46 @@ class StudentImage:
         self.colour_window = _Window(colour, self.eroded)
 
 
-def case_metrics(st: StudentImage, ref: RefImage, scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
-    """Coverage, depth and shading metrics of one render against one reference. One
-    :class:`StudentImage` serves every reference and scale it is compared with."""
-    rp = _prep(ref)
-    cov = st.coverage
-    mismatch = np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov)
-    m: dict[str, float] = {"coverage_mismatch": float(mismatch / max(rp.count, 1))}
-    ref_inner = rp.inner_count
-    idx = np.flatnonzero(st.eroded & rp.eroded)
-    if not idx.size:
+class Comparison:
+    """A student's image against one reference: the silhouette and depth metrics, and the
+    colour and shade (with their 3x3 ranges) at the compared pixels, well inside both
+    silhouettes, gathered once for the scale fit and for the shading metrics at any scale."""
+
+    def __init__(self, st: StudentImage, ref: RefImage):
+        rp = _prep(ref)
+        cov = st.coverage
+        self.coverage_mismatch = float((np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov))
+                                       / max(rp.count, 1))
+        self.reference_inner = rp.inner_count
+        rows, cols = np.divmod(np.flatnonzero(st.eroded & rp.eroded), cov.shape[1])
+        self.colour = st.colour_window.at(rows, cols)  # (3, channels, n): values, 3x3 min, max
+        self.shade = rp.shade.at(rows, cols)[:, 0]  # (3, n)
+        self.depth_p99 = _percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0],
+                                              *rp.depth.at(rows, cols)[:, 0]), 99) if len(rows) else 0.0
+
+
+def case_metrics(cmp: Comparison, scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
+    """Coverage, depth and shading metrics of one render against one reference, the colour
+    in units of the shade (divided by the per-channel ``scale``). The colour is divided only at
+    the pixels compared: x -> float32(x / k) is monotonic, so the 3x3 range of the divided
+    colour is the divided 3x3 range (bounds swapped for k < 0)."""
+    m: dict[str, float] = {"coverage_mismatch": cmp.coverage_mismatch}
+    ref_inner = cmp.reference_inner
+    if not cmp.shade.shape[1]:
         m.update(depth_p99=1.0 if ref_inner else 0.0, shading_bad_fraction=1.0 if ref_inner else 0.0,
                  shading_p99=1.0 if ref_inner else 0.0, brightness_ratio=0.0 if ref_inner else 1.0)
         return m
-    rows, cols = np.divmod(idx, cov.shape[1])
-    d, r = st.depth_window.at(rows, cols)[:, 0], rp.depth.at(rows, cols)[:, 0]
-    m["depth_p99"] = _percentile(fuzzy_at(*d, *r), 99)
+    m["depth_p99"] = cmp.depth_p99
     scale = np.asarray(scale, dtype=np.float64)
     live = np.flatnonzero(_live(scale))
     if not live.size:  # nothing lit in any channel
         m.update(shading_bad_fraction=1.0, shading_p99=1.0, brightness_ratio=0.0)
         return m
-    x = st.colour_window.at(rows, cols)
-    if len(live) < x.shape[1]:
-        x = x[:, live]
-    x /= scale[live].astype(np.float32)[:, None]  # normalised: in units of the shade
-    a, a_lo, a_hi = x  # (live channels, n) each
-    if (scale[live] < 0).any():  # dividing by k < 0 swaps the bounds
+    k = scale[live].astype(np.float32)
+    a, a_lo, a_hi = (cmp.colour if len(live) == cmp.colour.shape[1] else cmp.colour[:, live]) / k[:, None]
+    if (k < 0).any():  # dividing by k < 0 swaps the bounds
         a_lo, a_hi = np.minimum(a_lo, a_hi), np.maximum(a_lo, a_hi)
-    shade, s_lo, s_hi = rp.shade.at(rows, cols)[:, 0]
+    shade, s_lo, s_hi = cmp.shade
     err = np.max(fuzzy_at(a, a_lo, a_hi, shade, s_lo, s_hi), axis=0)  # the worst channel
     m["shading_bad_fraction"] = float(np.count_nonzero(err > shading_tolerance) / err.size)
     m["shading_p99"] = _percentile(err, 99)
