@@ -4,6 +4,10 @@ Silhouettes and face edges may shift by one pixel between a rasterizer and a ray
 every comparison is tolerant to that: coverage against the dilated/eroded reference mask,
 depth and shading against the 3x3 range of the other image, in both directions (the idea of
 Khronos' fuzzy image compare).
+
+What a comparison needs of a reference (:class:`_RefPrep`) is computed once per reference, of
+a render (:class:`StudentImage`) once per render, and of the pair (:class:`Comparison`) once,
+for the scale fit and for the metrics at any scale.
 """
 from __future__ import annotations
 
@@ -71,7 +75,7 @@ class _Window:
         self.channels = 1 if crop.ndim == 2 else crop.shape[2]
         parts = (crop, *range_of(crop)) if w else (crop, crop, crop)
         # (3, channels, pixels): numpy is slow on a short last axis, fast along a long one
-        self.planes = np.stack([x.reshape(-1, self.channels).T for x in parts])
+        self.planes = np.stack([part.reshape(-1, self.channels).T for part in parts])
 
     def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """(3, channels, n): values, 3x3 minima and 3x3 maxima at pixels of the mask."""
