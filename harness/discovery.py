@@ -4,7 +4,8 @@ Students hand in shaders as files named by stage (``.vert``/``.frag``, ``.vs``/`
 ``.vsh``/``.fsh``), as ``.glsl``/``.shader`` files whose stage only the content tells
 (``gl_Position`` means vertex), as both stages in one file (``#shader vertex`` /
 ``#shader fragment`` sections, ``#type vertex``, or ``// vertex`` / ``// fragment`` marker
-lines), or embedded in C++ sources as raw string literals (``R"(...)"``, ``R"glsl(...)glsl"``).
+lines), or embedded in C++ sources as raw string literals (``R"(...)"``, ``R"glsl(...)glsl"``) or as
+adjacent ordinary string literals (``"#version 330 core\n" "void main()\n" ...``).
 When several candidates are found, a preference decides (by default: a path containing
 ``task3``, then the shortest path) and the choice is reported in the notes.
 
@@ -14,6 +15,8 @@ configured include folders (the course framework's); the returned
 """
 from __future__ import annotations
 
+import bisect
+import itertools
 import os
 import re
 import tempfile
@@ -31,6 +34,7 @@ CPP_EXTENSIONS = {".cpp", ".cc", ".cxx", ".c++", ".c", ".h", ".hpp", ".hh", ".hx
 DEFAULT_PREFERENCE = ("task3",)
 MAX_SOURCE = 256 * 1024  # bytes per stage after includes are inlined
 MAX_INCLUDE_DEPTH = 32
+MAX_EMBEDDED = 16  # shaders taken from one C++ file (a pair is chosen among all pairs: keep it small)
 _SKIP_DIRS = {".git", "__MACOSX", "build", "cmake-build-debug", "cmake-build-release", "out", ".vs", ".idea"}
 _INCLUDE_SUFFIXES = ("", ".glsl", ".h", ".inc", ".glslinc", ".hlsli")
 
@@ -38,7 +42,13 @@ _COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 _MAIN = re.compile(r"\bvoid\s+main\s*\(")
 _GL_POSITION = re.compile(r"\bgl_Position\b")
 _FRAG_OUT = re.compile(r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s+(?:(?:highp|mediump|lowp)\s+)?vec4\b", re.M)
-_RAW_STRING = re.compile(r'(?<![A-Za-z0-9_])(?:u8|u|U|L)?R"([^\s()\\"]{0,16})\((.*?)\)\1"', re.S)
+# where a C++ comment, raw string, string or character literal may begin
+_CPP_START = re.compile(r'//|/\*|\'|(?<![A-Za-z0-9_])(?:u8|u|U|L)?(R?)"')
+_RAW_OPEN = re.compile(r'([^\s()\\"]{0,16})\(')
+_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*)"', re.S)
+_CHAR = re.compile(r"'(?:[^'\\\n]|\\.)*'")
+_ESCAPE = re.compile(r"\\(?:([0-7]{1,3})|x([0-9A-Fa-f]+)|u([0-9A-Fa-f]{4})|U([0-9A-Fa-f]{8})|(\n)|(.))", re.S)
+_SIMPLE_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "a": "\a", "b": "\b", "f": "\f", "v": "\v"}
 _SECTION = re.compile(r"^[ \t]*(?:#[ \t]*(?:shader|type)[ \t]+(vertex|fragment|pixel)\b"
                       r"|//+[ \t]*(?:-+|=+|#+)?[ \t]*(vertex|fragment)(?:[ \t]+shader)?[ \t]*(?:-+|=+|#+)?[ \t]*$)",
                       re.I | re.M)
@@ -67,6 +77,7 @@ class Candidate:
     kind_rank: int = 0  # 0 shader file, 1 shader file sniffed by content, 2 embedded in C++
     too_large: int = 0  # size in bytes when over the cap (text not read)
     binary: bool = False  # a stage-named file that holds binary data
+    line_numbers: list[int] | None = None  # line in ``path`` of each line of ``text``, where not consecutive
 
     def describe(self) -> str:
         where = f"{self.path}" + (f" (line {self.first_line})" if self.first_line != 1 else "")
@@ -152,13 +163,114 @@ def _from_shader_file(rel: str, text: str, ext: str, found: _Found) -> None:
 
 
 def _from_cpp(rel: str, text: str, found: _Found) -> None:
-    for m in _RAW_STRING.finditer(text):
-        body = m.group(2)
-        stage = classify(body)
-        if stage is None:
+    if '"' not in text:
+        return
+    literals = list(_cpp_literals(text))
+    line_of = _LineCounter(text)
+    for kind, _, _, body, at in literals:
+        stage = classify(body) if kind == "raw" else None
+        if stage is not None:
+            found.candidates.append(Candidate(stage, rel, body, line_of(at), "raw string", kind_rank=2))
+    for run in _string_runs(text, literals):
+        _from_string_run(rel, run, found)
+    mine = [c for c in found.candidates if c.path == rel]
+    if len(mine) > MAX_EMBEDDED:
+        drop = {id(c) for c in mine[MAX_EMBEDDED:]}
+        found.candidates = [c for c in found.candidates if id(c) not in drop]
+        found.notes.append(f"{rel} holds {len(mine)} embedded shaders; only the first {MAX_EMBEDDED} are considered")
+
+
+def _unescape(body: str) -> str:
+    """A C string literal's characters (escapes decoded; a backslash-newline joins lines)."""
+    def one(m: re.Match) -> str:
+        octal, hexa, u4, u8, newline, other = m.groups()
+        if newline:
+            return ""
+        if octal or hexa or u4 or u8:
+            code = int(octal, 8) if octal else int(hexa or u4 or u8, 16)
+            return chr(code) if code <= 0x10FFFF else "\ufffd"
+        return _SIMPLE_ESCAPES.get(other, other)
+    return _ESCAPE.sub(one, body)
+
+
+def _cpp_literals(text: str):
+    """The comments, raw strings and ordinary string literals of C++ source: (kind, start, end,
+    body, where the body starts). Linear in the text: each closing delimiter is searched for once, and
+    an unterminated literal (ill-formed C++) ends at its line's end."""
+    pos, unclosed = 0, set()
+    while (m := _CPP_START.search(text, pos)) is not None:
+        tok, start = m.group(0), m.start()
+        if tok in ("//", "/*"):
+            end = text.find("\n" if tok == "//" else "*/", m.end())
+            pos = len(text) if end < 0 else end + (0 if tok == "//" else 2)
+            yield "comment", start, pos, "", start
             continue
-        first = text.count("\n", 0, m.start(2)) + 1
-        found.candidates.append(Candidate(stage, rel, body, first, "raw string", kind_rank=2))
+        if m.group(1):  # R"delimiter( ... )delimiter"
+            d = _RAW_OPEN.match(text, m.end())
+            close = -1 if d is None or d.group(1) in unclosed else text.find(")" + d.group(1) + '"', d.end())
+            if close >= 0:
+                pos = close + len(d.group(1)) + 2
+                yield "raw", start, pos, text[d.end():close], d.end()
+                continue
+            if d is not None:
+                unclosed.add(d.group(1))
+            pos = m.end()
+            continue
+        lit = (_CHAR if tok == "'" else _STRING).match(text, m.end() - 1)
+        if lit is None:  # unterminated: go on at the next line
+            end = text.find("\n", m.end())
+            pos = len(text) if end < 0 else end
+            continue
+        pos = lit.end()
+        if tok != "'":
+            yield "string", start, pos, lit.group(1), lit.start(1)
+
+
+class _LineCounter:
+    """The line of each of a series of increasing offsets into a text, counted on from the last
+    (a line count from the start for each would be quadratic in a file of many literals)."""
+
+    def __init__(self, text: str):
+        self.text, self.pos, self.line = text, 0, 1
+
+    def __call__(self, offset: int) -> int:
+        if offset < self.pos:
+            self.pos, self.line = 0, 1
+        self.line += self.text.count("\n", self.pos, offset)
+        self.pos = offset
+        return self.line
+
+
+def _string_runs(text: str, literals: list) -> list[list[tuple[str, int]]]:
+    """Runs of adjacent ordinary string literals (only spaces and comments between them), each
+    literal as (its decoded characters, its line in ``text``)."""
+    runs: list[list[tuple[str, int]]] = []
+    current: list[tuple[str, int]] = []
+    end, line_of = 0, _LineCounter(text)
+    for kind, start, stop, body, _ in literals:
+        if kind == "raw" or text[end:start].strip():
+            current = []  # code or a raw string between literals: a new run begins
+        end = stop
+        if kind == "string":
+            if not current:
+                runs.append(current)
+            current.append((_unescape(body), line_of(start)))
+    return runs
+
+
+def _from_string_run(rel: str, run: list[tuple[str, int]], found: _Found) -> None:
+    """One shader held in adjacent string literals, LearnOpenGL style; each of its lines
+    mapped to the C++ line of the literal it starts in."""
+    run = [(piece, line) for piece, line in run if piece]
+    starts = list(itertools.accumulate((len(piece) for piece, _ in run[:-1]), initial=0))
+    body = "".join(piece for piece, _ in run).split("\0", 1)[0]  # glShaderSource stops at a NUL
+    stage = classify(body)
+    if stage is None:
+        return
+    offsets = [0] + [m.end() for m in re.finditer("\n", body)]
+    lines = [run[bisect.bisect_right(starts, o) - 1][1] for o in offsets]
+    found.candidates.append(Candidate(stage, rel, body, lines[0], "string literals", kind_rank=2,
+                                      line_numbers=lines))
 
 
 def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> _Found:
@@ -264,7 +376,8 @@ def choose_pair(found: _Found, preference: tuple[str, ...] | str | None = DEFAUL
     for c in best:
         others = [x for x in (verts if c.stage == VERTEX else frags) if x is not c]
         how = {"extension": "", "content": " (stage told by its content)", "section": " (a section of a "
-               "two-stage file)", "raw string": " (a raw string literal in C++ source)"}.get(c.how, f" ({c.how})")
+               "two-stage file)", "raw string": " (a raw string literal in C++ source)",
+               "string literals": " (string literals in C++ source)"}.get(c.how, f" ({c.how})")
         line = f" line {c.first_line}" if c.first_line != 1 else ""
         msg = f"{c.stage} shader: {c.path}{line}{how}"
         if others:
@@ -312,9 +425,10 @@ def _display(path: Path, root: Path, include_dirs: list[Path]) -> str:
 
 
 def inline_includes(text: str, display: str, file: Path | None, root: Path, include_dirs: list[Path],
-                    first_line: int = 1, stage: str | None = None, _stack: tuple = ()
-                    ) -> tuple[list[str], list[tuple[str, int]]]:
-    """Lines of ``text`` with includes inlined, and (file, line) of each output line."""
+                    first_line: int = 1, stage: str | None = None, _stack: tuple = (),
+                    line_numbers: list[int] | None = None) -> tuple[list[str], list[tuple[str, int]]]:
+    """Lines of ``text`` with includes inlined, and (file, line) of each output line; the
+    lines of ``text`` are ``first_line`` onwards, or ``line_numbers`` where given."""
     lines = text.split("\n")
     out: list[str] = []
     origin: list[tuple[str, int]] = []
@@ -322,7 +436,7 @@ def inline_includes(text: str, display: str, file: Path | None, root: Path, incl
         raise DiscoveryError(f"{display}: #include nested more than {MAX_INCLUDE_DEPTH} deep", file=display,
                              stage=stage, reason="include")
     for i, line in enumerate(lines):
-        lineno = first_line + i
+        lineno = line_numbers[i] if line_numbers else first_line + i
         m = _INCLUDE.match(line) if "include" in line else None
         if m is None:
             if "extension" in line and _INCLUDE_EXT.match(line):
@@ -380,7 +494,7 @@ def to_source(c: Candidate, root: Path, include_dirs: list[Path] | None = None,
                              "source file", file=c.path, stage=c.stage, reason="binary")
     file = root / c.path
     lines, origin = inline_includes(c.text, c.path, file, root, include_dirs, c.first_line, c.stage,
-                                    (Path(os.path.realpath(file)),))
+                                    (Path(os.path.realpath(file)),), c.line_numbers)
     if c.define:
         _insert_define(lines, origin, c.define)
     text = "\n".join(lines)

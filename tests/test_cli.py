@@ -48,6 +48,32 @@ def test_compile_error_exits_1_naming_the_students_line(tmp_path):
     assert f"broken.frag:{err['line']}" in text and "compile-error" in text and "hint:" in text
 
 
+def _as_cpp_literals(name: str, glsl: str) -> str:
+    body = "\n".join('    "' + ln.replace("\\", "\\\\").replace('"', '\\"') + '\\n"' for ln in glsl.split("\n"))
+    return f"const char* {name} =\n{body};\n"
+
+
+def test_shaders_in_cpp_string_literals_are_graded_and_errors_name_the_cpp_line(tmp_path):
+    vert = (SHADERS / "reference" / "task3.vert").read_text()
+    frag = (SHADERS / "reference" / "task3.frag").read_text()
+    good = tmp_path / "good"
+    good.mkdir()
+    (good / "main.cpp").write_text(_as_cpp_literals("vs", vert) + _as_cpp_literals("fs", frag))
+    p = harness("check", str(good), "--json")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert json.loads(p.stdout)["score"] == 20
+    broken = frag.replace("fragColor =", "fragColor = undeclaredName +", 1)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    cpp = _as_cpp_literals("vs", vert) + _as_cpp_literals("fs", broken)
+    (bad / "main.cpp").write_text(cpp)
+    p = harness("check", str(bad), "--json")
+    assert p.returncode == 1, p.stdout + p.stderr
+    err = json.loads(p.stdout)["errors"][0]
+    assert err["kind"] == "compile-error" and err["file"] == "main.cpp"
+    assert "undeclaredName" in cpp.split("\n")[err["line"] - 1]
+
+
 def test_mutant_exits_1_with_diagnosis_and_hint_in_text():
     m = SHADERS / "mutants" / "light-directional"
     p = harness("check", str(m / "task3.vert"), str(m / "task3.frag"))

@@ -115,6 +115,43 @@ def test_raw_strings_in_cpp(tmp_path):
     assert any("raw string" in n for n in notes)
 
 
+def test_adjacent_string_literals_in_cpp(tmp_path):
+    # LearnOpenGL style: one literal per line, "\0" at the end, comments and odd literals about
+    cpp = ('#include <cstdio>\n'
+           'char quote = \'"\';  // a "quoted" comment\n'
+           'const char *vertexShaderSource = "#version 330 core\\n"\n'
+           '    "in vec3 position;\\n"  // the vertex\n'
+           '    /* uniforms */ "uniform mat4 mvp;\\n"\n'
+           '    "void main()\\n"\n'
+           '    "{\\n"\n'
+           '    "\\tgl_Position = mvp * vec4(position, 1.0);\\n"\n'
+           '    "}\\0";\n'
+           'const char *fragmentShaderSource = "#version 330 core\\nout vec4 color;\\n"\n'
+           '    "void main() { color = vec4(1.0, 0.5, 0.2, 1.0); }\\n";\n'
+           'int main() { std::printf("%s \\"%s\\"\\n", vertexShaderSource, "void main() {}"); }\n')
+    write(tmp_path, {"src/main.cpp": cpp})
+    v, f, notes = discover(tmp_path)
+    assert v.text == ("#version 330 core\nin vec3 position;\nuniform mat4 mvp;\nvoid main()\n{\n"
+                      "\tgl_Position = mvp * vec4(position, 1.0);\n}")
+    assert f.text.startswith("#version 330 core\nout vec4 color;\nvoid main()")
+    lines = cpp.split("\n")
+    for k, glsl in enumerate(v.text.split("\n"), 1):  # each line maps to the literal it starts in
+        file, line = v.origin(k)
+        assert file == "src/main.cpp" and glsl.strip() in lines[line - 1].replace("\\t", "\t"), (k, glsl)
+    assert f.origin(1) == f.origin(2) == ("src/main.cpp", 10) and f.origin(3) == ("src/main.cpp", 11)
+    assert any("string literals in C++ source" in n for n in notes)
+
+
+def test_embedded_shaders_are_capped_per_file(tmp_path):
+    from harness.discovery import MAX_EMBEDDED
+
+    cpp = "".join(f'const char* v{i} = R"({VERT})"; const char* f{i} = R"({FRAG})";\n' for i in range(MAX_EMBEDDED))
+    write(tmp_path, {"main.cpp": cpp})
+    found = find_candidates(tmp_path)
+    assert len(found.candidates) == MAX_EMBEDDED
+    assert any(f"holds {2 * MAX_EMBEDDED} embedded shaders" in n for n in found.notes)
+
+
 def test_shader_files_preferred_over_embedded(tmp_path):
     cpp = 'const char* vs = R"(' + VERT + ')"; const char* fs = R"(' + FRAG + ')";'
     write(tmp_path, {"src/main.cpp": cpp, "assets/a.vert": VERT, "assets/a.frag": FRAG})

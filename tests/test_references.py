@@ -239,7 +239,7 @@ def _no_exr_decoding(monkeypatch):
 
 def test_suite_pack_serves_a_warm_read_and_follows_its_exrs(tmp_path, monkeypatch):
     good = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
-    (pack,) = (tmp_path / "analytic").glob("pack-*.bin")
+    (_,) = (tmp_path / "analytic").glob("pack-*.bin")  # one pack
     with monkeypatch.context() as m:  # warm: one read of the pack, no EXR decoded
         _no_exr_decoding(m)
         warm = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
