@@ -252,7 +252,8 @@ class Checker:
             im = images[c.id]
             per_source = {}
             for source in self.reference_sources:
-                cmp = against[c.id] if source == "analytic" else Comparison(students[c.id], self.references(source)[c.id])
+                cmp = (against[c.id] if source == "analytic"
+                       else Comparison(students[c.id], self.references(source)[c.id]))
                 m = case_metrics(cmp, k, tol)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])

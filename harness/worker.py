@@ -201,9 +201,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             try:
                 from .report_html import write_submission_report
 
-                scratch = options.get("scratch")
-                # beside the parent (a local batch): the report folder is handed over as it is
-                rdir = Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) / "report" if scratch else tmp / "report"
+                scratch = options.get("scratch")  # beside the parent: the folder is handed over
+                rdir = (Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) if scratch else tmp) / "report"
                 obj = result if result is not None else result_from_json(result_doc)
                 path = write_submission_report(obj, rdir, sources=shown, title=student)
                 if scratch:
