@@ -223,8 +223,10 @@ class BatchOptions:
         from .scenes import DEFAULT_SUITE
 
         suite = str(Path(self.suite or DEFAULT_SUITE).resolve())
+        include = [Path(d).resolve() for d in self.include_dirs]
         return {"suite": suite, "suite_text": Path(suite).read_text(encoding="utf-8") if self.dask else None,
-                "include_dirs": [str(Path(d).resolve()) for d in self.include_dirs],
+                "include_dirs": [str(d) for d in include],
+                "include_files": [_include_files(d) for d in include] if self.dask else None,
                 "preference": list(self.preference), "reports": self.reports,
                 "memory_limit": self.memory_limit, "max_source": self.max_source,
                 "limits": {k: getattr(self.limits, k) for k in Limits.__dataclass_fields__},
@@ -233,6 +235,22 @@ class BatchOptions:
 
 class BatchError(RuntimeError):
     """The batch itself failed (no worker could start, the cluster is unreachable)."""
+
+
+MAX_SHIPPED_INCLUDES = 8 * 2**20  # bytes of include folders sent to dask workers with every task
+
+
+def _include_files(folder: Path) -> dict[str, bytes]:
+    """An include folder's files, for dask workers that cannot read this machine's disk."""
+    files: dict[str, bytes] = {}
+    for q in sorted(folder.rglob("*")) if folder.is_dir() else []:
+        if q.is_file() and not q.is_symlink():
+            files[q.relative_to(folder).as_posix()] = q.read_bytes()
+            if sum(map(len, files.values())) > MAX_SHIPPED_INCLUDES:
+                raise BatchError(f"include folder {folder} holds more than {MAX_SHIPPED_INCLUDES // 2**20} MiB; "
+                                 "dask workers receive it with every task: point --include-dir at the "
+                                 "framework's shader folder only")
+    return files
 
 
 def _suite_hash(suite: str | None) -> str:

@@ -57,6 +57,47 @@ def _suite_path(options: dict[str, Any]) -> str | None:
     return path
 
 
+def _include_dirs(options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:
+    """The include folders; where one is not on this machine (a dask worker), a copy of the
+    files shipped with the task. Also each copy's path -> the folder it stands for."""
+    import hashlib
+    import shutil
+
+    from .unpack import safe_relpath
+
+    dirs, stands_for = [], {}
+    shipped = options.get("include_files") or []
+    for i, d in enumerate(options.get("include_dirs") or []):
+        files = shipped[i] if i < len(shipped) else None
+        if os.path.isdir(d) or files is None:
+            dirs.append(d)
+            continue
+        h = hashlib.sha256()
+        for name in sorted(files):
+            h.update(name.encode() + b"\0" + hashlib.sha256(files[name]).digest())
+        local = Path(tempfile.gettempdir()) / "harness-includes" / h.hexdigest()[:16] / (Path(d).name or "include")
+        if not local.is_dir():
+            local.parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(dir=local.parent))
+            for name, data in files.items():
+                q = tmp.joinpath(*safe_relpath(name).parts)
+                q.parent.mkdir(parents=True, exist_ok=True)
+                q.write_bytes(data)
+            try:
+                os.rename(tmp, local)
+            except OSError:  # another task made the same copy first
+                shutil.rmtree(tmp, ignore_errors=True)
+        dirs.append(str(local))
+        stands_for[str(local)] = d
+    return dirs, stands_for
+
+
+def _as_given(text: str, stands_for: dict[str, str]) -> str:
+    for local, given in stands_for.items():
+        text = text.replace(local, given)
+    return text
+
+
 def _suite(path: str | None):
     from .scenes import DEFAULT_SUITE, load_suite
 
@@ -150,11 +191,15 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         tmp = Path(tmp)
         sources = None
         shown = None
+        stands_for: dict[str, str] = {}
         try:
+            include_dirs, stands_for = _include_dirs(options)
             root, notes = _materialize(entry, tmp / "sub", limits)
             vs, fs, more = discovery.discover(root, options.get("preference") or discovery.DEFAULT_PREFERENCE,
-                                              options.get("include_dirs") or [],
-                                              options.get("max_source", discovery.MAX_SOURCE), notes)
+                                              include_dirs, options.get("max_source", discovery.MAX_SOURCE), notes)
+            for src in (vs, fs):  # messages name the include folder the user gave, not a copy
+                if stands_for and src.line_map:
+                    src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
             notes += more
             sources = {"vertex": vs, "fragment": fs}
             shown = {}  # the student's own files, whose lines the errors name
@@ -166,7 +211,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         except UnpackError as e:
             result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
         except discovery.DiscoveryError as e:
-            result_doc = verdict("failed", "discovery", str(e), options, e.file, e.line, e.stage)
+            result_doc = verdict("failed", "discovery", _as_given(str(e), stands_for), options,
+                                 e.file and _as_given(e.file, stands_for), e.line, e.stage)
         except MemoryError:
             raise
         except Exception as e:  # the harness's fault, never the student's

@@ -405,6 +405,37 @@ def test_resume_of_complete_run_regrades_nothing(small_batch, tmp_path):
         {s: comparable(r["result"]) for s, r in before.items()}
 
 
+def test_include_folder_shipped_to_a_worker_without_it(tmp_path):
+    """A dask worker cannot read the TA's disk: the include folder travels with the task
+    (BatchOptions.task_options), and messages still name the folder the TA gave."""
+    framework = tmp_path / "framework"
+    framework.mkdir()
+    (framework / "lambert.glsl").write_text("const float PI = 3.14159265358979;\n"
+                                            "float lambert(vec3 n, vec3 l) { return max(dot(n, l), 0.0); }\n")
+    opts = BatchOptions(out_dir=tmp_path / "out", dask="tcp://unused:0", include_dirs=[str(framework)],
+                        reports=False).task_options(None)
+    given = opts["include_dirs"][0]
+    shutil.rmtree(framework)  # as on the worker's machine
+    frag = (SHADERS / "reference" / "task3.frag").read_text()
+    frag = frag.replace("const float PI = 3.14159265358979;", '#include "lambert.glsl"')
+    frag = frag.replace("max(dot(n, l), 0.0)", "lambert(n, l)")
+    vert = (SHADERS / "reference" / "task3.vert").read_bytes()
+
+    def entry(fragment: str) -> dict:
+        return {"kind": "file-bytes", "files": {"task3.vert": vert, "task3.frag": fragment.encode()}}
+
+    wp = WorkerProcess(opts, tmp_path / "w.log")
+    try:
+        good = wp.run("good", entry(frag), 120)["result"]
+        assert good["status"] == "passed" and good["score"] == 20, good["errors"]
+        missing = wp.run("missing", entry(frag.replace("lambert.glsl", "phong.glsl")), 120)["result"]
+        err = missing["errors"][0]
+        assert err["kind"] == "discovery" and "phong.glsl" in err["message"] and given in err["message"]
+        assert "harness-includes" not in err["message"]
+    finally:
+        wp.close()
+
+
 def test_dask_local_cluster_same_results(small_batch, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,

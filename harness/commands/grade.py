@@ -38,7 +38,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "and options (after an interruption)")
     p.add_argument("--dask", metavar="ADDRESS",
                    help="grade on a dask.distributed cluster (e.g. tcp://scheduler:8786); its workers need "
-                        "this harness version and EGL")
+                        "this harness version and EGL (submissions, the suite and --include-dir folders "
+                        "are sent with the tasks)")
     p.add_argument("--suite", metavar="FILE", help="scene suite (default reference_scenes/task3.toml)")
     p.add_argument("--include-dir", action="append", default=[], metavar="DIR",
                    help="folder for #include files (the course framework's shaders); repeatable")
