@@ -45,9 +45,9 @@ _FRAG_OUT = re.compile(r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s+(?:(
 # where a C++ comment, raw string, string or character literal may begin
 _CPP_START = re.compile(r'//|/\*|\'|(?<![A-Za-z0-9_])(?:u8|u|U|L)?(R?)"')
 _RAW_OPEN = re.compile(r'([^\s()\\"]{0,16})\(')
-_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*)"', re.S)
+_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*)"', re.DOTALL)
 _CHAR = re.compile(r"'(?:[^'\\\n]|\\.)*'")
-_ESCAPE = re.compile(r"\\(?:([0-7]{1,3})|x([0-9A-Fa-f]+)|u([0-9A-Fa-f]{4})|U([0-9A-Fa-f]{8})|(\n)|(.))", re.S)
+_ESCAPE = re.compile(r"\\(?:([0-7]{1,3})|x([0-9A-Fa-f]+)|u([0-9A-Fa-f]{4})|U([0-9A-Fa-f]{8})|(\n)|(.))", re.DOTALL)
 _SIMPLE_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "a": "\a", "b": "\b", "f": "\f", "v": "\v"}
 _SECTION = re.compile(r"^[ \t]*(?:#[ \t]*(?:shader|type)[ \t]+(vertex|fragment|pixel)\b"
                       r"|//+[ \t]*(?:-+|=+|#+)?[ \t]*(vertex|fragment)(?:[ \t]+shader)?[ \t]*(?:-+|=+|#+)?[ \t]*$)",
