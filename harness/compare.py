@@ -177,7 +177,7 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
     """:func:`robust_lstsq` of channel ~ k * s in closed form, k = (s.y) / (s.s), one channel
     at a time: the pixels a refit leaves out get weight 0 instead of being copied out."""
     norm = [max(float(y.max()), -float(y.min()), 1e-9) for y in channels]
-    r, t = np.empty_like(s), np.empty_like(s)
+    worst, t = np.empty_like(s), np.empty_like(s)  # reused buffers
 
     def fit(w: np.ndarray | None) -> np.ndarray:
         sw = s if w is None else s * w
@@ -191,10 +191,10 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
             np.abs(t, out=t)
             np.divide(t, nj, out=t)
             if j:
-                np.maximum(r, t, out=r)
+                np.maximum(worst, t, out=worst)
             else:
-                r[:] = t
-        return r
+                worst[:] = t
+        return worst
 
     k = fit(None)
     r = residual(k)
