@@ -25,7 +25,7 @@ from . import __version__
 from .discovery import DEFAULT_PREFERENCE, MAX_SOURCE, STAGE_EXTENSIONS, GENERIC_EXTENSIONS
 from .store import Row, Store
 from .unpack import ARCHIVE_SUFFIXES, DEFAULT_LIMITS, Limits, UnpackError, safe_relpath
-from .worker import DEFAULT_MEMORY_LIMIT, WorkerError, WorkerProcess, run_isolated_task, verdict
+from .worker import DEFAULT_MEMORY_LIMIT, WorkerError, WorkerProcess, read_tree, run_isolated_task, verdict
 
 WORK_DIR = ".work"  # scratch space inside the output folder, removed at the end
 
@@ -242,15 +242,13 @@ MAX_SHIPPED_INCLUDES = 8 * 2**20  # bytes of include folders sent to dask worker
 
 def _include_files(folder: Path) -> dict[str, bytes]:
     """An include folder's files, for dask workers that cannot read this machine's disk."""
-    files: dict[str, bytes] = {}
-    for q in sorted(folder.rglob("*")) if folder.is_dir() else []:
-        if q.is_file() and not q.is_symlink():
-            files[q.relative_to(folder).as_posix()] = q.read_bytes()
-            if sum(map(len, files.values())) > MAX_SHIPPED_INCLUDES:
-                raise BatchError(f"include folder {folder} holds more than {MAX_SHIPPED_INCLUDES // 2**20} MiB; "
-                                 "dask workers receive it with every task: point --include-dir at the "
-                                 "framework's shader folder only")
-    return files
+    if not folder.is_dir():
+        return {}
+    if sum(q.stat().st_size for q in folder.rglob("*") if q.is_file() and not q.is_symlink()) > MAX_SHIPPED_INCLUDES:
+        raise BatchError(f"include folder {folder} holds more than {MAX_SHIPPED_INCLUDES // 2**20} MiB; "
+                         "dask workers receive it with every task: point --include-dir at the "
+                         "framework's shader folder only")
+    return read_tree(folder)
 
 
 def _suite_hash(suite: str | None) -> str:

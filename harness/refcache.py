@@ -295,7 +295,9 @@ def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool =
                 os.replace(f, cache_path(case, source, root))  # same folder: atomic
                 result[case.id] = ref
                 render_count[source] += 1
-    if pack and (packed := _pack_path(cases, source, root)) is not None:
+    if pack and missing:  # the EXRs just written change the pack's name
+        packed = _pack_path(cases, source, root)
+    if packed is not None:
         _write_pack(packed, cases, result)
     return {c.id: result[c.id] for c in cases}
 

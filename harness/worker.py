@@ -63,7 +63,7 @@ def _include_dirs(options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:
     import hashlib
     import shutil
 
-    from .unpack import safe_relpath
+    from .unpack import write_files
 
     dirs, stands_for = [], {}
     shipped = options.get("include_files") or []
@@ -79,10 +79,7 @@ def _include_dirs(options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:
         if not local.is_dir():
             local.parent.mkdir(parents=True, exist_ok=True)
             tmp = Path(tempfile.mkdtemp(dir=local.parent))
-            for name, data in files.items():
-                q = tmp.joinpath(*safe_relpath(name).parts)
-                q.parent.mkdir(parents=True, exist_ok=True)
-                q.write_bytes(data)
+            write_files(files, tmp)
             try:
                 os.rename(tmp, local)
             except OSError:  # another task made the same copy first
@@ -159,7 +156,8 @@ def _materialize(entry: dict[str, Any], dest: Path, limits) -> tuple[Path, list[
     raise ValueError(f"unknown submission entry kind {kind!r}")
 
 
-def _read_tree(root: Path) -> dict[str, bytes]:
+def read_tree(root: Path) -> dict[str, bytes]:
+    """A folder's files as {relative path: bytes} (links skipped), to send where the disk is not shared."""
     out = {}
     for p in sorted(root.rglob("*")):
         if p.is_file() and not p.is_symlink():
@@ -254,7 +252,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 if scratch:
                     report_dir = str(rdir)
                 else:
-                    report_files = _read_tree(rdir)
+                    report_files = read_tree(rdir)
                 report_name = Path(path).relative_to(rdir).as_posix() if path else None
             except MemoryError:
                 raise
