@@ -48,8 +48,8 @@ def child_floor() -> dict:
 
     t_import = time.perf_counter()
     sys.path.insert(0, str(ROOT))
-    from harness.scenes import load_suite  # the suite's data only: cases, cameras, models
-    from harness.solids import solid
+    from harness.scene.suite import load_suite  # the suite's data only: cases, cameras, models
+    from harness.scene.solids import solid
 
     suite = load_suite()
     meshes_np = {name: solid(name) for name in {i.solid for c in suite.cases for i in c.instances}}
@@ -108,9 +108,9 @@ def child_inproc() -> dict:
     then the same check again (a batch worker's steady state) and a failing one."""
     t_start = time.perf_counter()
     sys.path.insert(0, str(ROOT))
-    from harness.check import Checker
-    from harness.scenes import load_suite
-    from harness.source import ShaderSource
+    from harness.judge.checker import Checker
+    from harness.scene.suite import load_suite
+    from harness.submission.source import ShaderSource
 
     t_import = time.perf_counter()
     suite = load_suite()

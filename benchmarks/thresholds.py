@@ -22,8 +22,8 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from harness.rubric import _cases_of, load_rubric  # noqa: E402
-from harness.source import ShaderSource  # noqa: E402
+from harness.judge.rubric import _cases_of, load_rubric  # noqa: E402
+from harness.submission.source import ShaderSource  # noqa: E402
 
 GEOMETRY = {"matrix-order", "matrix-transposed", "projection-ignored", "view-ignored", "model-ignored",
             "nothing-drawn"}
@@ -92,8 +92,8 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
 
 
 def main() -> int:
-    from harness.check import Checker
-    from harness.scenes import load_suite
+    from harness.judge.checker import Checker
+    from harness.scene.suite import load_suite
 
     suite = load_suite()
     checker = Checker(suite)

@@ -31,7 +31,7 @@ class UsageError(Exception):
 
 
 def _parser(chosen: str | None) -> argparse.ArgumentParser:
-    from . import __version__
+    from harness import __version__
 
     p = argparse.ArgumentParser(prog="harness", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"shader-harness {__version__}")

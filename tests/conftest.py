@@ -17,27 +17,27 @@ SHADERS = ROOT / "shaders"
 
 @pytest.fixture(scope="session")
 def suite():
-    from harness.scenes import load_suite
+    from harness.scene.suite import load_suite
 
     return load_suite()
 
 
 @pytest.fixture(scope="session")
 def renderer():
-    from harness.render import Renderer
+    from harness.program.render import Renderer
 
     return Renderer()
 
 
 @pytest.fixture(scope="session")
 def checker(suite, renderer):
-    from harness.check import Checker
+    from harness.judge.checker import Checker
 
     return Checker(suite, renderer)
 
 
 def pair(folder: Path):
-    from harness.source import ShaderSource
+    from harness.submission.source import ShaderSource
 
     return (ShaderSource.from_file(next(folder.glob("*.vert"))),
             ShaderSource.from_file(next(folder.glob("*.frag"))))

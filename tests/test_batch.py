@@ -22,10 +22,10 @@ from pathlib import Path
 
 import pytest
 
-from harness.batch import BatchOptions, content_hash, find_submissions, grade_batch
-from harness.scenes import DEFAULT_SUITE
-from harness.store import Store
-from harness.worker import WorkerProcess
+from harness.batch.run import BatchOptions, content_hash, find_submissions, grade_batch
+from harness.scene.suite import DEFAULT_SUITE
+from harness.batch.store import Store
+from harness.batch.worker import WorkerProcess
 
 from conftest import zip_bytes
 

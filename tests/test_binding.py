@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import pytest
 
-from harness.binding import assign_roles, role_value, Frame
-from harness.introspect import Input
-from harness.naming import tokens
+from harness.program.binding import assign_roles, role_value, Frame
+from harness.program.introspect import Input
+from harness.program.naming import tokens
 
 
 def u(name, t="mat4", kind="uniform", **kw):
@@ -103,7 +103,7 @@ def test_tokens_split_camel_case_compounds_and_prefixes():
 def test_values_follow_the_interpretation():
     import numpy as np
 
-    from harness import transforms as tf
+    from harness.scene import transforms as tf
 
     M = tf.translate(1, 0, 0) @ tf.scale(2, 1, 1)
     V = tf.look_at([0, 0, 5], [0, 0, 0], [0, 1, 0])

@@ -97,8 +97,8 @@ def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suit
     analytic reference both use it, pyrender (its own camera, its own process) does not."""
     import dataclasses
 
-    from harness import transforms
-    from harness.check import Checker
+    from harness.scene import transforms
+    from harness.judge.checker import Checker
 
     monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
     good = transforms.perspective

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from harness.compile import BuildError, build_program, prepare
-from harness.source import ShaderSource
+from harness.program.compile import BuildError, build_program, prepare
+from harness.submission.source import ShaderSource
 
 FRAG = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
 VERT = "void main() {\n    gl_Position = vec4(0.0, 0.0, 0.0, 1.0);\n}\n"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
+from harness.submission.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
 
 from conftest import zip_bytes
 
@@ -143,7 +143,7 @@ def test_adjacent_string_literals_in_cpp(tmp_path):
 
 
 def test_embedded_shaders_are_capped_per_file(tmp_path):
-    from harness.discovery import MAX_EMBEDDED
+    from harness.submission.discovery import MAX_EMBEDDED
 
     cpp = "".join(f'const char* v{i} = R"({VERT})"; const char* f{i} = R"({FRAG})";\n' for i in range(MAX_EMBEDDED))
     write(tmp_path, {"main.cpp": cpp})

@@ -8,8 +8,8 @@ import pytest
 
 from conftest_reports import (XSS, compile_error_result, crashed_result, failed_result,
                               harness_error_result, passing_result, timeout_result, xss_result)
-from harness.gradescope import write_results_json
-from harness.junit import write_junit
+from harness.report.gradescope import write_results_json
+from harness.report.junit import write_junit
 from harness.result import CaseResult, CheckResult, ErrorInfo
 
 OUTCOMES = ("failure", "error", "skipped")

@@ -8,10 +8,10 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from harness import refcache
+from harness.reference import cache as refcache
 from harness.cli import main
-from harness.compare import dilate
-from harness.scenes import load_suite
+from harness.judge.compare import dilate
+from harness.scene.suite import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
 REF_VERT = ROOT / "shaders" / "reference" / "task3.vert"

@@ -22,11 +22,12 @@ import numpy as np
 import pytest
 
 import harness
-import harness.analytic as analytic
-import harness.transforms as tf
-from harness import crosscheck, refcache
-from harness.pyrender_ref import camera_pose, window_depth
-from harness.scenes import load_suite
+import harness.reference.analytic as analytic
+import harness.scene.transforms as tf
+from harness.judge import crosscheck
+from harness.reference import cache as refcache
+from harness.reference.pyrender_child import camera_pose, window_depth
+from harness.scene.suite import load_suite
 
 REPO = Path(__file__).resolve().parent.parent
 SUITE = load_suite()
@@ -186,7 +187,7 @@ def test_second_call_renders_nothing(refs, cache):
 
 def test_warm_path_does_not_import_pyrender(refs, cache):
     code = (
-        "import sys; from harness.scenes import load_suite; from harness import refcache\n"
+        "import sys; from harness.scene.suite import load_suite; from harness.reference import cache as refcache\n"
         "s = load_suite()\n"
         "for src in ('analytic', 'pyrender'): refcache.get_references(s.cases, src)\n"
         "print(refcache.total_rendered(), 'pyrender' in sys.modules)\n")

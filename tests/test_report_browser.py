@@ -14,8 +14,8 @@ import pytest
 
 from conftest_reports import (XSS, compile_error_result, compile_sources, failed_result,
                               harness_error_result, passing_result, xss_result, xss_sources)
-from harness.class_index import IndexEntry, write_class_index
-from harness.report_html import write_submission_report
+from harness.report.class_index import IndexEntry, write_class_index
+from harness.report.html import write_submission_report
 
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run",

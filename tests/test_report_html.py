@@ -11,9 +11,9 @@ import pytest
 from conftest_reports import (XSS, XSS_IMG, XSS_SCRIPT, big_suite_result, compile_error_result,
                               compile_sources, crashed_result, failed_result, harness_error_result,
                               passing_result, sphere, timeout_result, xss_result, xss_sources)
-from harness import imaging
-from harness.class_index import IndexEntry, safe_href, write_class_index
-from harness.report_html import MARKER, write_submission_report
+from harness.report import images as imaging
+from harness.report.class_index import IndexEntry, safe_href, write_class_index
+from harness.report.html import MARKER, write_submission_report
 
 VOID = {"meta", "img", "br", "hr", "link", "input", "col", "wbr", "source", "area", "base"}
 

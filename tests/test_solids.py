@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from harness.solids import SOLID_NAMES, solid
+from harness.scene.solids import SOLID_NAMES, solid
 
 FACES = {"tetrahedron": 4, "cube": 6, "octahedron": 8, "dodecahedron": 12, "icosahedron": 20}
 

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from harness import transforms as tf
+from harness.scene import transforms as tf
 
 
 def test_seed_example_model_matrix():

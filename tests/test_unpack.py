@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.unpack import Limits, UnpackError, copy_tree, extract_zip, safe_relpath, unpack
+from harness.submission.unpack import Limits, UnpackError, copy_tree, extract_zip, safe_relpath, unpack
 
 
 def make_zip(entries: list[tuple[str, bytes] | zipfile.ZipInfo | tuple[zipfile.ZipInfo, bytes]],

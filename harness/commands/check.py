@@ -7,9 +7,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
-from ..result import ERROR, FAILED, CheckResult, ErrorInfo
-from ..source import ShaderSource
+from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+from harness.result import ERROR, FAILED, CheckResult, ErrorInfo
+from harness.submission.source import ShaderSource
 
 MAX_SHADER_BYTES = 1 << 20
 
@@ -44,7 +44,7 @@ def _sources(args, workdir: Path) -> tuple[ShaderSource, ShaderSource, list[str]
                 raise UsageError(f"{p}: larger than 1 MiB; give the shader source file")
         return ShaderSource.from_file(paths[0]), ShaderSource.from_file(paths[1]), []
     if len(paths) == 1:
-        from ..discovery import DiscoveryError, load_submission
+        from harness.submission.discovery import DiscoveryError, load_submission
 
         try:
             return load_submission(paths[0], workdir, preference=(args.prefer,), include_dirs=args.include_dir or None)
@@ -66,13 +66,13 @@ def run(args) -> int:
 
 def _gradescope_on_failure(args, result, error: str) -> None:
     if getattr(args, "gradescope", None):
-        from ..gradescope import write_results_json
+        from harness.report.gradescope import write_results_json
 
         write_results_json(result, args.gradescope, error=error)
 
 
 def _run(args) -> int:
-    from ..scenes import DEFAULT_SUITE, SceneError, load_suite
+    from harness.scene.suite import DEFAULT_SUITE, SceneError, load_suite
 
     try:
         suite = load_suite(args.suite or DEFAULT_SUITE)
@@ -80,7 +80,7 @@ def _run(args) -> int:
         raise UsageError(str(e)) from None
     bindings = None
     if args.bindings:
-        from ..binding import load_bindings_file
+        from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
     notes: list[str] = []
@@ -92,7 +92,7 @@ def _run(args) -> int:
             result = CheckResult(passed=False, status=FAILED, sources={"submission": args.paths[0]})
             result.errors.append(ErrorInfo("discovery", str(e), args.paths[0]))
         else:
-            from ..check import Checker
+            from harness.judge.checker import Checker
 
             result = Checker(suite).check(vertex, fragment, bindings, keep_images=bool(args.report))
     _write_outputs(args, result, vertex, fragment)
@@ -102,7 +102,7 @@ def _run(args) -> int:
         json.dump(doc, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
-        from ..textreport import print_result
+        from harness.report.text import print_result
 
         print_result(result, notes, vertex, fragment, verbose=args.verbose, report=args.report)
     if result.status == ERROR:
@@ -113,7 +113,7 @@ def _run(args) -> int:
 def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:
     student = Path(args.paths[0]).stem
     if args.report:
-        from ..report_html import write_submission_report
+        from harness.report.html import write_submission_report
 
         sources = {s: (src.path, src.text) for s, src in (("vertex", vertex), ("fragment", fragment)) if src}
         try:
@@ -121,10 +121,10 @@ def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:
         except FileExistsError as e:
             raise UsageError(f"{args.report}: {e}; choose an empty or new folder for --report") from None
     if args.junit:
-        from ..junit import write_junit
+        from harness.report.junit import write_junit
 
         write_junit([(student, result)], args.junit)
     if args.gradescope:
-        from ..gradescope import write_results_json
+        from harness.report.gradescope import write_results_json
 
         write_results_json(result, args.gradescope)

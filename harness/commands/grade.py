@@ -22,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -57,10 +57,10 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..batch import BatchError, BatchOptions, find_submissions, grade_batch
-    from ..discovery import DEFAULT_PREFERENCE
-    from ..scenes import SceneError, load_suite
-    from ..worker import result_from_json
+    from harness.batch.run import BatchError, BatchOptions, find_submissions, grade_batch
+    from harness.submission.discovery import DEFAULT_PREFERENCE
+    from harness.scene.suite import SceneError, load_suite
+    from harness.batch.worker import result_from_json
 
     root = Path(args.submissions)
     if not root.is_dir():
@@ -148,8 +148,8 @@ def _message(o) -> str:
 
 
 def write_outputs(out: Path, outcomes, results, reports: bool = True) -> None:
-    from ..gradescope import write_results_json
-    from ..junit import write_junit
+    from harness.report.gradescope import write_results_json
+    from harness.report.junit import write_junit
 
     rows = sorted(outcomes, key=lambda o: o.student)
     buf = io.StringIO()
@@ -166,7 +166,7 @@ def write_outputs(out: Path, outcomes, results, reports: bool = True) -> None:
     for student, res in results:
         write_results_json(res, out / "gradescope" / student / "results.json")
     if reports:
-        from ..class_index import IndexEntry, write_class_index
+        from harness.report.class_index import IndexEntry, write_class_index
 
         by = {o.student: o for o in outcomes}
         entries = [IndexEntry(s, res, by[s].row.report_path) for s, res in sorted(results, key=lambda x: x[0])]

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli import EXIT_PASS, UsageError
+from harness.cli import EXIT_PASS, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -24,8 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     import tempfile
 
-    from ..refcache import get_references, write_reference_exr
-    from .scenes import _load
+    from harness.reference.cache import get_references, write_reference_exr
+    from harness.commands.scenes import _load
 
     suite = _load(args.suite)
     try:
@@ -45,7 +45,7 @@ def run(args) -> int:
     if out.suffix.lower() == ".exr":
         write_reference_exr(out, ref, case, args.source)
     else:
-        from ..imaging import write_image
+        from harness.report.images import write_image
 
         try:
             write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})

@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..cli import EXIT_FAIL, EXIT_PASS, UsageError
+from harness.cli import EXIT_FAIL, EXIT_PASS, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -22,8 +22,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from ..source import ShaderSource
-    from .scenes import _load
+    from harness.submission.source import ShaderSource
+    from harness.commands.scenes import _load
 
     for f in (args.vertex, args.fragment):
         if not Path(f).is_file():
@@ -38,12 +38,12 @@ def run(args) -> int:
         raise UsageError(e.args[0]) from None
     bindings = None
     if args.bindings:
-        from ..binding import load_bindings_file
+        from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
-    from ..check import Checker
-    from ..compile import BuildError
-    from ..imaging import write_image
+    from harness.judge.checker import Checker
+    from harness.program.compile import BuildError
+    from harness.report.images import write_image
 
     try:
         image = Checker(suite).render_case(ShaderSource.from_file(args.vertex),

@@ -5,7 +5,7 @@ import argparse
 import json
 import sys
 
-from ..cli import EXIT_PASS, UsageError
+from harness.cli import EXIT_PASS, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -14,7 +14,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _load(path):
-    from ..scenes import DEFAULT_SUITE, SceneError, load_suite
+    from harness.scene.suite import DEFAULT_SUITE, SceneError, load_suite
 
     try:
         return load_suite(path or DEFAULT_SUITE)

@@ -16,8 +16,8 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from .atomic import atomic_write
-from .result import CRASHED, ERROR, TIMEOUT, CheckResult, ErrorInfo
+from harness.atomic import atomic_write
+from harness.result import CRASHED, ERROR, TIMEOUT, CheckResult, ErrorInfo
 
 _BAD_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]")

@@ -1,12 +1,12 @@
 """Second, independent reference: the same scene rendered by pyrender (a rasterizer).
 
-The analytic reference (:mod:`harness.analytic`) is built from the harness's own matrices
-(``harness.transforms.look_at``/``perspective``). This one is built only from the scene
+The analytic reference (:mod:`harness.reference.analytic`) is built from the harness's own matrices
+(``harness.scene.transforms.look_at``/``perspective``). This one is built only from the scene
 description, in pyrender's conventions: a :class:`pyrender.PerspectiveCamera` (yfov in
 radians, aspect ratio, znear, zfar) whose pose (camera-to-world) is derived here from
 eye/target/up, and the instances' model matrices as mesh node poses. Where the two references
 disagree, the harness's matrices (or this module) are wrong: a harness error, never a student's
-failure (:mod:`harness.crosscheck`).
+failure (:mod:`harness.judge.crosscheck`).
 
 Shading: pyrender's default program is PBR with a gamma curve, so it is replaced through the
 renderer's shader program cache by a plain Lambert program, ``max(n.l, 0)`` with the point
@@ -22,9 +22,9 @@ pixel-centre fragment, the resolve is exact, and coverage, depth and shade are p
 values like the analytic ray cast. ``msaa=True`` keeps pyrender's normal multisampled path
 (with a plain 8-bit shade, since packed bytes cannot be averaged), for measuring what MSAA does.
 
-Run it in its own process (``python -m harness.pyrender_ref``): pyrender's renderer teardown
+Run it in its own process (``python -m harness.reference.pyrender_child``): pyrender's renderer teardown
 calls ``eglTerminate`` on the shared EGL display, which would kill a moderngl context living in
-the same process. :mod:`harness.refcache` does exactly that, so a warm check never imports
+the same process. :mod:`harness.reference.cache` does exactly that, so a warm check never imports
 pyrender.
 """
 from __future__ import annotations
@@ -41,7 +41,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 import numpy as np
 
-from .reference import RefImage
+from harness.reference.image import RefImage
 
 FIXED24 = float(2**24 - 1)
 
@@ -157,7 +157,7 @@ class PyrenderReference:
 
     def _mesh(self, name: str):
         if name not in self._meshes:
-            from .solids import solid
+            from harness.scene.solids import solid
 
             s = solid(name)
             prim = self._pyrender.Primitive(positions=s.positions, normals=s.normals,
@@ -207,7 +207,7 @@ def case_to_json(case) -> dict:
 
 
 def case_from_json(d: dict):
-    from .scenes import Camera, Instance, RenderCase
+    from harness.scene.suite import Camera, Instance, RenderCase
 
     c = d["camera"]
     cam = Camera(tuple(c["eye"]), tuple(c["target"]), tuple(c["up"]), float(c["fov_y"]),
@@ -219,18 +219,18 @@ def case_from_json(d: dict):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m harness.pyrender_ref", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m harness.reference.pyrender_child", description=__doc__.splitlines()[0])
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--suite", help="scene suite TOML: render all its cases")
-    src.add_argument("--cases", help="JSON list of cases (as written by harness.refcache)")
+    src.add_argument("--cases", help="JSON list of cases (as written by harness.reference.cache)")
     p.add_argument("--out", required=True,
                    help="folder for one EXR per case: <case id>.exr with --suite, <index>.exr with --cases")
     p.add_argument("--msaa", action="store_true", help="keep pyrender's 4x MSAA (8-bit shade)")
     args = p.parse_args(argv)
-    from .refcache import cache_path, write_reference_exr
+    from harness.reference.cache import cache_path, write_reference_exr
 
     if args.suite:
-        from .scenes import load_suite
+        from harness.scene.suite import load_suite
 
         cases = load_suite(args.suite).cases
     else:

@@ -24,8 +24,8 @@ from typing import Iterable
 
 import numpy as np
 
-from . import imaging
-from .result import CRASHED, ERROR, FAILED, PASSED, TIMEOUT, CaseImages, CaseResult, CheckResult
+from harness.report import images as imaging
+from harness.result import CRASHED, ERROR, FAILED, PASSED, TIMEOUT, CaseImages, CaseResult, CheckResult
 
 MARKER = ".shader-harness-report"  # marks a directory this module may replace
 CSP = ("default-src 'none'; img-src 'self' data:; style-src 'unsafe-inline'; "
@@ -219,7 +219,7 @@ nav.toc a { margin-right: 14px; }
 
 
 def page(title: str, body: str, css: str, head_extra: str = "", csp: str = CSP) -> str:
-    from . import __version__
+    from harness import __version__
 
     return (
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -580,7 +580,7 @@ class _Report:
         return '<section id="interpretation"><h2>Interpretation</h2>' + "".join(parts) + "</section>"
 
     def footer(self) -> str:
-        from . import __version__
+        from harness import __version__
 
         r = self.r
         rows = [("Renderer", r.renderer or "—"),

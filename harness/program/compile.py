@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import moderngl
 
-from .result import ErrorInfo
-from .source import ShaderSource
+from harness.result import ErrorInfo
+from harness.submission.source import ShaderSource
 
 DEFAULT_VERSION = "#version 330 core"
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version\b.*$", re.M)

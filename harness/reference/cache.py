@@ -16,7 +16,7 @@ per case (about 15 ms against 90 ms for the suite); an EXR that changes in any w
 the wrong length or with a wrong CRC, and the pack is not used but rebuilt from the EXRs.
 
 ``source='pyrender'`` renders all missing cases in ONE child process
-(``python -m harness.pyrender_ref``): pyrender is never imported here, so a warm check (every
+(``python -m harness.reference.pyrender_child``): pyrender is never imported here, so a warm check (every
 reference on disk) stays free of it and of its EGL teardown.
 """
 from __future__ import annotations
@@ -33,10 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .reference import RefImage
+from harness import __version__
+from harness.reference.image import RefImage
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("analytic", "pyrender")
 CHANNELS = ("shade", "depth", "coverage")
 CHILD_TIMEOUT_S = 120.0  # plus CHILD_TIMEOUT_PER_CASE_S per case; 40 cases take about 1 s
@@ -95,7 +95,7 @@ def write_reference_exr(path: str | os.PathLike, ref: RefImage, case=None, sourc
     meta.update(extra or {})
     for k, v in meta.items():
         spec.attribute(k, str(v))
-    from .imaging import write_spec
+    from harness.report.images import write_spec
 
     return write_spec(path, spec, data)
 
@@ -160,21 +160,21 @@ def _load_valid(path: Path, case, source: str) -> RefImage | None:
 
 # ------------------------------------------------------------------ computing references
 def _render_analytic(cases) -> list[RefImage]:
-    from .analytic import render_analytic
+    from harness.reference.analytic import render_analytic
 
     return [render_analytic(c) for c in cases]
 
 
 def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
     """All cases in one child process; returns the child's (validated) files and images."""
-    from .pyrender_ref import case_to_json  # pure data, no pyrender import
+    from harness.reference.pyrender_child import case_to_json  # pure data, no pyrender import
 
     workdir.mkdir(parents=True, exist_ok=True)
     spec = workdir / "cases.json"
     spec.write_text(json.dumps([case_to_json(c) for c in cases]))
     env = dict(os.environ, PYOPENGL_PLATFORM="egl")
     env["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-    cmd = [sys.executable, "-m", "harness.pyrender_ref", "--cases", str(spec), "--out", str(workdir)]
+    cmd = [sys.executable, "-m", "harness.reference.pyrender_child", "--cases", str(spec), "--out", str(workdir)]
     timeout = CHILD_TIMEOUT_S + CHILD_TIMEOUT_PER_CASE_S * len(cases)
     try:
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
@@ -244,7 +244,7 @@ def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
 def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
     import cv2
 
-    from .atomic import atomic_path
+    from harness.atomic import atomic_path
 
     boxes, body = [], []
     for c in cases:
@@ -312,7 +312,7 @@ def load_note(key: str, cache_dir=None):
 
 
 def save_note(key: str, value, cache_dir=None) -> None:
-    from .atomic import atomic_write
+    from harness.atomic import atomic_write
 
     try:
         atomic_write(resolve_cache_dir(cache_dir) / "notes" / f"{key}.json", json.dumps(value).encode())

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import sys
 
-from .result import ERROR, CheckResult
-from .source import ShaderSource
+from harness.result import ERROR, CheckResult
+from harness.submission.source import ShaderSource
 
 
 def source_context(src: ShaderSource | None, file: str | None, line: int | None,

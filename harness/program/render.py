@@ -13,10 +13,10 @@ import numpy as np
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import moderngl  # noqa: E402
 
-from .binding import Binding, Frame, role_value  # noqa: E402
-from .introspect import Input, block_sizes  # noqa: E402
-from .scenes import RenderCase  # noqa: E402
-from .solids import solid  # noqa: E402
+from harness.program.binding import Binding, Frame, role_value  # noqa: E402
+from harness.program.introspect import Input, block_sizes  # noqa: E402
+from harness.scene.suite import RenderCase  # noqa: E402
+from harness.scene.solids import solid  # noqa: E402
 
 
 @dataclass

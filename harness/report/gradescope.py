@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .atomic import atomic_write
-from .result import CRASHED, ERROR, TIMEOUT, CheckResult
+from harness.atomic import atomic_write
+from harness.result import CRASHED, ERROR, TIMEOUT, CheckResult
 
 HARNESS_PROBLEM = "harness error — not your fault, tell your TA"
 VISIBILITY = "visible"

@@ -18,13 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .binding import Binding, assign_roles
-from .compare import dilate, erode, max_columns, robust_lstsq
-from .introspect import inputs_of
-from .render import Image, Renderer
-from .result import Diagnosis
-from .scenes import SCENES_DIR, RenderCase, Suite
-from .source import ShaderSource
+from harness.program.binding import Binding, assign_roles
+from harness.judge.compare import dilate, erode, max_columns, robust_lstsq
+from harness.program.introspect import inputs_of
+from harness.program.render import Image, Renderer
+from harness.result import Diagnosis
+from harness.scene.suite import SCENES_DIR, RenderCase, Suite
+from harness.submission.source import ShaderSource
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 GEOMETRY_MODES = {"matrix-order": 1, "matrix-transposed": 2, "projection-ignored": 3, "view-ignored": 4,
@@ -88,7 +88,7 @@ class Diagnoser:
 
     @cached_property
     def _program(self):
-        from .compile import build_program
+        from harness.program.compile import build_program
 
         prog = build_program(self.renderer.ctx, ShaderSource.from_file(GLSL / "hypothesis.vert"),
                              ShaderSource.from_file(GLSL / "hypothesis.frag"))
@@ -331,7 +331,7 @@ def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, 
 
 
 def suite_rubric(suite: Suite) -> dict:
-    from .rubric import load_rubric
+    from harness.judge.rubric import load_rubric
 
     return load_rubric(suite).get("rubric", {})
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 
-from .atomic import atomic_path, atomic_write
+from harness.atomic import atomic_path, atomic_write
 
 THUMB_LONG_SIDE = 144
 HEATMAP_FULL_SCALE = 0.25  # a difference of this much (or more) in any channel is full yellow

@@ -1,6 +1,6 @@
 """Which of the student's inputs is which: roles from name tokens, GL types and locations.
 
-Pure functions over :class:`~harness.introspect.Input` lists; the values a role takes in a
+Pure functions over :class:`~harness.program.introspect.Input` lists; the values a role takes in a
 given frame come from :func:`role_value`. Roles whose meaning the name cannot settle (a normal
 matrix for world- or view-space lighting, a light position in world or view space, a lone
 matrix called ``transform``) carry several candidate interpretations; the checker decides
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .introspect import Input
-from .naming import path_tokens
+from harness.program.introspect import Input
+from harness.program.naming import path_tokens
 
 # ------------------------------------------------------------------ role vocabulary
 MODEL_WORDS = {"model", "world", "object", "obj", "local"}
@@ -282,7 +282,7 @@ KNOWN_ROLES = {
 
 def load_bindings_file(path: str | Path) -> dict[str, str]:
     """TOML ``[bindings]`` table: input name -> role, or role:interpretation."""
-    from .cli import UsageError
+    from harness.cli import UsageError
 
     p = Path(path)
     try:

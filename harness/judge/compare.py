@@ -14,7 +14,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .reference import RefImage
+from harness.reference.image import RefImage
 
 _K3 = np.ones((3, 3), np.uint8)
 

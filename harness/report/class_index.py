@@ -17,10 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
-from .atomic import atomic_path, atomic_write
-from .report_html import (BASE_CSS, CSP, clean, esc, fmt_points, is_harness_problem, page,
+from harness.atomic import atomic_path, atomic_write
+from harness.report.html import (BASE_CSS, CSP, clean, esc, fmt_points, is_harness_problem, page,
                           verdict)
-from .result import CheckResult
+from harness.result import CheckResult
 
 ASSETS = "index-assets"
 INDEX_CSP = CSP.replace("script-src 'none'", "script-src 'self'")
@@ -224,7 +224,7 @@ def _diagnosis_text(r: CheckResult) -> str:
 
 def write_class_index(entries: list[IndexEntry], out_dir: str | Path) -> Path:
     """Write ``out_dir/index.html`` (with ``out_dir/index-assets/``); return the index path."""
-    from . import __version__
+    from harness import __version__
 
     out_dir = Path(out_dir)
     assets = out_dir / ASSETS

@@ -3,10 +3,10 @@
 :func:`grade_task` is the per-submission task: a top-level function of plain data (student
 id, the submission as a path or as bytes, options) returning a plain dict, so the same task
 runs in a local worker process or on a dask.distributed worker. It unpacks and discovers the
-shaders, runs the :class:`~harness.check.Checker` (one per process, reused: its GL context
+shaders, runs the :class:`~harness.judge.checker.Checker` (one per process, reused: its GL context
 and loaded references survive between submissions) and renders the per-submission report.
 
-:class:`WorkerProcess` is the parent's handle on one child (``python -m harness.worker``):
+:class:`WorkerProcess` is the parent's handle on one child (``python -m harness.batch.worker``):
 the child sets its own memory limit (RLIMIT_AS) before loading GL, then answers tasks sent
 over a pipe. A task that runs past its wall-clock timeout gets the child's whole process
 group killed (SIGKILL), a child that dies (driver crash, out of memory) is noticed by its
@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 DEFAULT_MEMORY_LIMIT = 4 * 2**30  # RLIMIT_AS of a grading child; llvmpipe/LLVM need address space
-DEFAULT_CHECKER = "harness.check:Checker"
+DEFAULT_CHECKER = "harness.judge.checker:Checker"
 _HEADER = struct.Struct("!Q")
 _MAX_MESSAGE = 1 << 30
 
@@ -63,7 +63,7 @@ def _include_dirs(options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:
     import hashlib
     import shutil
 
-    from .unpack import write_files
+    from harness.submission.unpack import write_files
 
     dirs, stands_for = [], {}
     shipped = options.get("include_files") or []
@@ -96,7 +96,7 @@ def _as_given(text: str, stands_for: dict[str, str]) -> str:
 
 
 def _suite(path: str | None):
-    from .scenes import DEFAULT_SUITE, load_suite
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
 
     key = str(path or DEFAULT_SUITE)
     if key not in _SUITES:
@@ -125,8 +125,8 @@ def verdict(status: str, kind: str, message: str, options: dict[str, Any] | None
             file: str | None = None, line: int | None = None, stage: str | None = None,
             suite: dict[str, Any] | None = None) -> dict[str, Any]:
     """A CheckResult document for a submission that was not (fully) checked."""
-    from . import __version__
-    from .result import CheckResult, ErrorInfo
+    from harness import __version__
+    from harness.result import CheckResult, ErrorInfo
 
     if suite is None and options is not None:
         try:
@@ -140,7 +140,7 @@ def verdict(status: str, kind: str, message: str, options: dict[str, Any] | None
 
 def _materialize(entry: dict[str, Any], dest: Path, limits) -> tuple[Path, list[str]]:
     """Put the submission's files under ``dest``; returns the folder to search and notes."""
-    from .unpack import UnpackError, copy_files, extract_zip, unpack, write_files
+    from harness.submission.unpack import UnpackError, copy_files, extract_zip, unpack, write_files
 
     kind = entry["kind"]
     if kind == "refused":
@@ -176,9 +176,9 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     include_dirs, preference, max_source, limits (dict of unpack.Limits), reports, checker.
     A submission's own failure is in the result; a harness failure gives status "error".
     """
-    from . import discovery
-    from .source import decode
-    from .unpack import Limits, UnpackError
+    from harness.submission import discovery
+    from harness.submission.source import decode
+    from harness.submission.unpack import Limits, UnpackError
 
     t0 = time.monotonic()
     notes: list[str] = []
@@ -243,7 +243,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         report_name = None
         if options.get("reports", True):
             try:
-                from .report_html import write_submission_report
+                from harness.report.html import write_submission_report
 
                 scratch = options.get("scratch")  # beside the parent: the folder is handed over
                 rdir = (Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) if scratch else tmp) / "report"
@@ -278,7 +278,7 @@ def _maxrss_kb() -> int | None:
 
 def result_from_json(d: dict[str, Any]):
     """A CheckResult rebuilt from its ``to_json()`` document (images are not kept)."""
-    from .result import BindingInfo, CaseResult, CheckItem, CheckResult, Diagnosis, ErrorInfo
+    from harness.result import BindingInfo, CaseResult, CheckItem, CheckResult, Diagnosis, ErrorInfo
 
     d = dict(d)
     d.pop("images", None)
@@ -354,7 +354,7 @@ def _die_with_parent() -> None:
 
 
 def child_main() -> int:
-    """``python -m harness.worker``: answer tasks from the parent until told to quit."""
+    """``python -m harness.batch.worker``: answer tasks from the parent until told to quit."""
     _die_with_parent()
     out_fd = os.dup(1)
     os.dup2(2, 1)  # stray prints (libraries, drivers) go to stderr, not into the protocol
@@ -413,13 +413,13 @@ class WorkerProcess:
         if self._log is None:
             self._log = open(self.log_path, "ab") if self.log_path else tempfile.TemporaryFile()
         env = dict(os.environ)
-        root = str(Path(__file__).resolve().parent.parent)
+        root = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("PYOPENGL_PLATFORM", "egl")
         env["HARNESS_PARENT_PID"] = str(os.getpid())
         if self.options.get("scratch"):  # Mesa's shader cache stays inside the output folder too
             env.setdefault("MESA_SHADER_CACHE_DIR", str(Path(self.options["scratch"]) / "mesa-shader-cache"))
-        self.proc = subprocess.Popen([sys.executable, "-m", "harness.worker"], stdin=subprocess.PIPE,
+        self.proc = subprocess.Popen([sys.executable, "-m", "harness.batch.worker"], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, stderr=self._log, env=env,
                                      start_new_session=True, close_fds=True)
         try:

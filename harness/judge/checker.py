@@ -14,18 +14,18 @@ from functools import cached_property
 
 import numpy as np
 
-from . import __version__
-from .binding import Binding, assign_roles, describe
-from .compare import Comparison, StudentImage, case_metrics, fit_scale
-from .compile import BuildError, build_program
-from .introspect import inputs_of
-from .reference import RefImage
-from .refcache import RefCacheError
-from .render import Image, Renderer
-from .result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
+from harness import __version__
+from harness.program.binding import Binding, assign_roles, describe
+from harness.judge.compare import Comparison, StudentImage, case_metrics, fit_scale
+from harness.program.compile import BuildError, build_program
+from harness.program.introspect import inputs_of
+from harness.reference.image import RefImage
+from harness.reference.cache import RefCacheError
+from harness.program.render import Image, Renderer
+from harness.result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
                      ErrorInfo)
-from .scenes import Suite
-from .source import ShaderSource
+from harness.scene.suite import Suite
+from harness.submission.source import ShaderSource
 
 MAX_CALIBRATION_COMBINATIONS = 64
 
@@ -56,7 +56,7 @@ class Checker:
     # ---------------------------------------------------------------- references
     def references(self, source: str = "analytic") -> dict[str, RefImage]:
         if source not in self._refs:
-            from .refcache import get_references
+            from harness.reference.cache import get_references
 
             self._refs[source] = get_references(self.suite.cases, source, pack=True)
         return self._refs[source]
@@ -64,8 +64,8 @@ class Checker:
     def disagreements(self) -> dict[str, list[str]]:
         """Cases whose independent references disagree: the harness is wrong there, not the student."""
         if self._disagreements is None:
-            from .crosscheck import disagreements
-            from .refcache import load_note, save_note
+            from harness.judge.crosscheck import disagreements
+            from harness.reference.cache import load_note, save_note
 
             # the verdict follows from the cached references and the thresholds: keep it with them
             key = "crosscheck-" + hashlib.sha256(json.dumps(
@@ -210,21 +210,21 @@ class Checker:
             result.status, result.passed = ERROR, False
 
     def _grade_unbuilt(self, result: CheckResult) -> None:
-        from .diagnosis import gate_diagnosis
-        from .rubric import grade
+        from harness.judge.diagnosis import gate_diagnosis
+        from harness.judge.rubric import grade
 
         grade(result, self.suite, gate_diagnosis(self.diagnoser.catalogue, result.errors), True)
 
     @cached_property
     def diagnoser(self):
-        from .diagnosis import Diagnoser
+        from harness.judge.diagnosis import Diagnoser
 
         return Diagnoser(self.renderer, self.suite)
 
     def _grade(self, result: CheckResult, binding: Binding, images: dict[str, Image],
                vertex: ShaderSource) -> None:
-        from .diagnosis import diagnose
-        from .rubric import grade
+        from harness.judge.diagnosis import diagnose
+        from harness.judge.rubric import grade
 
         grade(result, self.suite)
         if result.passed:

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import transforms as tf
-from .solids import SOLID_NAMES
+from harness.scene import transforms as tf
+from harness.scene.solids import SOLID_NAMES
 
-SCENES_DIR = Path(__file__).resolve().parent.parent / "reference_scenes"
+SCENES_DIR = Path(__file__).resolve().parents[2] / "reference_scenes"
 DEFAULT_SUITE = SCENES_DIR / "task3.toml"
 
 

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .reference import RefImage
-from .scenes import RenderCase
-from .solids import solid
-from .transforms import normal_matrix
+from harness.reference.image import RefImage
+from harness.scene.suite import RenderCase
+from harness.scene.solids import solid
+from harness.scene.transforms import normal_matrix
 
 
 def pixel_rays(case: RenderCase) -> tuple[np.ndarray, np.ndarray]:

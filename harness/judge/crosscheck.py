@@ -1,6 +1,6 @@
 """Do two references of the same case agree? (analytic ray cast vs pyrender rasterizer)
 
-Both sample pixel centres (pyrender with multisampling off, see :mod:`harness.pyrender_ref`),
+Both sample pixel centres (pyrender with multisampling off, see :mod:`harness.reference.pyrender_child`),
 so away from edges they agree to float32 rounding. At edges a pixel centre within rounding of
 an edge (a rasterizer snaps vertices to 1/256 pixel) may land on the other side, so:
 
@@ -25,8 +25,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .compare import _prep, dilate, fuzzy_at
-from .reference import RefImage
+from harness.judge.compare import _prep, dilate, fuzzy_at
+from harness.reference.image import RefImage
 
 METRICS = ("coverage", "depth", "shading")
 THRESHOLD_KEYS = {"coverage": "xref_coverage", "depth": "xref_depth", "shading": "xref_shading"}
@@ -88,7 +88,7 @@ def _value(t) -> float:
 def references_agree(metrics: Mapping[str, float], thresholds: Mapping) -> list[str]:
     """Failures in words (empty: the references agree). ``thresholds`` maps either the metric
     names (coverage, depth, shading) or the suite keys (xref_coverage, ...) to floats or to
-    :class:`harness.scenes.Threshold`; a suite's ``thresholds`` dict works as it is."""
+    :class:`harness.scene.suite.Threshold`; a suite's ``thresholds`` dict works as it is."""
     out = []
     for m in METRICS:
         key = THRESHOLD_KEYS[m]

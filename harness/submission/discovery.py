@@ -11,7 +11,7 @@ When several candidates are found, a preference decides (by default: a path cont
 
 ``#include "..."`` and ``#include <...>`` are inlined from the submission and from the
 configured include folders (the course framework's); the returned
-:class:`~harness.source.ShaderSource` maps every line back to the file and line it came from.
+:class:`~harness.submission.source.ShaderSource` maps every line back to the file and line it came from.
 """
 from __future__ import annotations
 
@@ -23,8 +23,8 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .source import ShaderSource, decode
-from .unpack import DEFAULT_LIMITS, Limits, UnpackError, unpack
+from harness.submission.source import ShaderSource, decode
+from harness.submission.unpack import DEFAULT_LIMITS, Limits, UnpackError, unpack
 
 VERTEX, FRAGMENT = "vertex", "fragment"
 STAGE_EXTENSIONS = {".vert": VERTEX, ".vs": VERTEX, ".vsh": VERTEX,

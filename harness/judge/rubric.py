@@ -10,8 +10,8 @@ import tomllib
 from functools import lru_cache
 from pathlib import Path
 
-from .result import CheckItem, CheckResult, Diagnosis
-from .scenes import Suite
+from harness.result import CheckItem, CheckResult, Diagnosis
+from harness.scene.suite import Suite
 
 GATE_KINDS = ("compile-error", "link-error", "binding")
 SHADING_CHECKS = {"normals", "lambert", "point-light", "model-matrix", "radiometry"}

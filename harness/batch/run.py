@@ -21,11 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from . import __version__
-from .discovery import DEFAULT_PREFERENCE, MAX_SOURCE, STAGE_EXTENSIONS, GENERIC_EXTENSIONS
-from .store import Row, Store
-from .unpack import ARCHIVE_SUFFIXES, DEFAULT_LIMITS, Limits, UnpackError, safe_relpath
-from .worker import DEFAULT_MEMORY_LIMIT, WorkerError, WorkerProcess, read_tree, run_isolated_task, verdict
+from harness import __version__
+from harness.submission.discovery import DEFAULT_PREFERENCE, MAX_SOURCE, STAGE_EXTENSIONS, GENERIC_EXTENSIONS
+from harness.batch.store import Row, Store
+from harness.submission.unpack import ARCHIVE_SUFFIXES, DEFAULT_LIMITS, Limits, UnpackError, safe_relpath
+from harness.batch.worker import DEFAULT_MEMORY_LIMIT, WorkerError, WorkerProcess, read_tree, run_isolated_task, verdict
 
 WORK_DIR = ".work"  # scratch space inside the output folder, removed at the end
 
@@ -220,7 +220,7 @@ class BatchOptions:
     progress: bool | None = None  # None: when stderr is a terminal
 
     def task_options(self, scratch: str | None) -> dict[str, Any]:
-        from .scenes import DEFAULT_SUITE
+        from harness.scene.suite import DEFAULT_SUITE
 
         suite = str(Path(self.suite or DEFAULT_SUITE).resolve())
         include = [Path(d).resolve() for d in self.include_dirs]
@@ -254,13 +254,13 @@ def _include_files(folder: Path) -> dict[str, bytes]:
 def _suite_hash(suite: str | None) -> str:
     """The suite's content hash, extended by the data files grading reads beside it (the
     rubric and the diagnosis catalogue), so that a changed rubric regrades on --resume."""
-    from .scenes import DEFAULT_SUITE, SCENES_DIR, load_suite
+    from harness.scene.suite import DEFAULT_SUITE, SCENES_DIR, load_suite
 
     s = load_suite(suite or DEFAULT_SUITE)
     h = hashlib.sha256(s.content_hash().encode())
     extra = [SCENES_DIR / "diagnoses.toml"]
     try:
-        from .rubric import rubric_path
+        from harness.judge.rubric import rubric_path
 
         extra.append(rubric_path(s))
     except Exception:
@@ -321,7 +321,7 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
     name = res.get("report_name") or "index.html"
     handed = Path(res["report_dir"]).resolve() if res.get("report_dir") else None
     if handed is not None and handed.parent.parent == (out / WORK_DIR).resolve():  # a local worker's folder
-        from .report_html import replace_dir
+        from harness.report.html import replace_dir
 
         try:
             replace_dir(handed, target)
@@ -333,8 +333,8 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
     if not files:
         # timeouts, crashes: the parent writes the report from the verdict
         try:
-            from .report_html import write_submission_report
-            from .worker import result_from_json
+            from harness.report.html import write_submission_report
+            from harness.batch.worker import result_from_json
 
             write_submission_report(result_from_json(res["result"]), target, title=student)
             return f"{student}/index.html"
@@ -347,7 +347,7 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
         p = tmp.joinpath(*safe_relpath(rel).parts)  # the names come from our own report module
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_bytes(data)
-    from .report_html import replace_dir
+    from harness.report.html import replace_dir
 
     try:
         replace_dir(tmp, target)

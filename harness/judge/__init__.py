@@ -1,0 +1,1 @@
+"""Verdicts: compare renders with the references, calibrate ambiguous inputs, score against the rubric, diagnose mistakes."""
