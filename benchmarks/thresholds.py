@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from harness.judge.rubric import _cases_of, load_rubric  # noqa: E402
+from harness.judge.rubric import cases_of, load_rubric  # noqa: E402
 from harness.submission.source import ShaderSource  # noqa: E402
 
 GEOMETRY = {"matrix-order", "matrix-transposed", "projection-ignored", "view-ignored", "model-ignored",
@@ -65,7 +65,7 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
     for spec in load_rubric(suite)["check"]:
         for metric in spec.get("metrics", []):
             def worst(result):
-                return max((c.metrics.get(metric, 0.0) for c in _cases_of(spec, result)), default=0.0)
+                return max((c.metrics.get(metric, 0.0) for c in cases_of(spec, result)), default=0.0)
             caught = [(worst(r), name) for name, (code, r) in bad.items() if code in spec.get("codes", []) and r.cases]
             shown = [x for x in caught if x[0] > limits[metric]]  # the mistakes this metric catches
             if shown:

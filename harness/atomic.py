@@ -2,10 +2,13 @@
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+MARKER = ".shader-harness-report"  # marks a folder the harness wrote and may replace
 
 
 @contextmanager
@@ -30,3 +33,25 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[Path]
 def atomic_write(path: str | os.PathLike, data: bytes) -> None:
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
+
+
+def replace_dir(tmp: Path, out_dir: Path) -> None:
+    """Move the finished ``tmp`` directory to ``out_dir``, replacing an earlier report there."""
+    if out_dir.exists() or out_dir.is_symlink():
+        if out_dir.is_symlink() or not out_dir.is_dir():
+            raise FileExistsError(f"{out_dir} exists and is not a report directory; not replacing it")
+        if any(out_dir.iterdir()) and not (out_dir / MARKER).exists():
+            raise FileExistsError(
+                f"{out_dir} is not empty and was not written by shader-harness; "
+                "choose another report directory (it would be replaced)")
+        old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
+        old.rmdir()
+        os.rename(out_dir, old)
+        try:
+            os.rename(tmp, out_dir)
+        except BaseException:
+            os.rename(old, out_dir)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(tmp, out_dir)

@@ -12,6 +12,8 @@ import os
 import sys
 import traceback
 
+from harness.errors import UsageError
+
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 EXIT_PASS, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
@@ -24,10 +26,6 @@ COMMANDS = {
     "render": ("render", "write the student's image of one case"),
     "reference": ("reference", "write a reference image of one case"),
 }
-
-
-class UsageError(Exception):
-    """Bad input from the user (exit 2); the message says what to do."""
 
 
 def _parser(chosen: str | None) -> argparse.ArgumentParser:

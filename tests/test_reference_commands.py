@@ -9,6 +9,7 @@ import OpenImageIO as oiio
 import pytest
 
 from harness.reference import cache as refcache
+from harness.reference import exr
 from harness.cli import main
 from harness.judge.compare import dilate
 from harness.scene.suite import load_suite
@@ -58,7 +59,7 @@ def test_scenes_json_and_bad_suite(capsys, tmp_path):
 def test_reference_exr(cache, tmp_path, source):
     out = tmp_path / "ref.exr"
     assert main(["reference", "--case", "landscape-320x240", "-o", str(out), "--source", source]) == 0
-    ref, meta = refcache.read_reference_exr(out)
+    ref, meta = exr.read_reference_exr(out)
     case = SUITE.case("landscape-320x240")
     assert meta["harness:source"] == source and meta["harness:case_hash"] == case.content_hash()
     assert ref.shade.shape == (240, 320)

@@ -26,6 +26,7 @@ import harness.reference.analytic as analytic
 import harness.scene.transforms as tf
 from harness.judge import crosscheck
 from harness.reference import cache as refcache
+from harness.reference import exr
 from harness.reference.pyrender_child import camera_pose, window_depth
 from harness.scene.suite import load_suite
 
@@ -221,14 +222,14 @@ def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
     else:  # a valid EXR with the right header, but not a reference (shade out of range)
         ref = good[CHEAP[1].id]
         bogus = dataclasses.replace(ref, shade=ref.shade + 2.0)
-        refcache.write_reference_exr(victim, bogus, CHEAP[1], "analytic")
+        exr.write_reference_exr(victim, bogus, CHEAP[1], "analytic")
     before, nrej = refcache.total_rendered(), len(refcache.rejected)
     again = refcache.get_references(CHEAP, "analytic", tmp_path)
     assert refcache.total_rendered() - before == 1  # only the damaged one
     assert refcache.rejected[nrej:] and refcache.rejected[-1][0] == CHEAP[1].id
     for c in CHEAP:
         assert np.array_equal(again[c.id].shade, good[c.id].shade)
-    refcache.read_reference_exr(victim)  # rewritten whole
+    exr.read_reference_exr(victim)  # rewritten whole
     assert refcache.total_rendered() - before == 1
 
 
@@ -285,7 +286,7 @@ def test_changed_case_or_version_recomputes(tmp_path, monkeypatch):
     before = refcache.total_rendered()
     new = refcache.get_references([moved], "analytic", tmp_path)[case.id]
     assert refcache.total_rendered() - before == 1
-    _, meta = refcache.read_reference_exr(refcache.cache_path(case, "analytic", tmp_path))
+    _, meta = exr.read_reference_exr(refcache.cache_path(case, "analytic", tmp_path))
     assert meta["harness:case_hash"] == moved.content_hash()
     assert new.coverage.sum() < refcache.get_references([case], "analytic", tmp_path)[case.id].coverage.sum()
     assert refcache.total_rendered() - before == 2  # the original case is recomputed in turn
@@ -300,7 +301,7 @@ def test_changed_case_or_version_recomputes(tmp_path, monkeypatch):
 def test_header_metadata_and_source_separation(refs, cache):
     case = SUITE.case("seed-example")
     for source in ("analytic", "pyrender"):
-        ref, meta = refcache.read_reference_exr(refcache.cache_path(case, source, cache))
+        ref, meta = exr.read_reference_exr(refcache.cache_path(case, source, cache))
         assert meta == {"harness:version": harness.__version__, "harness:source": source,
                         "harness:case_id": case.id, "harness:case_hash": case.content_hash()}
         assert ref.shade.dtype == np.float32 and ref.shade.shape == (case.height, case.width)

@@ -11,9 +11,11 @@ import pytest
 from conftest_reports import (XSS, XSS_IMG, XSS_SCRIPT, big_suite_result, compile_error_result,
                               compile_sources, crashed_result, failed_result, harness_error_result,
                               passing_result, sphere, timeout_result, xss_result, xss_sources)
+from harness import imagefile
 from harness.report import images as imaging
 from harness.report.class_index import IndexEntry, safe_href, write_class_index
-from harness.report.html import MARKER, write_submission_report
+from harness.atomic import MARKER
+from harness.report.html import write_submission_report
 
 VOID = {"meta", "img", "br", "hr", "link", "input", "col", "wbr", "source", "area", "base"}
 
@@ -86,19 +88,19 @@ def assert_safe(page: Page, raw: str):
 
 def test_exr_round_trip_is_exact_and_png_is_clamped(tmp_path):
     img, _ = sphere(64, 48, gain=3.0)  # values above 1
-    imaging.write_image(tmp_path / "a.exr", img)
-    back = imaging.read_image(tmp_path / "a.exr")
+    imagefile.write_image(tmp_path / "a.exr", img)
+    back = imagefile.read_image(tmp_path / "a.exr")
     assert back.shape == (64, 48, 3) and back.dtype == np.float32
     assert np.array_equal(back, img)
-    imaging.write_image(tmp_path / "a.png", img)
-    png = imaging.read_image(tmp_path / "a.png")
+    imagefile.write_image(tmp_path / "a.png", img)
+    png = imagefile.read_image(tmp_path / "a.png")
     assert png.max() <= 1.0 and np.allclose(png, np.round(np.clip(img, 0, 1) * 255) / 255, atol=1e-6)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temp files left
 
 
 def test_uint8_conversion_is_a_plain_clamp():
     a = np.array([[[-0.5, 0.0, 0.5], [1.0, 2.0, np.nan]]], np.float32)
-    assert imaging.to_uint8(a).tolist() == [[[0, 0, 128], [255, 255, 0]]]
+    assert imagefile.to_uint8(a).tolist() == [[[0, 0, 128], [255, 255, 0]]]
 
 
 def test_thumbnail_long_side_and_orientation():
@@ -119,7 +121,7 @@ def test_heatmap_black_where_equal_and_bright_where_different():
     assert h.shape == (64, 64, 3)
     assert h[:, :32].max() < 0.01  # inferno(0) is (nearly) black
     assert h[:, 40:].mean(axis=(0, 1))[0] > 0.9  # inferno(1) is bright yellow
-    u8 = imaging.to_uint8(h)
+    u8 = imagefile.to_uint8(h)
     assert u8.dtype == np.uint8
 
 
@@ -130,7 +132,7 @@ def _images_ok(out: Path, page: Page):
     assert srcs
     for s in srcs:
         assert s.startswith("img/") and (out / s).is_file(), s
-        im = imaging.read_image(out / s)
+        im = imagefile.read_image(out / s)
         assert max(im.shape[:2]) <= 160
     return srcs
 
@@ -282,7 +284,7 @@ def test_class_index(tmp_path):
         assert (tmp_path / h).is_file()
     for img in page.all("img"):
         assert (tmp_path / img["src"]).is_file()
-        assert imaging.read_image(tmp_path / img["src"]).shape[1] > 300
+        assert imagefile.read_image(tmp_path / img["src"]).shape[1] > 300
     assert (tmp_path / "index-assets" / "sort.js").is_file()
     text = page.text
     assert failed_result().main_diagnosis.message in text

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from harness import __version__
+from harness.atomic import replace_dir
 from harness.submission.discovery import DEFAULT_PREFERENCE, MAX_SOURCE, STAGE_EXTENSIONS, GENERIC_EXTENSIONS
 from harness.batch.store import Row, Store
 from harness.submission.unpack import ARCHIVE_SUFFIXES, DEFAULT_LIMITS, Limits, UnpackError, safe_relpath
@@ -321,7 +322,6 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
     name = res.get("report_name") or "index.html"
     handed = Path(res["report_dir"]).resolve() if res.get("report_dir") else None
     if handed is not None and handed.parent.parent == (out / WORK_DIR).resolve():  # a local worker's folder
-        from harness.report.html import replace_dir
 
         try:
             replace_dir(handed, target)
@@ -347,7 +347,6 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
         p = tmp.joinpath(*safe_relpath(rel).parts)  # the names come from our own report module
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_bytes(data)
-    from harness.report.html import replace_dir
 
     try:
         replace_dir(tmp, target)

@@ -7,7 +7,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
+from harness.errors import UsageError
 from harness.result import ERROR, FAILED, CheckResult, ErrorInfo
 from harness.submission.source import ShaderSource
 
@@ -72,12 +73,9 @@ def _gradescope_on_failure(args, result, error: str) -> None:
 
 
 def _run(args) -> int:
-    from harness.scene.suite import DEFAULT_SUITE, SceneError, load_suite
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    try:
-        suite = load_suite(args.suite or DEFAULT_SUITE)
-    except SceneError as e:
-        raise UsageError(str(e)) from None
+    suite = load_suite(args.suite or DEFAULT_SUITE)
     bindings = None
     if args.bindings:
         from harness.program.binding import load_bindings_file

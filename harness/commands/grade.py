@@ -22,7 +22,8 @@ import sys
 import time
 from pathlib import Path
 
-from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS, UsageError
+from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
+from harness.errors import UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -59,7 +60,7 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 def run(args: argparse.Namespace) -> int:
     from harness.batch.run import BatchError, BatchOptions, find_submissions, grade_batch
     from harness.submission.discovery import DEFAULT_PREFERENCE
-    from harness.scene.suite import SceneError, load_suite
+    from harness.scene.suite import load_suite
     from harness.batch.worker import result_from_json
 
     root = Path(args.submissions)
@@ -73,10 +74,7 @@ def run(args: argparse.Namespace) -> int:
         if not Path(d).is_dir():
             raise UsageError(f"--include-dir {d}: not a folder")
     if args.suite:
-        try:
-            load_suite(args.suite)
-        except SceneError as e:
-            raise UsageError(str(e)) from None
+        load_suite(args.suite)
     out = Path(args.out)
     subs = find_submissions(root)
     out_abs = out.resolve()

@@ -9,7 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from harness.cli import EXIT_PASS, UsageError
+from harness.cli import EXIT_PASS
+from harness.errors import UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -24,10 +25,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     import tempfile
 
-    from harness.reference.cache import get_references, write_reference_exr
-    from harness.commands.scenes import _load
+    from harness.reference.cache import get_references
+    from harness.reference.exr import write_reference_exr
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    suite = _load(args.suite)
+    suite = load_suite(args.suite or DEFAULT_SUITE)
     try:
         case = suite.case(args.case)
     except KeyError as e:
@@ -45,7 +47,7 @@ def run(args) -> int:
     if out.suffix.lower() == ".exr":
         write_reference_exr(out, ref, case, args.source)
     else:
-        from harness.report.images import write_image
+        from harness.imagefile import write_image
 
         try:
             write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})

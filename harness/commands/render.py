@@ -9,7 +9,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from harness.cli import EXIT_FAIL, EXIT_PASS, UsageError
+from harness.cli import EXIT_FAIL, EXIT_PASS
+from harness.errors import UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -23,7 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from harness.submission.source import ShaderSource
-    from harness.commands.scenes import _load
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
 
     for f in (args.vertex, args.fragment):
         if not Path(f).is_file():
@@ -31,7 +32,7 @@ def run(args) -> int:
     out = Path(args.output)
     if not out.suffix:
         raise UsageError(f"{out}: give a file extension (.png for 8 bit, .exr for float)")
-    suite = _load(args.suite)
+    suite = load_suite(args.suite or DEFAULT_SUITE)
     try:
         suite.case(args.case)
     except KeyError as e:
@@ -43,7 +44,7 @@ def run(args) -> int:
         bindings = load_bindings_file(args.bindings)
     from harness.judge.checker import Checker
     from harness.program.compile import BuildError
-    from harness.report.images import write_image
+    from harness.imagefile import write_image
 
     try:
         image = Checker(suite).render_case(ShaderSource.from_file(args.vertex),

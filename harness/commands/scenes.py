@@ -5,21 +5,12 @@ import argparse
 import json
 import sys
 
-from harness.cli import EXIT_PASS, UsageError
+from harness.cli import EXIT_PASS
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
     p.add_argument("--json", action="store_true", help="print the cases as a JSON list")
-
-
-def _load(path):
-    from harness.scene.suite import DEFAULT_SUITE, SceneError, load_suite
-
-    try:
-        return load_suite(path or DEFAULT_SUITE)
-    except SceneError as e:
-        raise UsageError(str(e)) from None
 
 
 def _solids(case) -> str:
@@ -32,7 +23,9 @@ def _solids(case) -> str:
 
 
 def run(args) -> int:
-    suite = _load(args.suite)
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
+
+    suite = load_suite(args.suite or DEFAULT_SUITE)
     rows = [{"id": c.id, "solids": _solids(c), "viewport": f"{c.width}x{c.height}",
              "purpose": c.purpose} for c in suite.cases]
     if args.json:

@@ -42,7 +42,7 @@ def _case_ok(metrics: dict[str, float], keys: list[str], limits: dict[str, float
     return any(all(metrics.get(k + (f"@{s}" if s else ""), math.inf) <= limits[k] for k in keys) for s in sources)
 
 
-def _cases_of(check: dict, result: CheckResult) -> list:
+def cases_of(check: dict, result: CheckResult) -> list:
     wanted = check.get("cases", [])
     if wanted == "all":
         return result.cases
@@ -72,7 +72,7 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
             else:
                 item.passed = not any(e.kind == "radiometry" for e in result.errors)
         elif "metrics" in spec:
-            cases = _cases_of(spec, result)
+            cases = cases_of(spec, result)
             item.cases = [c.id for c in cases]
             failing = [c.id for c in cases if not _case_ok(c.metrics, spec["metrics"], limits)]
             item.passed = not failing

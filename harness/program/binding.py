@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.errors import UsageError
 from harness.program.introspect import Input
 from harness.program.naming import path_tokens
 
@@ -282,8 +283,6 @@ KNOWN_ROLES = {
 
 def load_bindings_file(path: str | Path) -> dict[str, str]:
     """TOML ``[bindings]`` table: input name -> role, or role:interpretation."""
-    from harness.cli import UsageError
-
     p = Path(path)
     try:
         doc = tomllib.loads(p.read_text(encoding="utf-8"))

@@ -24,7 +24,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -34,11 +33,11 @@ from pathlib import Path
 import numpy as np
 
 from harness import __version__
+from harness.reference.exr import BadCacheFile, exr_name, read_reference_exr, write_reference_exr
 from harness.reference.image import RefImage
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ("analytic", "pyrender")
-CHANNELS = ("shade", "depth", "coverage")
 CHILD_TIMEOUT_S = 120.0  # plus CHILD_TIMEOUT_PER_CASE_S per case; 40 cases take about 1 s
 
 CHILD_TIMEOUT_PER_CASE_S = 2.0
@@ -65,75 +64,7 @@ def resolve_cache_dir(cache_dir: str | os.PathLike | None = None) -> Path:
 
 
 def cache_path(case, source: str, root: str | os.PathLike | None = None) -> Path:
-    safe = re.sub(r"[^A-Za-z0-9_.@-]", "_", case.id)
-    return resolve_cache_dir(root) / source / f"{safe}.exr"
-
-
-# ------------------------------------------------------------------ EXR reading and writing
-def _oiio():
-    import OpenImageIO as oiio
-
-    return oiio
-
-
-def write_reference_exr(path: str | os.PathLike, ref: RefImage, case=None, source: str = "",
-                        extra: dict[str, str] | None = None) -> Path:
-    """float32 EXR with channels shade, depth, coverage and the case's identity in the header;
-    written atomically (temp file beside it, then os.replace)."""
-    oiio = _oiio()
-    path = Path(path)
-    h, w = ref.shade.shape
-    data = np.ascontiguousarray(np.stack(
-        [ref.shade.astype(np.float32), ref.depth.astype(np.float32),
-         ref.coverage.astype(np.float32)], axis=-1))
-    spec = oiio.ImageSpec(w, h, 3, oiio.FLOAT)
-    spec.channelnames = CHANNELS
-    spec.attribute("compression", "zip")
-    meta = {"harness:version": __version__, "harness:source": source}
-    if case is not None:
-        meta.update({"harness:case_id": case.id, "harness:case_hash": case.content_hash()})
-    meta.update(extra or {})
-    for k, v in meta.items():
-        spec.attribute(k, str(v))
-    from harness.report.images import write_spec
-
-    return write_spec(path, spec, data)
-
-
-class BadCacheFile(Exception):
-    pass
-
-
-def read_reference_exr(path: str | os.PathLike) -> tuple[RefImage, dict[str, str]]:
-    """Read a reference EXR; raises BadCacheFile on any read error or malformed content."""
-    oiio = _oiio()
-    path = str(path)
-    inp = oiio.ImageInput.open(path)
-    if inp is None:
-        raise BadCacheFile(f"cannot open: {oiio.geterror()}")
-    try:
-        spec = inp.spec()
-        names = list(spec.channelnames)
-        if sorted(names) != sorted(CHANNELS) or spec.nchannels != 3:
-            raise BadCacheFile(f"channels {names}, expected {list(CHANNELS)}")
-        if spec.depth != 1 or spec.format != oiio.FLOAT:
-            raise BadCacheFile(f"pixel format {spec.format}, expected float")
-        meta = {a.name: str(a.value) for a in spec.extra_attribs if a.name.startswith("harness:")}
-        px = inp.read_image(0, 0, 0, 3, oiio.FLOAT)
-        err = inp.geterror()
-        if px is None or err:
-            raise BadCacheFile(f"cannot read pixels: {err or oiio.geterror() or 'no data'}")
-    finally:
-        inp.close()
-    px = np.asarray(px, dtype=np.float32).reshape(spec.height, spec.width, 3)
-    ch = {n: px[..., names.index(n)] for n in CHANNELS}
-    cov = ch["coverage"]
-    if not (np.all(np.isfinite(px)) and np.all((cov == 0) | (cov == 1))
-            and ch["shade"].min() >= 0 and ch["shade"].max() <= 1
-            and ch["depth"].min() >= 0 and ch["depth"].max() <= 1):
-        raise BadCacheFile("values out of range (not a reference)")
-    ref = RefImage(np.ascontiguousarray(ch["shade"]), np.ascontiguousarray(ch["depth"]), cov == 1)
-    return ref, meta
+    return resolve_cache_dir(root) / source / exr_name(case)
 
 
 def _load_valid(path: Path, case, source: str) -> RefImage | None:
@@ -167,7 +98,7 @@ def _render_analytic(cases) -> list[RefImage]:
 
 def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
     """All cases in one child process; returns the child's (validated) files and images."""
-    from harness.reference.pyrender_child import case_to_json  # pure data, no pyrender import
+    from harness.scene.suite import case_to_json
 
     workdir.mkdir(parents=True, exist_ok=True)
     spec = workdir / "cases.json"

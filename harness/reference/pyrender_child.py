@@ -196,28 +196,6 @@ class PyrenderReference:
 
 
 # ------------------------------------------------------------------ child-process protocol
-def case_to_json(case) -> dict:
-    c = case.camera
-    return {"id": case.id, "purpose": case.purpose, "group": case.group, "frame": case.frame,
-            "width": case.width, "height": case.height,
-            "camera": {"eye": list(c.eye), "target": list(c.target), "up": list(c.up),
-                       "fov_y": c.fov_y, "near": c.near, "far": c.far},
-            "instances": [{"solid": i.solid, "model": np.asarray(i.model).tolist()}
-                          for i in case.instances]}
-
-
-def case_from_json(d: dict):
-    from harness.scene.suite import Camera, Instance, RenderCase
-
-    c = d["camera"]
-    cam = Camera(tuple(c["eye"]), tuple(c["target"]), tuple(c["up"]), float(c["fov_y"]),
-                 float(c["near"]), float(c["far"]))
-    insts = tuple(Instance(i["solid"], np.array(i["model"], dtype=np.float64))
-                  for i in d["instances"])
-    return RenderCase(d["id"], d.get("purpose", ""), d.get("group", d["id"]), d.get("frame", 0),
-                      int(d["width"]), int(d["height"]), cam, insts)
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m harness.reference.pyrender_child", description=__doc__.splitlines()[0])
     src = p.add_mutually_exclusive_group(required=True)
@@ -227,7 +205,8 @@ def main(argv=None) -> int:
                    help="folder for one EXR per case: <case id>.exr with --suite, <index>.exr with --cases")
     p.add_argument("--msaa", action="store_true", help="keep pyrender's 4x MSAA (8-bit shade)")
     args = p.parse_args(argv)
-    from harness.reference.cache import cache_path, write_reference_exr
+    from harness.reference.exr import exr_name, write_reference_exr
+    from harness.scene.suite import case_from_json
 
     if args.suite:
         from harness.scene.suite import load_suite
@@ -242,7 +221,7 @@ def main(argv=None) -> int:
     try:
         for i, case in enumerate(cases):
             ref = r.render(case)
-            name = f"{i}.exr" if args.cases else cache_path(case, "", out).name
+            name = f"{i}.exr" if args.cases else exr_name(case)
             write_reference_exr(out / name, ref, case, "pyrender-msaa" if args.msaa else "pyrender")
     finally:
         r.close()

@@ -24,10 +24,11 @@ from typing import Iterable
 
 import numpy as np
 
+from harness.atomic import MARKER, replace_dir
+from harness.imagefile import png_bytes
 from harness.report import images as imaging
 from harness.result import CRASHED, ERROR, FAILED, PASSED, TIMEOUT, CaseImages, CaseResult, CheckResult
 
-MARKER = ".shader-harness-report"  # marks a directory this module may replace
 CSP = ("default-src 'none'; img-src 'self' data:; style-src 'unsafe-inline'; "
        "script-src 'none'; base-uri 'none'; form-action 'none'")
 MAX_SOURCE_CHARS = 200_000
@@ -232,28 +233,6 @@ def page(title: str, body: str, css: str, head_extra: str = "", csp: str = CSP) 
     )
 
 
-def replace_dir(tmp: Path, out_dir: Path) -> None:
-    """Move the finished ``tmp`` directory to ``out_dir``, replacing an earlier report there."""
-    if out_dir.exists() or out_dir.is_symlink():
-        if out_dir.is_symlink() or not out_dir.is_dir():
-            raise FileExistsError(f"{out_dir} exists and is not a report directory; not replacing it")
-        if any(out_dir.iterdir()) and not (out_dir / MARKER).exists():
-            raise FileExistsError(
-                f"{out_dir} is not empty and was not written by shader-harness; "
-                "choose another report directory (it would be replaced)")
-        old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
-        old.rmdir()
-        os.rename(out_dir, old)
-        try:
-            os.rename(tmp, out_dir)
-        except BaseException:
-            os.rename(old, out_dir)
-            raise
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.rename(tmp, out_dir)
-
-
 # ---------------------------------------------------------------------------------------------
 # the submission report
 
@@ -316,7 +295,7 @@ class _Report:
     def save(self, img: np.ndarray, kind: str) -> str:
         self.n_img += 1
         name = f"{self.n_img:03d}-{kind}.png"
-        (self.img_dir / name).write_bytes(imaging.png_bytes(img))  # the report's own new folder
+        (self.img_dir / name).write_bytes(png_bytes(img))  # the report's own new folder
         return f"img/{name}"
 
     # -- page

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.errors import UsageError
 from harness.scene import transforms as tf
 from harness.scene.solids import SOLID_NAMES
 
@@ -22,7 +23,7 @@ SCENES_DIR = Path(__file__).resolve().parents[2] / "reference_scenes"
 DEFAULT_SUITE = SCENES_DIR / "task3.toml"
 
 
-class SceneError(ValueError):
+class SceneError(UsageError):
     """A suite file that cannot be used; the message names the file and the case."""
 
 
@@ -225,3 +226,24 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
         if c not in ids:
             raise SceneError(f"{path}: calibration case {c!r} is not a case id")
     return Suite(raw.get("suite", {}).get("name", path.stem), path, cases, thresholds, calibration, raw)
+
+
+# a case as plain data: the pyrender child process gets its cases this way
+def case_to_json(case) -> dict:
+    c = case.camera
+    return {"id": case.id, "purpose": case.purpose, "group": case.group, "frame": case.frame,
+            "width": case.width, "height": case.height,
+            "camera": {"eye": list(c.eye), "target": list(c.target), "up": list(c.up),
+                       "fov_y": c.fov_y, "near": c.near, "far": c.far},
+            "instances": [{"solid": i.solid, "model": np.asarray(i.model).tolist()}
+                          for i in case.instances]}
+
+
+def case_from_json(d: dict):
+    c = d["camera"]
+    cam = Camera(tuple(c["eye"]), tuple(c["target"]), tuple(c["up"]), float(c["fov_y"]),
+                 float(c["near"]), float(c["far"]))
+    insts = tuple(Instance(i["solid"], np.array(i["model"], dtype=np.float64))
+                  for i in d["instances"])
+    return RenderCase(d["id"], d.get("purpose", ""), d.get("group", d["id"]), d.get("frame", 0),
+                      int(d["width"]), int(d["height"]), cam, insts)
