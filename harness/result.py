@@ -10,9 +10,10 @@ from typing import Any
 
 import numpy as np
 
-# status of a whole check
-PASSED, FAILED, ERROR = "passed", "failed", "error"  # ERROR: the harness failed, not the student
-TIMEOUT, CRASHED = "timeout", "crashed"  # set by batch isolation
+from harness.status import Status
+
+PASSED, FAILED, ERROR = Status.PASSED, Status.FAILED, Status.ERROR
+TIMEOUT, CRASHED = Status.TIMEOUT, Status.CRASHED
 
 
 @dataclass
@@ -80,7 +81,7 @@ class CaseImages:
 @dataclass
 class CheckResult:
     passed: bool
-    status: str  # PASSED / FAILED / ERROR / TIMEOUT / CRASHED
+    status: Status  # its meaning for every output: harness.status
     renderer: str = ""
     harness_version: str = ""
     suite: dict[str, Any] = field(default_factory=dict)  # name, hash, path
@@ -104,6 +105,18 @@ class CheckResult:
             if not c.passed and c.diagnosis:
                 return c.diagnosis
         return None
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> CheckResult:
+        """A result rebuilt from its ``to_json()`` document (images are not kept)."""
+        d = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k != "images"}
+        d["status"] = Status.of(d.get("status"))
+        d["checks"] = [CheckItem(**{**c, "diagnosis": Diagnosis(**c["diagnosis"]) if c.get("diagnosis") else None})
+                       for c in d.get("checks") or []]
+        d["cases"] = [CaseResult(**c) for c in d.get("cases") or []]
+        d["errors"] = [ErrorInfo(**e) for e in d.get("errors") or []]
+        d["bindings"] = [BindingInfo(**b) for b in d.get("bindings") or []]
+        return cls(**d)
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(replace(self, images={}))  # asdict would deep-copy every case's images

@@ -23,6 +23,7 @@ from typing import Any, Callable, Iterable
 
 from harness import __version__
 from harness.atomic import replace_dir
+from harness.result import CheckResult
 from harness.submission.discovery import DEFAULT_PREFERENCE, MAX_SOURCE, STAGE_EXTENSIONS, GENERIC_EXTENSIONS
 from harness.batch.store import Row, Store
 from harness.submission.unpack import ARCHIVE_SUFFIXES, DEFAULT_LIMITS, Limits, UnpackError, safe_relpath
@@ -334,9 +335,8 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
         # timeouts, crashes: the parent writes the report from the verdict
         try:
             from harness.report.html import write_submission_report
-            from harness.batch.worker import result_from_json
 
-            write_submission_report(result_from_json(res["result"]), target, title=student)
+            write_submission_report(CheckResult.from_json(res["result"]), target, title=student)
             return f"{student}/index.html"
         except Exception:
             return None

@@ -176,6 +176,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     include_dirs, preference, max_source, limits (dict of unpack.Limits), reports, checker.
     A submission's own failure is in the result; a harness failure gives status "error".
     """
+    from harness.result import CheckResult
     from harness.submission import discovery
     from harness.submission.source import decode
     from harness.submission.unpack import Limits, UnpackError
@@ -247,7 +248,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
 
                 scratch = options.get("scratch")  # beside the parent: the folder is handed over
                 rdir = (Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) if scratch else tmp) / "report"
-                obj = result if result is not None else result_from_json(result_doc)
+                obj = result if result is not None else CheckResult.from_json(result_doc)
                 path = write_submission_report(obj, rdir, sources=shown, title=student)
                 if scratch:
                     report_dir = str(rdir)
@@ -274,26 +275,6 @@ def _maxrss_kb() -> int | None:
         return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
     except (ImportError, OSError):
         return None
-
-
-def result_from_json(d: dict[str, Any]):
-    """A CheckResult rebuilt from its ``to_json()`` document (images are not kept)."""
-    from harness.result import BindingInfo, CaseResult, CheckItem, CheckResult, Diagnosis, ErrorInfo
-
-    d = dict(d)
-    d.pop("images", None)
-    checks = []
-    for c in d.get("checks") or []:
-        c = dict(c)
-        if c.get("diagnosis"):
-            c["diagnosis"] = Diagnosis(**c["diagnosis"])
-        checks.append(CheckItem(**c))
-    d["checks"] = checks
-    d["cases"] = [CaseResult(**c) for c in d.get("cases") or []]
-    d["errors"] = [ErrorInfo(**e) for e in d.get("errors") or []]
-    d["bindings"] = [BindingInfo(**b) for b in d.get("bindings") or []]
-    known = CheckResult.__dataclass_fields__
-    return CheckResult(**{k: v for k, v in d.items() if k in known})
 
 
 # ---------------------------------------------------------------- the child process

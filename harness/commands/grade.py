@@ -24,6 +24,7 @@ from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
 from harness.errors import UsageError
+from harness.result import CheckResult
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -61,7 +62,6 @@ def run(args: argparse.Namespace) -> int:
     from harness.batch.run import BatchError, BatchOptions, find_submissions, grade_batch
     from harness.submission.discovery import DEFAULT_PREFERENCE
     from harness.scene.suite import load_suite
-    from harness.batch.worker import result_from_json
 
     root = Path(args.submissions)
     if not root.is_dir():
@@ -113,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     elapsed = time.monotonic() - t0
 
-    results = [(o.student, result_from_json(o.row.result)) for o in outcomes]
+    results = [(o.student, CheckResult.from_json(o.row.result)) for o in outcomes]
     write_outputs(out, outcomes, results, reports=not args.no_reports)
     print_summary(outcomes, elapsed, out)
 
