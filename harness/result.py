@@ -48,9 +48,11 @@ class CaseResult:
     id: str
     purpose: str
     passed: bool
-    metrics: dict[str, float]
+    metrics: dict[str, float]  # against the analytic reference
     failures: list[str] = field(default_factory=list)  # which metrics failed, in words
     group: str = ""
+    # against the other references, where the analytic one alone did not pass the case
+    by_source: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
 @dataclass

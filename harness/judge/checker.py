@@ -261,10 +261,9 @@ class Checker:
                     break  # a case fails only where the student disagrees with every reference
             metrics, failures = per_source["analytic"]
             passed = any(not f for _, f in per_source.values())
-            for source, (m, _) in per_source.items():
-                if source != "analytic":
-                    metrics.update({f"{key}@{source}": v for key, v in m.items()})
-            result.cases.append(CaseResult(c.id, c.purpose, passed, metrics, [] if passed else failures, c.group))
+            others = {source: m for source, (m, _) in per_source.items() if source != "analytic"}
+            result.cases.append(CaseResult(c.id, c.purpose, passed, metrics, [] if passed else failures, c.group,
+                                           others))
             all_ok &= passed
             if keep_images:
                 result.images[c.id] = CaseImages(

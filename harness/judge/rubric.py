@@ -10,7 +10,7 @@ import tomllib
 from functools import lru_cache
 from pathlib import Path
 
-from harness.result import CheckItem, CheckResult, Diagnosis
+from harness.result import CaseResult, CheckItem, CheckResult, Diagnosis
 from harness.scene.suite import Suite
 
 GATE_KINDS = ("compile-error", "link-error", "binding")
@@ -36,10 +36,9 @@ def load_rubric(suite: Suite) -> dict:
     return doc
 
 
-def _case_ok(metrics: dict[str, float], keys: list[str], limits: dict[str, float]) -> bool:
+def _case_ok(case: CaseResult, keys: list[str], limits: dict[str, float]) -> bool:
     """A case passes a check's metrics against some reference (analytic or pyrender)."""
-    sources = {k.partition("@")[2] for k in metrics}
-    return any(all(metrics.get(k + (f"@{s}" if s else ""), math.inf) <= limits[k] for k in keys) for s in sources)
+    return any(all(m.get(k, math.inf) <= limits[k] for k in keys) for m in [case.metrics, *case.by_source.values()])
 
 
 def cases_of(check: dict, result: CheckResult) -> list:
@@ -74,7 +73,7 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
         elif "metrics" in spec:
             cases = cases_of(spec, result)
             item.cases = [c.id for c in cases]
-            failing = [c.id for c in cases if not _case_ok(c.metrics, spec["metrics"], limits)]
+            failing = [c.id for c in cases if not _case_ok(c, spec["metrics"], limits)]
             item.passed = not failing
             item.cases = failing or item.cases
         items.append(item)
