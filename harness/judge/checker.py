@@ -6,9 +6,7 @@ batch worker pays for them once.
 from __future__ import annotations
 
 import hashlib
-import itertools
 import json
-import math
 import time
 from functools import cached_property
 
@@ -16,6 +14,7 @@ import numpy as np
 
 from harness import __version__
 from harness.program.binding import Binding, assign_roles, describe
+from harness.judge.calibration import calibrate
 from harness.judge.compare import Comparison, StudentImage, case_metrics, fit_scale
 from harness.program.compile import BuildError, build_program
 from harness.program.introspect import inputs_of
@@ -26,9 +25,6 @@ from harness.result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, Case
                      ErrorInfo)
 from harness.scene.suite import Suite
 from harness.submission.source import ShaderSource
-
-MAX_CALIBRATION_COMBINATIONS = 64
-
 
 def _failure_text(metric: str, value: float, limit: float) -> str:
     """A failed metric in words a student can act on."""
@@ -88,50 +84,8 @@ class Checker:
         return assign_roles(inputs_of(prog), bindings)
 
     def _calibrate(self, prog, binding: Binding) -> None:
-        """Choose interpretations for ambiguous roles by the renders that match eq. (7) best.
-
-        Few combinations are tried exhaustively; many (an unnamed matrix besides two ambiguous
-        points) by coordinate descent, one group at a time, until nothing improves."""
-        names = binding.ambiguous()
-        if not names:
-            return
-        # a shader keeps its points (light, camera) in one space: decide them together
-        points = [n for n in names if binding.roles[n].role in ("light_position", "camera_position")]
-        groups = [points] if points else []
-        groups += [[n] for n in names if n not in points]
-        options = [binding.roles[g[0]].interpretations for g in groups]
-        refs = self.references("analytic")
-        cases = [self.suite.case(c) for c in self.suite.calibration]
-        memo: dict[tuple, float] = {}
-
-        def error(combo: tuple) -> float:
-            if combo not in memo:
-                chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
-                comps = [Comparison(_student(self.renderer.render(prog, binding, c, chosen)), refs[c.id])
-                         for c in cases]
-                k = fit_scale(comps)
-                memo[combo] = sum(m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
-                                  for m in (case_metrics(cm, k, 0.02) for cm in comps))
-            return memo[combo]
-
-        def better(a: tuple, b: tuple) -> bool:  # ties keep the earlier (default) interpretation
-            return error(a) < error(b) - 1e-6
-
-        best = tuple(o[0] for o in options)
-        if math.prod(len(o) for o in options) <= MAX_CALIBRATION_COMBINATIONS // 4:
-            for combo in itertools.product(*options):
-                if better(combo, best):
-                    best = combo
-        else:
-            improved = True
-            while improved:
-                improved = False
-                for i, opts in enumerate(options):
-                    for choice in opts:
-                        trial = best[:i] + (choice,) + best[i + 1:]
-                        if better(trial, best):
-                            best, improved = trial, True
-        binding.chosen.update({n: choice for g, choice in zip(groups, best) for n in g})
+        calibrate(lambda case, chosen: _student(self.renderer.render(prog, binding, case, chosen)), binding,
+                  [self.suite.case(c) for c in self.suite.calibration], self.references("analytic"))
 
     def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
                     bindings: dict[str, str] | None = None) -> np.ndarray:
