@@ -22,10 +22,12 @@ from pathlib import Path
 
 import pytest
 
-from harness.batch.run import BatchOptions, content_hash, find_submissions, grade_batch
+from harness.batch.options import BatchOptions
+from harness.batch.run import grade_batch
+from harness.batch.submissions import content_hash, find_submissions
 from harness.scene.suite import DEFAULT_SUITE
 from harness.batch.store import Store
-from harness.batch.worker import WorkerProcess
+from harness.batch.process import WorkerProcess
 
 from conftest import zip_bytes
 

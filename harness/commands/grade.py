@@ -59,7 +59,9 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.batch.run import BatchError, BatchOptions, find_submissions, grade_batch
+    from harness.batch.options import BatchError, BatchOptions
+    from harness.batch.run import grade_batch
+    from harness.batch.submissions import find_submissions
     from harness.submission.discovery import DEFAULT_PREFERENCE
     from harness.scene.suite import load_suite
 

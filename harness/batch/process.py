@@ -1,0 +1,193 @@
+"""The parent's handle on one grading child, and the dask task that runs in one.
+
+:class:`WorkerProcess` starts ``python -m harness.batch.child``, which sets its own memory limit
+(RLIMIT_AS) before loading GL, then answers tasks sent over a pipe. A task that runs past its
+wall-clock timeout gets the child's whole process group killed (SIGKILL), a child that dies
+(driver crash, out of memory) is noticed by its pipe closing; either way the verdict is
+``timeout`` or ``crashed`` with the reason, and a fresh child is started for the next
+submission.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from harness.batch.messages import receive, send
+from harness.batch.task import DEFAULT_MEMORY_LIMIT, verdict
+
+
+class WorkerError(RuntimeError):
+    """A worker could not be started: a harness failure (exit 3), not a student's."""
+
+
+class WorkerProcess:
+    """One long-lived grading child, restarted after a timeout or a crash."""
+
+    def __init__(self, options: dict[str, Any], log_path: str | Path | None = None,
+                 startup_timeout: float = 300.0, name: str = "worker"):
+        self.options = dict(options)
+        self.log_path = Path(log_path) if log_path else None
+        self.startup_timeout = startup_timeout
+        self.name = name
+        self.proc: subprocess.Popen | None = None
+        self.starts = 0
+        self._log = None
+
+    # -- lifecycle
+    def start(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            return
+        self.starts += 1
+        if self._log is None:
+            self._log = open(self.log_path, "ab") if self.log_path else tempfile.TemporaryFile()
+        env = dict(os.environ)
+        root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        env.setdefault("PYOPENGL_PLATFORM", "egl")
+        env["HARNESS_PARENT_PID"] = str(os.getpid())
+        if self.options.get("scratch"):  # Mesa's shader cache stays inside the output folder too
+            env.setdefault("MESA_SHADER_CACHE_DIR", str(Path(self.options["scratch"]) / "mesa-shader-cache"))
+        self.proc = subprocess.Popen([sys.executable, "-m", "harness.batch.child"], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, stderr=self._log, env=env,
+                                     start_new_session=True, close_fds=True)
+        try:
+            send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
+        except OSError:
+            pass
+        msg, why = self._recv(time.monotonic() + self.startup_timeout)
+        if msg is None or msg.get("op") != "ready":
+            detail = msg.get("error") if msg else why
+            self.kill()
+            raise WorkerError(f"grading worker could not start: {detail}\n{self._log_tail()}")
+
+    def kill(self) -> None:
+        p = self.proc
+        if p is None:
+            return
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                try:
+                    p.kill()
+                except ProcessLookupError:
+                    pass
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            pass
+        for s in (p.stdin, p.stdout):
+            try:
+                s.close()
+            except OSError:
+                pass
+        self.proc = None
+
+    def close(self) -> None:
+        p = self.proc
+        if p is not None and p.poll() is None:
+            try:
+                send(p.stdin.fileno(), {"op": "quit"})
+                p.wait(timeout=5)
+            except (OSError, subprocess.TimeoutExpired):
+                pass
+        self.kill()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+    # -- one task
+    def run(self, student: str, entry: dict[str, Any], timeout: float) -> dict[str, Any]:
+        """Grade in the child; timeouts and crashes come back as verdict dicts, never raise.
+
+        Raises WorkerError only when no child can be started at all.
+        """
+        self.start()
+        assert self.proc is not None
+        log_mark = self._log.tell() if self._log else 0
+        t0 = time.monotonic()
+        try:
+            send(self.proc.stdin.fileno(), {"op": "grade", "student": student, "entry": entry})
+        except OSError:
+            pass  # the child died: noticed below
+        msg, why = self._recv(t0 + timeout)
+        elapsed = time.monotonic() - t0
+        timings = {"total_s": round(elapsed, 4), "pid": self.proc.pid if self.proc else None}
+        if msg is not None and msg.get("op") == "result":
+            return msg["data"]
+        if why == "timeout":
+            self.kill()
+            doc = verdict("timeout", "timeout",
+                          f"grading did not finish within {timeout:g} s and was stopped: a shader that runs "
+                          "(or compiles) for too long, e.g. an endless or very heavy loop", self.options)
+            return {"student": student, "result": doc, "notes": [], "report_files": None, "timings": timings}
+        # the child died
+        code = None
+        if self.proc is not None:
+            try:
+                code = self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                pass
+        tail = self._log_tail(log_mark)
+        self.kill()
+        if msg is not None and msg.get("op") == "oom":
+            reason = (f"the grading process ran out of memory (limit "
+                      f"{self.options.get('memory_limit', DEFAULT_MEMORY_LIMIT) / 2**30:.1f} GiB)")
+        elif code is not None and code < 0:
+            try:
+                signame = signal.Signals(-code).name
+            except ValueError:
+                signame = f"signal {-code}"
+            reason = f"the grading process was killed by {signame}"
+            if -code == signal.SIGSEGV:
+                reason += " (a driver or compiler crash, or running out of memory)"
+        else:
+            reason = f"the grading process exited unexpectedly (exit status {code})"
+        if tail.strip():
+            reason += "; last output: " + tail.strip()[-600:]
+        doc = verdict("crashed", "crashed", reason, self.options)
+        return {"student": student, "result": doc, "notes": [], "report_files": None, "timings": timings}
+
+    # -- plumbing
+    def _recv(self, deadline: float) -> tuple[Any, str]:
+        return (None, "not running") if self.proc is None else receive(self.proc.stdout.fileno(), deadline)
+
+    def _log_tail(self, mark: int = 0) -> str:
+        if self._log is None:
+            return ""
+        try:
+            self._log.flush()
+            self._log.seek(max(mark, 0))
+            data = self._log.read()[-4000:]
+            self._log.seek(0, os.SEEK_END)
+            return data.decode("utf-8", "replace")
+        except (OSError, ValueError):
+            return ""
+
+
+_LOCAL = threading.local()
+
+
+def run_isolated_task(student: str, entry: dict[str, Any], options: dict[str, Any],
+                      timeout: float) -> dict[str, Any]:
+    """:func:`grade_task` in a long-lived child of this process, with the same timeout,
+    memory limit and crash handling as a local batch: the task a dask worker runs."""
+    # one child per thread: a child dies with the thread that started it (PR_SET_PDEATHSIG)
+    key = repr(sorted((k, repr(v)) for k, v in options.items()))
+    children = getattr(_LOCAL, "children", None)
+    if children is None:
+        children = _LOCAL.children = {}
+    wp = children.get(key)
+    if wp is None:
+        for old in children.values():
+            old.close()
+        children.clear()
+        wp = children[key] = WorkerProcess(options, name="dask-child")
+    return wp.run(student, entry, timeout)

@@ -1,0 +1,291 @@
+"""Grading one submission: the task a grading child (or a dask worker) runs.
+
+:func:`grade_task` is a top-level function of plain data (student id, the submission as a path
+or as bytes, options) returning a plain dict, so the same task runs in a local child process
+or on a dask.distributed worker. It unpacks and discovers the shaders, runs the
+:class:`~harness.judge.checker.Checker` (one per process, reused: its GL context and loaded
+references survive between submissions) and renders the per-submission report. Isolation
+(time and memory limits, crashes) is :mod:`harness.batch.process`'s.
+"""
+from __future__ import annotations
+
+import importlib
+import os
+import tempfile
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+DEFAULT_MEMORY_LIMIT = 4 * 2**30  # RLIMIT_AS of a grading child; llvmpipe/LLVM need address space
+DEFAULT_CHECKER = "harness.judge.checker:Checker"
+
+_CHECKERS: dict[tuple, Any] = {}
+_SUITES: dict[str, Any] = {}
+
+
+
+def _suite_path(options: dict[str, Any]) -> str | None:
+    """The suite file; a remote worker without it gets the text shipped in the options."""
+    path = options.get("suite")
+    if path and not os.path.exists(path) and options.get("suite_text"):
+        import hashlib
+
+        text = options["suite_text"]
+        d = Path(tempfile.gettempdir()) / "harness-suites"
+        d.mkdir(exist_ok=True)
+        p = d / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}-{Path(path).name}"
+        if not p.exists():
+            p.write_text(text, encoding="utf-8")
+        return str(p)
+    return path
+
+
+def _include_dirs(options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:
+    """The include folders; where one is not on this machine (a dask worker), a copy of the
+    files shipped with the task. Also each copy's path -> the folder it stands for."""
+    import hashlib
+    import shutil
+
+    from harness.submission.unpack import write_files
+
+    dirs, stands_for = [], {}
+    shipped = options.get("include_files") or []
+    for i, d in enumerate(options.get("include_dirs") or []):
+        files = shipped[i] if i < len(shipped) else None
+        if os.path.isdir(d) or files is None:
+            dirs.append(d)
+            continue
+        h = hashlib.sha256()
+        for name in sorted(files):
+            h.update(name.encode() + b"\0" + hashlib.sha256(files[name]).digest())
+        local = Path(tempfile.gettempdir()) / "harness-includes" / h.hexdigest()[:16] / (Path(d).name or "include")
+        if not local.is_dir():
+            local.parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(dir=local.parent))
+            write_files(files, tmp)
+            try:
+                os.rename(tmp, local)
+            except OSError:  # another task made the same copy first
+                shutil.rmtree(tmp, ignore_errors=True)
+        dirs.append(str(local))
+        stands_for[str(local)] = d
+    return dirs, stands_for
+
+
+def _as_given(text: str, stands_for: dict[str, str]) -> str:
+    for local, given in stands_for.items():
+        text = text.replace(local, given)
+    return text
+
+
+def _suite(path: str | None):
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
+
+    key = str(path or DEFAULT_SUITE)
+    if key not in _SUITES:
+        _SUITES[key] = load_suite(key)
+    return _SUITES[key]
+
+
+def get_checker(options: dict[str, Any]):
+    """The process's Checker for these options (created once, then reused)."""
+    spec = options.get("checker") or DEFAULT_CHECKER
+    path = _suite_path(options)
+    key = (spec, str(path or ""))
+    if key not in _CHECKERS:
+        module, _, name = spec.partition(":")
+        factory = getattr(importlib.import_module(module), name)
+        _CHECKERS[key] = factory(_suite(path))
+    return _CHECKERS[key]
+
+
+def suite_info(options: dict[str, Any]) -> dict[str, Any]:
+    s = _suite(_suite_path(options))
+    return {"name": s.name, "hash": s.content_hash(), "path": str(s.path)}
+
+
+def verdict(status: str, kind: str, message: str, options: dict[str, Any] | None = None,
+            file: str | None = None, line: int | None = None, stage: str | None = None,
+            suite: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A CheckResult document for a submission that was not (fully) checked."""
+    from harness import __version__
+    from harness.result import CheckResult, ErrorInfo
+
+    if suite is None and options is not None:
+        try:
+            suite = suite_info(options)
+        except Exception:
+            suite = {}
+    r = CheckResult(passed=False, status=status, harness_version=__version__, suite=suite or {},
+                    errors=[ErrorInfo(kind, message, file, line, stage)])
+    return r.to_json()
+
+
+def _materialize(entry: dict[str, Any], dest: Path, limits) -> tuple[Path, list[str]]:
+    """Put the submission's files under ``dest``; returns the folder to search and notes."""
+    from harness.submission.unpack import (
+        UnpackError,
+        copy_files,
+        extract_zip,
+        unpack,
+        write_files,
+    )
+
+    kind = entry["kind"]
+    if kind == "refused":
+        raise UnpackError(entry["message"], entry.get("reason", "unsafe"))
+    if kind == "path":
+        return dest, unpack(entry["path"], dest, limits)
+    if kind == "files":
+        return dest, copy_files(entry["paths"], dest, limits)
+    if kind == "zip-bytes":
+        return dest, extract_zip(entry["data"], dest, limits)
+    if kind == "file-bytes":
+        return dest, write_files(entry["files"], dest, limits)
+    raise ValueError(f"unknown submission entry kind {kind!r}")
+
+
+def read_tree(root: Path) -> dict[str, bytes]:
+    """A folder's files as {relative path: bytes} (links skipped), to send where the disk is not shared."""
+    out = {}
+    for p in sorted(root.rglob("*")):
+        if p.is_file() and not p.is_symlink():
+            out[p.relative_to(root).as_posix()] = p.read_bytes()
+    return out
+
+
+def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
+    """Grade one submission; a plain dict: result (CheckResult JSON), notes, the report
+    (report_dir: a folder under ``options["scratch"]`` for the parent to move into place, or,
+    without scratch, as in a dask cluster, report_files: its files' bytes), timings.
+
+    ``entry`` is ``{"kind": "path", "path": ...}`` (ZIP, folder or file), ``{"kind": "files",
+    "paths": [...]}``, ``{"kind": "zip-bytes", "data": b"..."}``, ``{"kind": "file-bytes",
+    "files": {name: bytes}}`` or ``{"kind": "refused", "message": ...}``. Options: suite,
+    include_dirs, preference, max_source, limits (dict of unpack.Limits), reports, checker.
+    A submission's own failure is in the result; a harness failure gives status "error".
+    """
+    from harness.result import CheckResult
+    from harness.submission import discovery
+    from harness.submission.source import decode
+    from harness.submission.unpack import Limits, UnpackError
+
+    t0 = time.monotonic()
+    notes: list[str] = []
+    report_files: dict[str, bytes] | None = None
+    report_dir: str | None = None
+    limits = Limits(**options.get("limits", {}))
+    with tempfile.TemporaryDirectory(prefix="harness-", dir=options.get("scratch")) as tmp:
+        tmp = Path(tmp)
+        sources = None
+        shown = None
+        stands_for: dict[str, str] = {}
+        try:
+            include_dirs, stands_for = _include_dirs(options)
+            root, notes = _materialize(entry, tmp / "sub", limits)
+            vs, fs, more = discovery.discover(root, options.get("preference") or discovery.DEFAULT_PREFERENCE,
+                                              include_dirs, options.get("max_source", discovery.MAX_SOURCE), notes)
+            for src in (vs, fs):  # messages name the include folder the user gave, not a copy
+                if stands_for and src.line_map:
+                    src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
+            notes += more
+            sources = {"vertex": vs, "fragment": fs}
+            shown = {}  # the student's own files, whose lines the errors name
+            for stage, src in sources.items():
+                try:
+                    shown[stage] = (src.path, decode((root / src.path).read_bytes()[:400_000]))
+                except OSError:
+                    shown[stage] = (src.path, src.text)
+        except UnpackError as e:
+            result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
+        except discovery.DiscoveryError as e:
+            result_doc = verdict("failed", "discovery", _as_given(str(e), stands_for), options,
+                                 e.file and _as_given(e.file, stands_for), e.line, e.stage)
+        except MemoryError:
+            raise
+        except Exception as e:  # the harness's fault, never the student's
+            result_doc = verdict("error", "harness", f"unpacking or discovery failed inside the harness: "
+                                 f"{type(e).__name__}: {e}", options)
+            notes.append(traceback.format_exc())
+        t_disc = time.monotonic() - t0
+        result = None
+        if sources is not None:
+            try:
+                checker = get_checker(options)
+                result = checker.check(sources["vertex"], sources["fragment"], None,
+                                       keep_images=bool(options.get("reports", True)))
+                for n in notes:
+                    if n.startswith(("vertex shader:", "fragment shader:")):
+                        stage, _, text = n.partition(":")
+                        result.interpretation[stage] = text.strip()
+                other = [n for n in notes if not n.startswith(("vertex shader:", "fragment shader:"))]
+                if other:
+                    result.interpretation["submission"] = "; ".join(other)
+                result_doc = result.to_json()
+            except MemoryError:
+                raise
+            except Exception as e:
+                result_doc = verdict("error", "harness", f"the checker failed (not the submission's fault): "
+                                     f"{type(e).__name__}: {e}", options)
+                notes.append(traceback.format_exc())
+                result = None
+        t_check = time.monotonic() - t0 - t_disc
+        report_name = None
+        if options.get("reports", True):
+            try:
+                from harness.report.html import write_submission_report
+
+                scratch = options.get("scratch")  # beside the parent: the folder is handed over
+                rdir = (Path(tempfile.mkdtemp(prefix="report-", dir=scratch)) if scratch else tmp) / "report"
+                obj = result if result is not None else CheckResult.from_json(result_doc)
+                path = write_submission_report(obj, rdir, sources=shown, title=student)
+                if scratch:
+                    report_dir = str(rdir)
+                else:
+                    report_files = read_tree(rdir)
+                report_name = Path(path).relative_to(rdir).as_posix() if path else None
+            except MemoryError:
+                raise
+            except Exception as e:
+                notes.append(f"report failed: {type(e).__name__}: {e}")
+                report_files = None
+    timings = {"discovery_s": round(t_disc, 4), "check_s": round(t_check, 4),
+               "total_s": round(time.monotonic() - t0, 4), "pid": os.getpid(),
+               "maxrss_kb": _maxrss_kb()}
+    return {"student": student, "result": result_doc, "notes": notes, "report_files": report_files,
+            "report_dir": report_dir, "report_name": report_name, "timings": timings}
+
+
+def _maxrss_kb() -> int | None:
+    """This process's peak resident memory so far (KiB), for the batch store's timings."""
+    try:
+        import resource
+
+        return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+    except (ImportError, OSError):
+        return None
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+# ---------------------------------------------------------------- for dask workers
+
+
+
+
