@@ -143,7 +143,7 @@ def test_adjacent_string_literals_in_cpp(tmp_path):
 
 
 def test_embedded_shaders_are_capped_per_file(tmp_path):
-    from harness.submission.discovery import MAX_EMBEDDED
+    from harness.submission.limits import MAX_EMBEDDED
 
     cpp = "".join(f'const char* v{i} = R"({VERT})"; const char* f{i} = R"({FRAG})";\n' for i in range(MAX_EMBEDDED))
     write(tmp_path, {"main.cpp": cpp})

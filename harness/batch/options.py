@@ -6,10 +6,8 @@ from pathlib import Path
 from typing import Any
 
 from harness.batch.task import DEFAULT_MEMORY_LIMIT, read_tree
-from harness.submission.discovery import (
-    DEFAULT_PREFERENCE,
-    MAX_SOURCE,
-)
+from harness.submission.limits import MAX_SOURCE
+from harness.submission.pairing import DEFAULT_PREFERENCE
 from harness.submission.unpack import (
     DEFAULT_LIMITS,
     Limits,

@@ -24,10 +24,8 @@ from harness.batch.options import BatchOptions
 from harness.batch.store import Row, Store
 from harness.batch.submissions import Submission, content_hash
 from harness.result import CheckResult
-from harness.submission.discovery import (
-    DEFAULT_PREFERENCE,
-    MAX_SOURCE,
-)
+from harness.submission.limits import MAX_SOURCE
+from harness.submission.pairing import DEFAULT_PREFERENCE
 from harness.submission.unpack import (
     safe_relpath,
 )

@@ -168,6 +168,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     """
     from harness.result import CheckResult
     from harness.submission import discovery
+    from harness.submission.limits import MAX_SOURCE
+    from harness.submission.pairing import DEFAULT_PREFERENCE
     from harness.submission.source import decode
     from harness.submission.unpack import Limits, UnpackError
 
@@ -184,8 +186,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         try:
             include_dirs, stands_for = _include_dirs(options)
             root, notes = _materialize(entry, tmp / "sub", limits)
-            vs, fs, more = discovery.discover(root, options.get("preference") or discovery.DEFAULT_PREFERENCE,
-                                              include_dirs, options.get("max_source", discovery.MAX_SOURCE), notes)
+            vs, fs, more = discovery.discover(root, options.get("preference") or DEFAULT_PREFERENCE,
+                                              include_dirs, options.get("max_source", MAX_SOURCE), notes)
             for src in (vs, fs):  # messages name the include folder the user gave, not a copy
                 if stands_for and src.line_map:
                     src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     from harness.batch.options import BatchError, BatchOptions
     from harness.batch.run import grade_batch
     from harness.batch.submissions import find_submissions
-    from harness.submission.discovery import DEFAULT_PREFERENCE
+    from harness.submission.pairing import DEFAULT_PREFERENCE
     from harness.scene.suite import load_suite
 
     root = Path(args.submissions)

@@ -1,0 +1,84 @@
+"""What discovery finds: shader candidates, each with its stage (told by extension, section or content), and the error that says none fits."""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+
+VERTEX = "vertex"
+
+
+FRAGMENT = "fragment"
+
+
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+
+
+MAIN = re.compile(r"\bvoid\s+main\s*\(")
+
+
+_GL_POSITION = re.compile(r"\bgl_Position\b")
+
+
+_FRAG_OUT = re.compile(r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s+(?:(?:highp|mediump|lowp)\s+)?vec4\b", re.M)
+
+
+class DiscoveryError(Exception):
+    """No usable shader pair in the submission; the message says what was found and what to do."""
+
+    def __init__(self, message: str, found: list[str] | None = None, file: str | None = None,
+                 line: int | None = None, stage: str | None = None, reason: str = "discovery"):
+        super().__init__(message)
+        self.found = found or []
+        self.file, self.line, self.stage, self.reason = file, line, stage, reason
+
+
+@dataclass
+class Candidate:
+    stage: str
+    path: str  # relative to the submission root, '/' separated
+    text: str  # this stage's text only
+    first_line: int = 1  # line in ``path`` of the first line of ``text``
+    how: str = "extension"  # extension / content / section / raw string / define
+    define: str | None = None  # a macro to #define after #version (#ifdef VERTEX style)
+    kind_rank: int = 0  # 0 shader file, 1 shader file sniffed by content, 2 embedded in C++
+    too_large: int = 0  # size in bytes when over the cap (text not read)
+    binary: bool = False  # a stage-named file that holds binary data
+    line_numbers: list[int] | None = None  # line in ``path`` of each line of ``text``, where not consecutive
+
+    def describe(self) -> str:
+        where = f"{self.path}" + (f" (line {self.first_line})" if self.first_line != 1 else "")
+        return f"{self.stage} shader {where} [{self.how}]"
+
+
+@dataclass
+class Found:
+    candidates: list[Candidate] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    seen_files: list[str] = field(default_factory=list)
+
+
+def strip_comments(text: str) -> str:
+    return _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+
+
+def classify(text: str) -> str | None:
+    """The stage a complete shader's text is for, by its content (None: not a shader with main)."""
+    code = strip_comments(text)
+    if not MAIN.search(code):
+        return None
+    if _GL_POSITION.search(code):
+        return VERTEX
+    if _FRAG_OUT.search(code):
+        return FRAGMENT
+    return None
+
+
+def is_binary(data: bytes) -> bool:
+    if b"\x00" in data[:8192]:
+        return True
+    sample = data[:8192]
+    if not sample:
+        return False
+    bad = sum(1 for b in sample if b < 9 or 13 < b < 32 or b == 127)
+    return bad / len(sample) > 0.05
