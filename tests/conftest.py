@@ -2,17 +2,13 @@
 one Checker for the whole session, as moderngl's own tests do."""
 from __future__ import annotations
 
-import io
 import os
-import zipfile
 from pathlib import Path
 
 import pytest
+from helpers import pair
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-
-ROOT = Path(__file__).resolve().parent.parent
-SHADERS = ROOT / "shaders"
 
 
 @pytest.fixture(scope="session")
@@ -36,13 +32,6 @@ def checker(suite, renderer):
     return Checker(suite, renderer)
 
 
-def pair(folder: Path):
-    from harness.submission.source import ShaderSource
-
-    return (ShaderSource.from_file(next(folder.glob("*.vert"))),
-            ShaderSource.from_file(next(folder.glob("*.frag"))))
-
-
 @pytest.fixture(scope="session")
 def checked(checker):
     """check(folder) -> CheckResult, each pair checked once per session."""
@@ -54,12 +43,3 @@ def checked(checker):
         return cache[folder]
 
     return check
-
-
-def zip_bytes(files: dict[str, str | bytes]) -> bytes:
-    """A ZIP archive in memory: archive name -> content."""
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as zf:
-        for name, data in files.items():
-            zf.writestr(name, data)
-    return buf.getvalue()

@@ -29,7 +29,7 @@ from harness.scene.suite import DEFAULT_SUITE
 from harness.batch.store import Store
 from harness.batch.process import WorkerProcess
 
-from conftest import zip_bytes
+from helpers import zip_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"

@@ -6,7 +6,7 @@ import tomllib
 
 import pytest
 
-from conftest import SHADERS, pair
+from helpers import SHADERS, pair
 
 VARIANTS = sorted(p for p in (SHADERS / "variants").iterdir() if p.is_dir())
 MUTANTS = sorted(p for p in (SHADERS / "mutants").iterdir() if p.is_dir())
@@ -78,7 +78,7 @@ def test_thresholds_sit_inside_the_measured_margins(checker, checked):
     """benchmarks/thresholds.py's figures: every threshold between correct pairs and mistakes."""
     import sys
 
-    from conftest import ROOT
+    from helpers import ROOT
 
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from thresholds import collect, margins

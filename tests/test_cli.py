@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from conftest import ROOT, SHADERS
+from helpers import ROOT, SHADERS
 
 REF = [str(SHADERS / "reference" / "task3.vert"), str(SHADERS / "reference" / "task3.frag")]
 

@@ -7,7 +7,7 @@ import pytest
 
 from harness.submission.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
 
-from conftest import zip_bytes
+from helpers import zip_bytes
 
 VERT = """#version 330 core
 in vec3 position;
