@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from harness.status import Status
+
 SCHEMA_VERSION = 1
 DB_NAME = "results.sqlite"
 
@@ -121,10 +123,12 @@ class Store:
 
     def is_current(self, student: str, content_hash: str, harness_version: str, suite_hash: str,
                    options_hash: str) -> Row | None:
-        """The stored row when it can be reused as is (harness errors are always regraded)."""
+        """The stored row when it can be reused as is; harness problems and time-outs are regraded
+        (the status policy)."""
         row = self.get(student)
         if row and (row.content_hash, row.harness_version, row.suite_hash, row.options_hash) == \
-                (content_hash, harness_version, suite_hash, options_hash) and row.status != "error":
+                (content_hash, harness_version, suite_hash, options_hash) \
+                and not Status.of(row.status).policy.regrade_on_resume:
             return row
         return None
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
 from harness.errors import UsageError
 from harness.result import CheckResult
+from harness.status import Status
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -75,8 +76,10 @@ def run(args: argparse.Namespace) -> int:
     for d in args.include_dir:
         if not Path(d).is_dir():
             raise UsageError(f"--include-dir {d}: not a folder")
-    if args.suite:
-        load_suite(args.suite)
+    from harness.judge.rubric import load_rubric
+
+    # a bad suite or rubric is a usage error (exit 2) before any submission is graded
+    load_rubric(load_suite(args.suite) if args.suite else load_suite())
     out = Path(args.out)
     subs = find_submissions(root)
     out_abs = out.resolve()
@@ -119,12 +122,9 @@ def run(args: argparse.Namespace) -> int:
     write_outputs(out, outcomes, results, reports=not args.no_reports)
     print_summary(outcomes, elapsed, out)
 
-    statuses = {o.row.status for o in outcomes}
-    if statuses & {"error", "crashed"}:
-        return EXIT_INTERNAL
-    if any(not (o.row.passed and o.row.status == "passed") for o in outcomes):
-        return EXIT_FAIL
-    return EXIT_PASS
+    # the worst of the submissions' exit codes: 3 where the harness failed, 1 where a student did
+    return max((Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL)
+                for o in outcomes), default=EXIT_PASS)
 
 
 def _message(o) -> str:
@@ -187,13 +187,13 @@ def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
     counts: dict[str, int] = {}
     for o in rows:
         counts[o.row.status] = counts.get(o.row.status, 0) + 1
-    order = ["passed", "failed", "timeout", "crashed", "error"]
+    order = list(Status)
     parts = [f"{counts[k]} {k}" for k in order if counts.get(k)]
     parts += [f"{v} {k}" for k, v in sorted(counts.items()) if k not in order]
     kept = sum(1 for o in rows if o.reused)
     print(f"{len(rows)} submissions: " + ", ".join(parts) +
           (f"; {kept} kept from an earlier run" if kept else "") + f"; {elapsed:.1f} s", file=file)
-    if counts.get("error") or counts.get("crashed"):
+    if any(Status.of(s).harness_fault for s in counts):
         print("harness errors or crashed graders: these are not the students' fault; see their reports",
               file=file)
     print(f"reports: {out / 'index.html'}  results: {out / 'results.csv'}", file=file)
