@@ -23,10 +23,8 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from harness.judge.rubric import cases_of, load_rubric  # noqa: E402
+from harness.judge.rubric_data import load_catalogue  # noqa: E402
 from harness.submission.source import ShaderSource  # noqa: E402
-
-GEOMETRY = {"matrix-order", "matrix-transposed", "projection-ignored", "view-ignored", "model-ignored",
-            "nothing-drawn"}
 
 
 @dataclass
@@ -61,31 +59,35 @@ def _radiometry_error(r) -> float:
 
 def margins(suite, good: dict, bad: dict) -> list[Margin]:
     limits = {k: t.value for k, t in suite.thresholds.items()}
+    rubric = load_rubric(suite)
+    geometry = rubric.codes("geometry")  # the silhouette hypotheses: judged by explain_geometry
+    brightness = rubric.codes("radiometry")  # explained by the fitted scale, not a hypothesis render
+    unattached = load_catalogue().unattached  # no known mistake: the other side of the margin
     rows = []
-    for spec in load_rubric(suite)["check"]:
-        for metric in spec.get("metrics", []):
+    for spec in rubric.checks:
+        for metric in spec.metrics:
             def worst(result):
                 return max((c.metrics.get(metric, 0.0) for c in cases_of(spec, result)), default=0.0)
-            caught = [(worst(r), name) for name, (code, r) in bad.items() if code in spec.get("codes", []) and r.cases]
+            caught = [(worst(r), name) for name, (code, r) in bad.items() if code in spec.codes and r.cases]
             shown = [x for x in caught if x[0] > limits[metric]]  # the mistakes this metric catches
             if shown:
                 high, name = min(shown)
-                rows.append(Margin(f"{spec['id']}/{metric}", limits[metric], max(worst(r) for r in good.values()),
+                rows.append(Margin(f"{spec.id}/{metric}", limits[metric], max(worst(r) for r in good.values()),
                                    high, name))
     p99 = max(c.metrics.get("shading_p99", 0.0) for r in good.values() for c in r.cases)
     if "per-vertex" in bad:
         subtle = max(c.metrics.get("shading_p99", 0.0) for c in bad["per-vertex"][1].cases)
         rows.append(Margin("shading_tolerance", limits["shading_tolerance"], p99, subtle, "per-vertex"))
     rad = [_radiometry_error(r) for r in good.values() if r.expected_scale]
-    wrong = [(_radiometry_error(r), n) for n, (code, r) in bad.items() if code == "brightness-scale"]
+    wrong = [(_radiometry_error(r), n) for n, (code, r) in bad.items() if code in brightness]
     if rad and wrong:
         rows.append(Margin("radiometry", limits["radiometry"], max(rad), *min(wrong)))
     explained = [(r.main_diagnosis.score, n, code) for n, (code, r) in bad.items()
                  if r.main_diagnosis and r.main_diagnosis.code == code and r.main_diagnosis.score is not None
-                 and code not in {"brightness-scale", "unexplained"}]
+                 and code not in brightness | unattached]
     unexplained = [(r.main_diagnosis.score, n) for n, (code, r) in bad.items()
-                   if code == "unexplained" and r.main_diagnosis.score is not None]
-    mine = [(s, n) for s, n, c in explained if c not in GEOMETRY]
+                   if code in unattached and r.main_diagnosis.score is not None]
+    mine = [(s, n) for s, n, c in explained if c not in geometry]
     if mine and unexplained:  # a lighting hypothesis that explains, against the closest that does not
         rows.append(Margin("explain_shading", limits["explain_shading"], max(mine)[0], *min(unexplained)))
     return rows

@@ -1,0 +1,407 @@
+"""The rubric (``rubric.toml`` beside a suite) and the diagnosis catalogue (``diagnoses.toml``)
+as typed, validated data.
+
+Both files are edited by hand by course staff, and a mistake in them used to surface mid-batch
+as a ``KeyError`` (exit 3, "harness error"). They are read here once per file version and
+checked against the suite before anything is rendered: every problem is a :class:`RubricError`
+(a :class:`~harness.errors.UsageError`, exit 2) naming the file, the ``[[check]]`` and the key,
+and saying what to write instead.
+
+Grading code never names a check: it asks for the checks of a *family*. The families, and
+which of them the grading rules group together, are defined here (:data:`FAMILIES`).
+"""
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
+
+from harness.errors import UsageError
+from harness.scene.suite import SCENES_DIR, Suite
+
+DEFAULT_CATALOGUE = SCENES_DIR / "diagnoses.toml"
+
+# What a check judges. `build` is the gate: a submission that does not compile, link or bind
+# cannot be judged at all, so it is a family of its own (and its checks carry `gate = true`).
+FAMILIES: Mapping[str, str] = MappingProxyType({
+    "build": "the program compiles, links and its inputs are found: the gate before any render",
+    "geometry": "where the object lands: silhouettes and depth from the vertex transform",
+    "normals": "the normals the vertex shader hands on to the shading",
+    "shading": "the shaded colour per fragment: the light model, its light and its inputs",
+    "radiometry": "the absolute brightness c_d / pi * E_L, where the harness sets c_d and E_L",
+})
+# Families judged by the shaded colour. A wrong normal or light makes all of them fail, so a
+# diagnosed mistake in one of them costs its own check only and excuses the others.
+SHADED_FAMILIES = frozenset({"normals", "shading", "radiometry"})
+# Families whose failure the lighting hypotheses explain. Radiometry is left out: a failing
+# brightness alone is explained by the fitted scale, not by a shading model.
+LIGHTING_FAMILIES = frozenset({"normals", "shading"})
+# `requires` values: what the harness must know of a submission to judge the check at all.
+REQUIRES: Mapping[str, str] = MappingProxyType({
+    "expected_scale": "the harness set c_d and E_L through the shader's uniforms",
+})
+
+CHECK_KEYS = ("id", "title", "bullet", "points", "family", "gate", "cases", "metrics", "codes", "requires")
+RUBRIC_KEYS = ("total", "diagnosis_cases")
+TOP_KEYS = ("rubric", "check", "not_assessed")
+ENTRY_KEYS = ("message", "hint", "unattached")
+
+
+class RubricError(UsageError):
+    """The rubric or the diagnosis catalogue cannot be used; the message names the file, the
+    check and the key, and says what to write."""
+
+
+@dataclass(frozen=True)
+class RubricCheck:
+    """One ``[[check]]``: one bullet of the assignment, worth ``points``."""
+
+    id: str
+    title: str
+    bullet: str
+    points: float
+    family: str
+    gate: bool = False
+    cases: Literal["all"] | tuple[str, ...] = ()  # case ids or groups (an animation's id covers its frames)
+    metrics: tuple[str, ...] = ()  # per-case metrics that must stay within the suite's thresholds
+    codes: tuple[str, ...] = ()  # the diagnoses that belong to this check
+    requires: str | None = None  # a REQUIRES key, or None
+
+    def selects(self, case_id: str, group: str) -> bool:
+        """Whether a case (or frame of an animation) is one this check judges."""
+        return self.cases == "all" or case_id in self.cases or group in self.cases
+
+
+@dataclass(frozen=True)
+class Rubric:
+    path: Path
+    total: float
+    diagnosis_cases: tuple[str, ...]  # ids or groups; empty: every case of the suite
+    checks: tuple[RubricCheck, ...]
+    not_assessed: tuple[str, ...]  # bullets listed in every report for the TA
+
+    def of_family(self, *families: str) -> tuple[RubricCheck, ...]:
+        return tuple(c for c in self.checks if c.family in families)
+
+    def ids(self, *families: str) -> frozenset[str]:
+        return frozenset(c.id for c in self.of_family(*families))
+
+    def codes(self, *families: str) -> frozenset[str]:
+        return frozenset(code for c in self.of_family(*families) for code in c.codes)
+
+    @property
+    def gate_codes(self) -> frozenset[str]:
+        """The error kinds that stop grading (compile-error, link-error, binding)."""
+        return frozenset(code for c in self.checks if c.gate for code in c.codes)
+
+    def owner(self, code: str) -> RubricCheck | None:
+        """The check a diagnosis belongs to (at most one: validated), or None."""
+        return next((c for c in self.checks if code in c.codes), None)
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    code: str
+    message: str  # what the harness found
+    hint: str  # where in the assignment to look
+    unattached: bool = False  # belongs to no rubric check (``unexplained``)
+
+
+@dataclass(frozen=True, eq=False)
+class Catalogue:
+    """The named mistakes a diagnosis can report, by code (stable: outputs key on them)."""
+
+    path: Path
+    entries: Mapping[str, CatalogueEntry] = field(repr=False)
+
+    def __getitem__(self, code: str) -> CatalogueEntry:
+        return self.entries[code]
+
+    def __contains__(self, code: object) -> bool:
+        return code in self.entries
+
+    def __iter__(self):
+        return iter(self.entries)
+
+    def get(self, code: str) -> CatalogueEntry:
+        """The entry of a code, or ``unexplained``'s for a code the catalogue lacks."""
+        return self.entries.get(code) or self.entries["unexplained"]
+
+    @property
+    def unattached(self) -> frozenset[str]:
+        return frozenset(c for c, e in self.entries.items() if e.unattached)
+
+
+# ---------------------------------------------------------------------- reading files
+def _stamp(path: Path, what: str, fix: str) -> tuple[int, int]:
+    """(mtime, size): the cache key of a file's version; a missing file is the user's to fix."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise RubricError(f"{path}: {what} not found; {fix}") from None
+    except OSError as e:
+        raise RubricError(f"{path}: cannot read the {what}: {e.strerror}; {fix}") from None
+    return st.st_mtime_ns, st.st_size
+
+
+def _read_toml(path: Path, what: str) -> dict:
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RubricError(f"{path}: {what} not found") from None
+    except UnicodeDecodeError as e:
+        raise RubricError(f"{path}: the {what} is not UTF-8 text ({e.reason} at byte {e.start}); "
+                          "save it as UTF-8") from None
+    except tomllib.TOMLDecodeError as e:
+        raise RubricError(f"{path}: the {what} is not valid TOML: {e}; fix the syntax there") from None
+    except OSError as e:
+        raise RubricError(f"{path}: cannot read the {what}: {e.strerror}") from None
+
+
+# ---------------------------------------------------------------------- typed keys
+def _toml_type(value: Any) -> str:
+    names = {bool: "a boolean", int: "an integer", float: "a float", str: "a string", list: "an array",
+             dict: "a table"}
+    shown = repr(value)
+    return f"{names.get(type(value), type(value).__name__)} {shown if len(shown) <= 40 else shown[:37] + '...'}"
+
+
+def _is_text(v: Any) -> bool:
+    return isinstance(v, str) and bool(v.strip())
+
+
+def _is_points(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+
+
+def _is_names(v: Any) -> bool:
+    return isinstance(v, list) and all(_is_text(x) for x in v)
+
+
+# key -> (test, what it must be, an example to write)
+_KINDS: dict[str, tuple[Callable[[Any], bool], str, str]] = {
+    "id": (_is_text, "a non-empty string", 'id = "normals"'),
+    "title": (_is_text, "a non-empty string", 'title = "Normals transformed with ..."'),
+    "bullet": (_is_text, "a non-empty string (the assignment's words)", 'bullet = "outputs suitable normal ..."'),
+    "points": (_is_points, "a number >= 0", "points = 4"),
+    "family": (_is_text, "a string", 'family = "shading"'),
+    "gate": (lambda v: isinstance(v, bool), "true or false", "gate = true"),
+    "cases": (lambda v: v == "all" or (_is_names(v) and bool(v)), '"all" or a non-empty array of case ids',
+              'cases = ["cube-basic", "spin"]'),
+    "metrics": (lambda v: _is_names(v) and bool(v), "a non-empty array of metric names",
+                'metrics = ["shading_bad_fraction"]'),
+    "codes": (_is_names, "an array of diagnosis codes (may be empty)", 'codes = ["normal-matrix"]'),
+    "requires": (_is_text, "a string", 'requires = "expected_scale"'),
+    "total": (_is_points, "a number >= 0", "total = 20"),
+    "diagnosis_cases": (_is_names, "an array of case ids", 'diagnosis_cases = ["cube-basic"]'),
+    "items": (_is_names, "an array of strings", 'items = ["Store the vertex data ... (C++ side)"]'),
+    "message": (_is_text, "a non-empty string", 'message = "Normals are ..."'),
+    "hint": (_is_text, "a non-empty string", 'hint = "Use the upper 3x3 of ..."'),
+    "unattached": (lambda v: isinstance(v, bool), "true or false", "unattached = true"),
+}
+_NO_DEFAULT = object()
+
+
+def _key(table: dict, key: str, where: str, default: Any = _NO_DEFAULT) -> Any:
+    test, what, example = _KINDS[key]
+    if key not in table:
+        if default is _NO_DEFAULT:
+            raise RubricError(f"{where}: missing key {key!r}; add it, e.g. {example}")
+        return default
+    value = table[key]
+    if not test(value):
+        raise RubricError(f"{where}: key {key!r} must be {what}, not {_toml_type(value)}; "
+                          f"write it as e.g. {example}")
+    return value
+
+
+def _known_keys(table: dict, allowed: tuple[str, ...], where: str) -> None:
+    extra = [k for k in table if k not in allowed]
+    if extra:
+        raise RubricError(f"{where}: unknown key {extra[0]!r}; fix its spelling or remove it "
+                          f"(the keys here are {', '.join(allowed)})")
+
+
+def _table(doc: dict, key: str, where: str) -> dict:
+    value = doc.get(key, {})
+    if not isinstance(value, dict):
+        raise RubricError(f"{where}: [{key}] must be a table, not {_toml_type(value)}")
+    return value
+
+
+# ---------------------------------------------------------------------- the catalogue
+def parse_catalogue(doc: dict, path: Path) -> Catalogue:
+    entries = {}
+    for code, entry in doc.items():
+        where = f"{path}: [{code}]"
+        if not isinstance(entry, dict):
+            raise RubricError(f"{where}: must be a table with message and hint, not {_toml_type(entry)}; "
+                              f'write [{code}] then message = "..." and hint = "..."')
+        _known_keys(entry, ENTRY_KEYS, where)
+        entries[code] = CatalogueEntry(code, _key(entry, "message", where), _key(entry, "hint", where),
+                                       _key(entry, "unattached", where, False))
+    if "unexplained" not in entries:
+        raise RubricError(f"{path}: no [unexplained] entry; add one with message and hint: a diagnosis "
+                          "reports it when none of the known mistakes explains the images")
+    return Catalogue(path, MappingProxyType(entries))
+
+
+@lru_cache(maxsize=8)
+def _catalogue(path: str, stamp: tuple[int, int]) -> Catalogue:
+    return parse_catalogue(_read_toml(Path(path), "diagnosis catalogue"), Path(path))
+
+
+def load_catalogue(path: Path = DEFAULT_CATALOGUE) -> Catalogue:
+    """The catalogue, read once per version of the file."""
+    path = Path(path)
+    stamp = _stamp(path, "diagnosis catalogue", "it ships with the harness in reference_scenes/: restore it")
+    return _catalogue(str(path), stamp)
+
+
+# ---------------------------------------------------------------------- the rubric
+@dataclass(frozen=True)
+class SuiteNames:
+    """What a rubric may name in its suite: case ids, groups (animations) and threshold keys.
+
+    The names come from the suite file as well as from the Suite's cases: a Suite narrowed to a
+    few cases in memory (a test, a benchmark) still grades with the file's rubric."""
+
+    path: Path
+    cases: frozenset[str]
+    thresholds: frozenset[str]
+
+    @classmethod
+    def of(cls, suite: Suite) -> SuiteNames:
+        raw = suite.raw.get("case", [])
+        written = {d["id"] for d in raw if isinstance(d, dict) and isinstance(d.get("id"), str)} \
+            if isinstance(raw, list) else set()
+        loaded = {c.id for c in suite.cases} | {c.group for c in suite.cases}
+        return cls(Path(suite.path), frozenset(written | loaded), frozenset(suite.thresholds))
+
+
+def _case_names(names: list[str], suite: SuiteNames, where: str, key: str) -> None:
+    for n in names:
+        if n not in suite.cases:
+            raise RubricError(f"{where}: key {key!r} names {n!r}, which is not a case id or group of the "
+                              f"suite {suite.path}; use an id `harness scenes --suite {suite.path}` lists"
+                              + (', or "all"' if key == "cases" else ""))
+
+
+def _check(raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteNames) -> RubricCheck:
+    where = f"{path}: [[check]] #{index + 1}"
+    if not isinstance(raw, dict):
+        raise RubricError(f"{where}: must be a table, not {_toml_type(raw)}")
+    if isinstance(raw.get("id"), str) and raw["id"]:
+        where += f" (id {raw['id']!r})"
+    _known_keys(raw, CHECK_KEYS, where)
+    check_id = _key(raw, "id", where)
+    family = _key(raw, "family", where)
+    if family not in FAMILIES:
+        raise RubricError(f"{where}: key 'family' is {family!r}, not one of {', '.join(FAMILIES)}; "
+                          "choose the one this check judges (they are described at the top of the harness's "
+                          "reference_scenes/rubric.toml)")
+    gate = _key(raw, "gate", where, False)
+    if gate != (family == "build"):
+        raise RubricError(f"{where}: key 'gate' is {str(gate).lower()} but the family is {family!r}; the checks "
+                          'of family "build", and only they, are the gate: set gate = true with family = "build"')
+    cases = _key(raw, "cases", where, ())
+    metrics = _key(raw, "metrics", where, ())
+    if bool(cases) != bool(metrics):
+        has, lacks = ("cases", "metrics") if cases else ("metrics", "cases")
+        raise RubricError(f"{where}: key {has!r} without key {lacks!r}; a check judged by renders needs both "
+                          "(the cases, and the metrics they must pass), or neither")
+    if cases != "all":
+        _case_names(list(cases), suite, where, "cases")
+    for m in metrics:
+        if m not in suite.thresholds:
+            raise RubricError(f"{where}: key 'metrics' names {m!r}, which has no threshold in the suite "
+                              f"{suite.path}; use one of {', '.join(sorted(suite.thresholds))}")
+    codes = _key(raw, "codes", where, [])
+    for code in codes:
+        if code not in catalogue:
+            raise RubricError(f"{where}: key 'codes' names {code!r}, which has no entry in {catalogue.path}; "
+                              f"add [{code}] with message and hint there, or remove the code")
+        if catalogue[code].unattached:
+            raise RubricError(f"{where}: key 'codes' names {code!r}, which {catalogue.path} marks "
+                              "unattached (it belongs to no check); remove it from the check")
+    requires = _key(raw, "requires", where, None)
+    if requires is not None and requires not in REQUIRES:
+        raise RubricError(f"{where}: key 'requires' is {requires!r}, not one of {', '.join(REQUIRES)}; "
+                          "use one of them or remove the key")
+    if requires is not None and metrics:
+        raise RubricError(f"{where}: key 'requires' and key 'metrics' both given; a check is judged "
+                          "by its metrics or by what it requires, not both: remove one")
+    return RubricCheck(check_id, _key(raw, "title", where), _key(raw, "bullet", where),
+                       float(_key(raw, "points", where)), family, gate,
+                       "all" if cases == "all" else tuple(cases), tuple(metrics), tuple(codes), requires)
+
+
+def parse_rubric(doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames) -> Rubric:
+    """A rubric from its parsed TOML, checked against the catalogue and the suite."""
+    _known_keys(doc, TOP_KEYS, f"{path}: top level")
+    if "rubric" not in doc:
+        raise RubricError(f"{path}: no [rubric] table; add [rubric] with total = the points of the checks")
+    head = _table(doc, "rubric", str(path))
+    where = f"{path}: [rubric]"
+    _known_keys(head, RUBRIC_KEYS, where)
+    total = float(_key(head, "total", where))
+    diagnosis_cases = _key(head, "diagnosis_cases", where, [])
+    _case_names(diagnosis_cases, suite, where, "diagnosis_cases")
+    raw_checks = doc.get("check", [])
+    if isinstance(raw_checks, dict):
+        raise RubricError(f"{path}: [check] is one table; write each check as [[check]] (an array of tables)")
+    if not isinstance(raw_checks, list) or not raw_checks:
+        raise RubricError(f"{path}: no [[check]] entries; add one [[check]] table per bullet of the assignment")
+    checks = [_check(raw, i, path, catalogue, suite) for i, raw in enumerate(raw_checks)]
+    seen_ids: dict[str, int] = {}
+    owners: dict[str, str] = {}
+    for i, c in enumerate(checks):
+        if c.id in seen_ids:
+            raise RubricError(f"{path}: [[check]] #{i + 1}: key 'id' is {c.id!r}, already the id of "
+                              f"[[check]] #{seen_ids[c.id] + 1}; give every check its own id")
+        seen_ids[c.id] = i
+        for code in c.codes:
+            if code in owners:
+                raise RubricError(f"{path}: [[check]] #{i + 1} (id {c.id!r}): key 'codes' names {code!r}, which "
+                                  f"check {owners[code]!r} already lists; a diagnosis belongs to one check: "
+                                  "remove it from one of them")
+            owners[code] = c.id
+    points = sum(c.points for c in checks)
+    if not math.isclose(points, total):
+        raise RubricError(f"{path}: the [[check]] points add up to {points:g}, but [rubric] key 'total' is "
+                          f"{total:g}; make the checks' points add up to the total")
+    not_assessed = _table(doc, "not_assessed", str(path))
+    _known_keys(not_assessed, ("items",), f"{path}: [not_assessed]")
+    items = _key(not_assessed, "items", f"{path}: [not_assessed]", [])
+    return Rubric(path, total, tuple(diagnosis_cases), tuple(checks), tuple(items))
+
+
+def rubric_path(suite: Suite) -> Path:
+    """The suite's rubric: ``[suite] rubric = "FILE"`` (relative to the suite), else rubric.toml beside it."""
+    head = suite.raw.get("suite", {})
+    name = head.get("rubric", "rubric.toml") if isinstance(head, dict) else "rubric.toml"
+    if not _is_text(name):
+        raise RubricError(f"{suite.path}: [suite] key 'rubric' must be a file name, not {_toml_type(name)}; "
+                          'write it as e.g. rubric = "rubric.toml"')
+    return Path(suite.path).parent / name
+
+
+@lru_cache(maxsize=8)
+def _rubric(path: str, stamp: tuple[int, int], catalogue: Catalogue, suite: SuiteNames) -> Rubric:
+    return parse_rubric(_read_toml(Path(path), "rubric"), Path(path), catalogue, suite)
+
+
+def load_rubric(suite: Suite, catalogue: Catalogue | None = None) -> Rubric:
+    """The suite's rubric, validated against the suite and the catalogue; read once per version
+    of the files (grading asks for it twice per submission)."""
+    path = rubric_path(suite)
+    stamp = _stamp(path, "rubric", f"the suite {suite.path} reads it ([suite] rubric, default rubric.toml "
+                                   "beside the suite): create it or point [suite] rubric at it")
+    return _rubric(str(path), stamp, catalogue if catalogue is not None else load_catalogue(),
+                   SuiteNames.of(suite))
