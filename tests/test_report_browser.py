@@ -11,9 +11,9 @@ import shutil
 from pathlib import Path
 
 import pytest
+import report_fixtures as rf
+from report_fixtures import XSS
 
-from conftest_reports import (XSS, compile_error_result, compile_sources, failed_result,
-                              harness_error_result, passing_result, xss_result, xss_sources)
 from harness.report.class_index import IndexEntry, write_class_index
 from harness.report.html import write_submission_report
 
@@ -33,6 +33,11 @@ def _chromium_path() -> str | None:
         if c and os.path.isfile(c) and os.access(c, os.X_OK):
             return c
     return None
+
+
+@pytest.fixture(scope="module")
+def real(checker):
+    return rf.RealResults(checker)
 
 
 @pytest.fixture(scope="module")
@@ -91,17 +96,24 @@ def _all_images_loaded(page) -> list[str]:
         .filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.getAttribute('src'))""")
 
 
-def test_failed_report_in_chromium(_browser, tmp_path):
+def test_failed_report_in_chromium(_browser, tmp_path, real, suite):
     browser = need(_browser)
-    index = write_submission_report(failed_result(), tmp_path / "carol")
+    r = real.failing()
+    first_failing = next(c.id for c in r.cases if not c.passed)
+    index = write_submission_report(r, tmp_path / "carol", limits=suite.thresholds)
     w = Watched(browser)
     page = w.open(index)
     assert page.evaluate("document.images.length") >= 10
     assert _all_images_loaded(page) == []
     first = page.locator("article.case").first
     assert first.get_attribute("data-passed") == "false"
-    assert "sphere-rotated" in first.locator("h3").inner_text()
+    assert first_failing in first.locator("h3").inner_text()
     assert "FAIL" in first.inner_text()
+    # the metric over its limit stands out in the failing case's table
+    bad = first.locator(".metrics tr.bad td").first
+    assert bad.inner_text() == "shading_bad_fraction"
+    normal = first.locator(".metrics tr:not(.bad) td").first
+    assert bad.evaluate("e => getComputedStyle(e).color") != normal.evaluate("e => getComputedStyle(e).color")
     # the failing case is also the first one on screen, above every passing one
     boxes = [b["y"] for b in (a.bounding_box() for a in page.locator("article.case").all())]
     assert boxes == sorted(boxes)
@@ -112,16 +124,16 @@ def test_failed_report_in_chromium(_browser, tmp_path):
     w.close()
 
 
-def test_compile_error_and_harness_error_reports_render(_browser, tmp_path):
+def test_compile_error_and_harness_error_reports_render(_browser, tmp_path, real):
     browser = need(_browser)
     w = Watched(browser)
-    for name, r, src in [("bob", compile_error_result(), compile_sources()),
-                         ("dave", harness_error_result(), None), ("alice", passing_result(), None)]:
+    for name, r, src in [("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
+                         ("dave", rf.harness_error_result(), None), ("alice", real.passing(), None)]:
         page = w.open(write_submission_report(r, tmp_path / name, sources=src))
         assert _all_images_loaded(page) == []
         if name == "bob":
             hit = page.locator(".src tr.hit").first
-            assert "vec3 l = normalize(-vPos)" in hit.inner_text()
+            assert "vec3 f_r = diffuseColor / PI;" in hit.inner_text()
             assert hit.evaluate("e => getComputedStyle(e.cells[1]).backgroundColor") != "rgba(0, 0, 0, 0)"
         if name == "dave":
             assert "not your fault, tell your TA" in page.locator(".summary").inner_text()
@@ -130,14 +142,14 @@ def test_compile_error_and_harness_error_reports_render(_browser, tmp_path):
     w.close()
 
 
-def test_injection_does_not_execute(_browser, tmp_path):
+def test_injection_does_not_execute(_browser, tmp_path, real):
     """File names, student id, compiler log and bindings carrying <script> and onerror."""
     browser = need(_browser)
-    r = xss_result()
+    r = rf.xss_result(real.failing())
     sub = tmp_path / "evil"
-    index = write_submission_report(r, sub, sources=xss_sources())
+    index = write_submission_report(r, sub, sources=rf.xss_sources())
     cls = write_class_index([IndexEntry(XSS, r, "evil/index.html"),
-                             IndexEntry("bob", compile_error_result(), None)], tmp_path)
+                             IndexEntry("bob", real.compile_error(), None)], tmp_path)
     w = Watched(browser)
     for path in (index, cls):
         page = w.open(path)
@@ -157,11 +169,11 @@ def test_injection_does_not_execute(_browser, tmp_path):
     w.close()
 
 
-def test_class_index_sorts_on_header_click(_browser, tmp_path):
+def test_class_index_sorts_on_header_click(_browser, tmp_path, real):
     browser = need(_browser)
     entries = []
-    for name, r in [("mallory", failed_result()), ("alice", passing_result()),
-                    ("dave", harness_error_result()), ("bob", compile_error_result())]:
+    for name, r in [("mallory", real.failing()), ("alice", real.passing()),
+                    ("dave", rf.harness_error_result()), ("bob", real.compile_error())]:
         write_submission_report(r, tmp_path / name)
         entries.append(IndexEntry(name, r, f"{name}/index.html"))
     w = Watched(browser)

@@ -1,4 +1,7 @@
-"""The submission report, the class index and the image helpers, checked on real files."""
+"""The submission report, the class index and the image helpers, checked on real files.
+
+The results are real: the session's checker checks shader pairs under shaders/ (see
+report_fixtures); time-outs, crashes and harness errors are built as harness.batch builds them."""
 from __future__ import annotations
 
 import re
@@ -7,15 +10,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import report_fixtures as rf
+from report_fixtures import XSS, XSS_IMG, XSS_SCRIPT, sphere
 
-from conftest_reports import (XSS, XSS_IMG, XSS_SCRIPT, big_suite_result, compile_error_result,
-                              compile_sources, crashed_result, failed_result, harness_error_result,
-                              passing_result, sphere, timeout_result, xss_result, xss_sources)
 from harness import imagefile
+from harness.atomic import MARKER
 from harness.report import images as imaging
 from harness.report.class_index import IndexEntry, safe_href, write_class_index
-from harness.atomic import MARKER
 from harness.report.html import write_submission_report
+from harness.status import HARNESS_PROBLEM
+
+
+@pytest.fixture(scope="module")
+def real(checker):
+    return rf.RealResults(checker)
+
 
 VOID = {"meta", "img", "br", "hr", "link", "input", "col", "wbr", "source", "area", "base"}
 
@@ -74,7 +83,7 @@ def assert_safe(page: Page, raw: str):
         for k, v in attrs.items():
             assert not k.lower().startswith("on"), (tag, k, v)
             if k in ("src", "href") and v:
-                assert not re.match(r"^\s*(javascript|https?|data|//)", v, re.I) or \
+                assert not re.match(r"^\s*(javascript|https?|data|//)", v, re.IGNORECASE) or \
                     (k == "src" and v.startswith("data:image/")), (tag, k, v)
     metas = [m for m in page.all("meta") if (m.get("http-equiv") or "").lower() == "content-security-policy"]
     assert len(metas) == 1
@@ -137,106 +146,179 @@ def _images_ok(out: Path, page: Page):
     return srcs
 
 
-def test_passing_report(tmp_path):
-    r = passing_result()
+def _articles(raw: str) -> list[str]:
+    """Each case's <article> markup, in page order."""
+    return re.findall(r"<article .*?</article>", raw, re.DOTALL)
+
+
+def _metric_rows(article: str) -> list[tuple[bool, str, str]]:
+    """(marked bad, metric, value) for each row of a case's metrics table."""
+    return [(cls is not None and "bad" in cls, name, value) for cls, name, value in re.findall(
+        r'<tr(?: class="([^"]*)")?><td class="mono">([^<]*)</td><td class="num">([^<]*)</td></tr>', article)]
+
+
+def test_passing_report(tmp_path, real):
+    r = real.passing()
     index = write_submission_report(r, tmp_path / "alice")
     assert index == tmp_path / "alice" / "index.html"
     raw = index.read_text(encoding="utf-8")
     page = parse(index)
     assert_safe(page, raw)
     assert "PASSED" in page.text and "20 / 20 points" in page.text
-    _images_ok(index.parent, page)
-    assert "llvmpipe" in page.text and "0.1.0" in page.text and "2.6 s" in page.text
-    assert "aNormal" in page.text and "object-space normal, location 1" in page.text
-    assert "NOT ASSESSED" in page.text
+    assert "All assessed checks pass." in page.text
+    srcs = _images_ok(index.parent, page)
+    assert len(srcs) == 4 * len(r.cases) + 1  # four pictures per case and the colour scale
+    assert r.renderer and r.renderer in page.text and "llvmpipe" in page.text
+    assert r.harness_version in page.text and "Time taken" in page.text
+    for b in r.bindings:
+        assert b.name in page.text and b.role in page.text
+    assert f"Scene suite: {r.suite['name']}" in page.text
+    assert r.not_assessed[0] in page.text  # the C++ side, graded by the TA
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # temp dir renamed away
 
 
-def test_failed_report_puts_failing_case_first_and_explains(tmp_path):
-    r = failed_result()
+def test_a_check_graded_by_hand_is_shown_as_not_assessed(tmp_path, real):
+    r = real.unassessed()
+    page = parse(write_submission_report(r, tmp_path / "hardcoded"))
+    assert "NOT ASSESSED" in page.text and "Graded by your TA." in page.text
+    assert "your shader's colours are constants" in page.text
+    assert f"{r.score:g} / {r.max_score:g} points" in page.text
+
+
+def test_failed_report_puts_failing_case_first_and_explains(tmp_path, real):
+    r = real.failing()
+    failing = [c.id for c in r.cases if not c.passed]
+    passing = [c.id for c in r.cases if c.passed]
+    r.images[passing[0]].pyrender = None  # a case without the pyrender picture
+    del r.images[passing[1]]  # a case without pictures
     index = write_submission_report(r, tmp_path / "carol", title="carol — Assignment 3")
     page = parse(index)
     text = page.text
-    assert "FAILED" in text and "14 / 20 points" in text
+    assert "FAILED" in text and "16 / 20 points" in text
     d = r.main_diagnosis
     assert d.message in text and d.hint in text
-    articles = [a for a in page.all("article")]
-    assert [a["data-passed"] for a in articles] == ["false", "true", "true", "true"]
-    assert articles[0]["id"] == "case-2"  # sphere-rotated, the failing one
-    assert text.index("sphere-rotated") < text.index("Sphere rotated")  # heading then purpose
-    assert "not rendered" in text  # cube-front has no pyrender image
-    assert "No images for this case." in text  # cube-rotated has none
-    assert "bad_pixels_pct 38.2 % > 1 % allowed" in text
+    articles = page.all("article")
+    assert [a["data-passed"] for a in articles] == ["false"] * len(failing) + ["true"] * len(passing)
+    anchors = {c.id: f"case-{i}" for i, c in enumerate(r.cases)}
+    assert [a["id"] for a in articles[:len(failing)]] == [anchors[c] for c in failing]
+    first = next(c for c in r.cases if c.id == failing[0])
+    article = _articles(index.read_text(encoding="utf-8"))[0]
+    assert article.index(f"<h3>{first.id}</h3>") < article.index(first.purpose)  # heading, then purpose
+    assert "not rendered" in text
+    assert "No images for this case." in text
+    for c in r.cases:
+        for f in c.failures:
+            assert f in text
     srcs = _images_ok(index.parent, page)
-    assert sum(1 for s in srcs if s.endswith("-diff.png")) == 3
-    # the rubric row links to the case
-    assert any(a.get("href") == "#case-2" for a in page.all("a"))
+    assert sum(1 for s in srcs if s.endswith("-diff.png")) == len(r.cases) - 1
+    # the failing rubric row links to its cases
+    hrefs = {a.get("href") for a in page.all("a")}
+    assert {f"#{anchors[c]}" for c in next(c for c in r.checks if not c.passed).cases} <= hrefs
     assert "<title>carol — Assignment 3</title>" in index.read_text(encoding="utf-8")
 
 
-def test_compile_error_shown_under_its_source_line(tmp_path):
-    r = compile_error_result()
-    index = write_submission_report(r, tmp_path / "bob", sources=compile_sources())
+def test_a_metric_over_its_limit_is_marked_on_a_real_failing_report(tmp_path, real, suite):
+    r = real.failing()
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+    raw = write_submission_report(r, tmp_path / "marked", limits=suite.thresholds).read_text(encoding="utf-8")
+    articles = _articles(raw)
+    bad_rows = []
+    for case, article in zip(sorted(r.cases, key=lambda c: c.passed), articles):
+        assert f"<h3>{case.id}</h3>" in article
+        for bad, name, _ in _metric_rows(article):
+            over = name in limits and case.metrics[name] > limits[name]
+            assert bad == (over and not case.passed), (case.id, name)
+            bad_rows += [(case.id, name)] if bad else []
+    assert bad_rows and {n for _, n in bad_rows} == {"shading_bad_fraction"}, bad_rows
+    assert '<tr class="bad"><td class="mono">shading_bad_fraction</td>' in raw
+    # the limits may also come with the result (as recorded thresholds), never from metric names
+    r.suite["thresholds"] = limits
+    recorded = write_submission_report(r, tmp_path / "recorded").read_text(encoding="utf-8")
+    assert recorded.count('<tr class="bad">') == len(bad_rows)
+    del r.suite["thresholds"]
+    unmarked = write_submission_report(r, tmp_path / "unmarked").read_text(encoding="utf-8")
+    assert '<tr class="bad">' not in unmarked
+
+
+def test_compile_error_shown_under_its_source_line(tmp_path, real):
+    r = real.compile_error()
+    err = r.errors[0]
+    assert err.line == 20 and err.stage == "fragment"
+    index = write_submission_report(r, tmp_path / "bob", sources=rf.shown_sources(rf.COMPILE_ERROR))
     raw = index.read_text(encoding="utf-8")
     parse(index)
-    # line 9 of the fragment shader is highlighted, its message right under it
-    m = re.search(r'<tr class="hit"><td class="ln">9</td><td>(.*?)</td></tr>'
+    # line 20 of the fragment shader is highlighted, the compiler's message right under it
+    m = re.search(r'<tr class="hit"><td class="ln">20</td><td>(.*?)</td></tr>'
                   r'<tr class="note"><td class="ln">▲</td><td>(.*?)</td></tr>', raw)
     assert m, raw
-    assert "vec3 l = normalize(-vPos)" in m.group(1)
-    assert "syntax error, unexpected FLOAT_TOK" in m.group(2)
-    assert '<td class="ln">10</td>' in raw and "`l&#x27; undeclared" in raw
+    assert "vec3 f_r = diffuseColor / PI;" in m.group(1)
+    assert "syntax error" in m.group(2)
+    assert '<td class="ln">19</td><td>    vec3 l = normalize(lightPosition - worldPosition)</td>' in raw
     assert "did not compile" in raw
+    assert "FAILED" in raw and "0 / 20 points" in raw
 
 
-def test_compile_error_reads_sources_from_result_paths(tmp_path):
-    vp, fp = tmp_path / "s.vert", tmp_path / "s.frag"
-    src = compile_sources(str(vp), str(fp))
-    vp.write_text(src["vertex"][1])
-    fp.write_text(src["fragment"][1])
-    index = write_submission_report(compile_error_result(str(vp), str(fp)), tmp_path / "rep")
-    assert '<tr class="hit"><td class="ln">9</td>' in index.read_text(encoding="utf-8")
+def test_compile_error_reads_sources_from_result_paths(tmp_path, real):
+    r = real.compile_error()
+    assert Path(r.sources["fragment"]).is_file()
+    index = write_submission_report(r, tmp_path / "rep")
+    assert '<tr class="hit"><td class="ln">20</td>' in index.read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize("make,label", [(harness_error_result, "HARNESS ERROR"),
-                                        (timeout_result, "TIMED OUT"), (crashed_result, "CRASHED")])
+@pytest.mark.parametrize("make,label", [(rf.harness_error_result, "HARNESS ERROR"),
+                                        (rf.crashed_result, "GRADER CRASHED")])
 def test_harness_problems_are_never_the_students_fault(tmp_path, make, label):
-    index = write_submission_report(make(), tmp_path / "dave")
+    r = make()
+    index = write_submission_report(r, tmp_path / "dave")
+    raw = index.read_text(encoding="utf-8")
     page = parse(index)
     assert label in page.text
-    assert "score not available" in page.text and "0 / 20" not in page.text
-    if make is timeout_result:
-        assert "not counted against you" in page.text
-    else:
-        assert "harness error — not your fault, tell your TA" in page.text
+    assert '<div class="verdict error" role="status">' in raw
+    assert "score not available" in page.text and "points" not in page.text
+    assert HARNESS_PROBLEM in page.text
+    assert r.errors[0].message in page.text  # what the harness said, for the TA
 
 
-def test_report_replaces_an_earlier_one_atomically(tmp_path):
+def test_a_timeout_is_the_students_failure_with_the_time_limit(tmp_path):
+    index = write_submission_report(rf.timeout_result(6), tmp_path / "erin")
+    raw = index.read_text(encoding="utf-8")
+    page = parse(index)
+    assert "TIMED OUT" in page.text
+    assert '<div class="verdict fail" role="status">' in raw and "score not available" not in page.text
+    summary = raw.split('<section class="card summary fail">')[1].split("</section>")[0]
+    assert "within the time limit of 6 s" in summary and "endless or very heavy loop" in summary
+    assert "if your shader has no such loop, tell your TA" in summary
+    assert "not your fault" not in page.text and "not counted against you" not in page.text
+
+
+def test_report_replaces_an_earlier_one_atomically(tmp_path, real):
     out = tmp_path / "rep"
-    write_submission_report(failed_result(), out)
+    write_submission_report(real.failing(), out)
     stale = out / "img" / "999-stale.png"
     stale.write_bytes(b"old")
-    index = write_submission_report(passing_result(), out)
+    index = write_submission_report(real.passing(), out)
     assert "PASSED" in index.read_text(encoding="utf-8")
     assert not stale.exists() and (out / MARKER).exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]  # no temp or old dirs left
 
 
-def test_report_refuses_to_replace_a_foreign_directory(tmp_path):
+def test_report_refuses_to_replace_a_foreign_directory(tmp_path, real):
     out = tmp_path / "homework"
     out.mkdir()
     (out / "precious.txt").write_text("keep me")
     with pytest.raises(FileExistsError):
-        write_submission_report(passing_result(), out)
+        write_submission_report(real.compile_error(), out)
     assert (out / "precious.txt").read_text() == "keep me"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["homework"]
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert write_submission_report(passing_result(), empty).is_file()
+    assert write_submission_report(real.compile_error(), empty).is_file()
 
 
-def test_forty_case_report_stays_small(tmp_path):
-    index = write_submission_report(big_suite_result(40, 256), tmp_path / "big")
+def test_forty_case_report_stays_small(tmp_path, real):
+    r = real.failing()
+    assert len(r.cases) == len(r.images) == 40
+    index = write_submission_report(r, tmp_path / "big")
     total = sum(f.stat().st_size for f in index.parent.rglob("*") if f.is_file())
     assert total < 3_000_000, total
     page = parse(index)
@@ -245,8 +327,9 @@ def test_forty_case_report_stays_small(tmp_path):
     assert len(page.all("img")) == 40 * 4 + 1  # + the colour-scale legend
 
 
-def test_everything_from_the_submission_is_escaped(tmp_path):
-    index = write_submission_report(xss_result(), tmp_path / "evil", sources=xss_sources())
+def test_everything_from_the_submission_is_escaped(tmp_path, real):
+    index = write_submission_report(rf.xss_result(real.failing()), tmp_path / "evil",
+                                    sources=rf.xss_sources())
     raw = index.read_text(encoding="utf-8")
     page = parse(index)
     assert_safe(page, raw)
@@ -257,20 +340,21 @@ def test_everything_from_the_submission_is_escaped(tmp_path):
 
 # ------------------------------------------------------------------------------ class index
 
-def _entries(tmp_path: Path) -> list[IndexEntry]:
-    made = [("alice", passing_result(), None), ("bob", compile_error_result(), compile_sources()),
-            ("carol", failed_result(), None), ("dave", harness_error_result(), None),
-            ("erin", timeout_result(), None)]
+def _entries(tmp_path: Path, real) -> list[IndexEntry]:
+    made = [("alice", real.passing(), None),
+            ("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
+            ("carol", real.failing(), None), ("dave", rf.harness_error_result(), None),
+            ("erin", rf.timeout_result(), None)]
     out = []
     for name, r, src in made:
         write_submission_report(r, tmp_path / name, sources=src)
         out.append(IndexEntry(name, r, f"{name}/index.html"))
-    out.append(IndexEntry(XSS, xss_result(), None))
+    out.append(IndexEntry(XSS, rf.xss_result(real.failing()), None))
     return out
 
 
-def test_class_index(tmp_path):
-    entries = _entries(tmp_path)
+def test_class_index(tmp_path, real):
+    entries = _entries(tmp_path, real)
     index = write_class_index(entries, tmp_path)
     raw = index.read_text(encoding="utf-8")
     page = parse(index)
@@ -287,11 +371,17 @@ def test_class_index(tmp_path):
         assert imagefile.read_image(tmp_path / img["src"]).shape[1] > 300
     assert (tmp_path / "index-assets" / "sort.js").is_file()
     text = page.text
-    assert failed_result().main_diagnosis.message in text
-    assert "harness error — not your fault, tell your TA" in text
-    assert "syntax error, unexpected FLOAT_TOK" in text
-    # per-check failure rates: the normals check fails for carol and the XSS submission
-    assert re.search(r"Normals transformed correctly normals 2/3 67%", text), text
+    assert entries[2].result.main_diagnosis.message in text
+    assert entries[1].result.main_diagnosis.message in text  # "A shader does not compile."
+    assert HARNESS_PROBLEM in text
+    assert "within the time limit of 6 s" in text  # erin's time-out, her own failure
+    stats = {label: n for n, label in re.findall(r'<div class="n">([^<]*)</div><div class="l">([^<]*)</div>', raw)}
+    assert stats == {"submissions": "6", "passed": "1", "failed": "4", "harness errors": "1",
+                     "median score": "80%"}  # the time-out counts as failed
+    # per-check failure rates over the graded submissions with checks: the normals check fails
+    # for bob (did not compile), carol and the XSS submission, and passes for alice
+    normals = next(c for c in entries[0].result.checks if c.id == "normals")
+    assert re.search(rf"{re.escape(normals.title)} normals 3/4 75%", text), text
     # rewriting keeps the submissions' own reports
     write_class_index(entries[:2], tmp_path)
     assert (tmp_path / "carol" / "index.html").is_file()

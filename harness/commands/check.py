@@ -7,9 +7,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
 from harness.errors import UsageError
-from harness.result import ERROR, FAILED, CheckResult, ErrorInfo
+from harness.result import FAILED, CheckResult, ErrorInfo
 from harness.submission.source import ShaderSource
 
 MAX_SHADER_BYTES = 1 << 20
@@ -73,9 +72,11 @@ def _gradescope_on_failure(args, result, error: str) -> None:
 
 
 def _run(args) -> int:
+    from harness.judge.rubric import load_rubric
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
     suite = load_suite(args.suite or DEFAULT_SUITE)
+    load_rubric(suite)  # a bad rubric is a usage error (exit 2) before anything is rendered
     bindings = None
     if args.bindings:
         from harness.program.binding import load_bindings_file
@@ -103,9 +104,9 @@ def _run(args) -> int:
         from harness.report.text import print_result
 
         print_result(result, notes, vertex, fragment, verbose=args.verbose, report=args.report)
-    if result.status == ERROR:
-        return EXIT_INTERNAL
-    return EXIT_PASS if result.passed else EXIT_FAIL
+    from harness.report.verdict import verdict
+
+    return verdict(result).policy.exit_code  # EXIT_PASS, EXIT_FAIL or EXIT_INTERNAL, as status.py says
 
 
 def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:

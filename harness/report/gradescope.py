@@ -4,10 +4,12 @@ Top level: ``score``, ``execution_time``, ``output``, ``visibility``, ``stdout_v
 ``tests[]`` (each ``name``, ``score``, ``max_score``, ``status`` passed/failed, ``output``,
 ``tags``, ``visibility``). The top-level score is the sum of the tests' scores.
 
-It is always writable: with ``result=None`` (grading died part-way) or a result whose status is
-error / timeout / crashed, the score is 0 and the output says it is a harness problem and to
-contact the TA; no test blames the student, and none carries points the student could lose
-(``max_score`` 0), so a later regrade replaces it. Written atomically.
+What a status means is its policy (:mod:`harness.report.verdict`). It is always writable: with
+``result=None`` (grading died part-way) or a result whose status is error / crashed, the score
+is 0 and the output says it is a harness problem and to contact the TA; no test blames the
+student, and none carries points the student could lose (``max_score`` 0), so a later regrade
+replaces it. A time-out is the student's: every check scores 0 of its points, and the output
+names the time limit and its usual cause. Written atomically.
 """
 from __future__ import annotations
 
@@ -19,9 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomic import atomic_write
-from harness.result import CRASHED, ERROR, TIMEOUT, CheckResult
+from harness.report.verdict import verdict
+from harness.result import CheckResult
+from harness.status import HARNESS_PROBLEM, Status
 
-HARNESS_PROBLEM = "harness error — not your fault, tell your TA"
 VISIBILITY = "visible"
 STDOUT_VISIBILITY = "hidden"
 
@@ -59,19 +62,29 @@ def _errors_text(r: CheckResult) -> str:
 def build_results(result: CheckResult | None, error: str | None = None) -> dict[str, Any]:
     """The results.json document (a dict)."""
     tests: list[dict[str, Any]] = []
-    harness_problem = result is None or result.status in (ERROR, TIMEOUT, CRASHED)
+    v = verdict(result)
+    harness_problem = result is None or v.harness_fault
     if harness_problem:
-        what = {TIMEOUT: "Grading did not finish in time", CRASHED: "The grading process crashed"}.get(
-            getattr(result, "status", None), "The autograder failed")
+        what = "The grading process crashed" if v.status == Status.CRASHED else "The autograder failed"
         detail = error or (_errors_text(result) if result is not None else "") or "no details"
         out = (f"{what}: {HARNESS_PROBLEM}. This is not a result for your shaders and costs you "
                f"no points; your TA will regrade it.\n\nDetails for the TA: {detail}")
-        if getattr(result, "status", None) == TIMEOUT:
-            out += "\n(If your shader contains a loop, check that it always ends.)"
         tests.append({"name": "Autograder problem (not your fault — tell your TA)", "score": 0,
                       "max_score": 0, "status": "failed", "output": out, "tags": ["harness"],
                       "visibility": "visible"})
         top = out
+    elif v.status == Status.TIMEOUT:  # the student's: nothing finished, nothing scores
+        detail = _errors_text(result)
+        out = v.line + (f"\n\n{detail}" if detail else "")
+        assessed = [c for c in result.checks if c.assessed]
+        for c in assessed:
+            tests.append({"name": c.title or c.id, "score": 0, "max_score": _round(_num(c.max_points)),
+                          "status": "failed", "output": out, "tags": [c.id], "visibility": "visible"})
+        if not assessed:
+            tests.append({"name": "Shaders finish within the time limit", "score": 0,
+                          "max_score": _round(_num(result.max_score)), "status": "failed",
+                          "output": out, "tags": ["timeout"], "visibility": "visible"})
+        top = detail
     elif result.checks:
         for c in result.checks:
             if not c.assessed:
@@ -103,17 +116,18 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
         text = _errors_text(result) or f"status {result.status}"
         tests.append({"name": name, "score": _round(_num(result.score)),
                       "max_score": _round(_num(result.max_score)),
-                      "status": "passed" if result.passed else "failed", "output": text,
+                      "status": "passed" if v.status == Status.PASSED else "failed", "output": text,
                       "tags": [kind], "visibility": "visible"})
         top = text
 
     score = _round(sum(_num(t["score"]) for t in tests))
-    if result is not None and not harness_problem and abs(score - _num(result.score)) > 1e-6:
+    if (result is not None and not harness_problem and v.status != Status.TIMEOUT
+            and abs(score - _num(result.score)) > 1e-6):
         print(f"gradescope: warning: sum of test scores {score} differs from the result's score "
               f"{result.score}; reporting {score}", file=sys.stderr)
     if result is not None and not harness_problem:
-        head = (f"Score: {score:g} / {_num(result.max_score):g}. "
-                + ("All assessed checks pass." if result.passed else "Some checks fail; see below."))
+        said = v.line if v.status in (Status.PASSED, Status.TIMEOUT) else "Some checks fail; see below."
+        head = f"Score: {score:g} / {_num(result.max_score):g}. {said}"
         d = result.main_diagnosis
         if d is not None:
             head += f"\n\n{d.message}\nHint: {d.hint}"

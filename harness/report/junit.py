@@ -1,13 +1,16 @@
 """JUnit XML for CI: ``testsuites > testsuite`` (one per submission) ``> testcase`` (one per check).
 
-* ``failure``: the submission gives a wrong result (status failed, or it did not compile);
-* ``error``: the harness erred, timed out or crashed (statuses error / timeout / crashed): never
-  counted as the student's failure;
+The element a result's problems become is its status's policy (:mod:`harness.report.verdict`):
+
+* ``failure``: the submission gives a wrong result (status failed, or it did not compile), or
+  it timed out (the student's: every assessed check fails, with the time limit in the message);
+* ``error``: the harness erred or the grader crashed (statuses error / crashed): never counted
+  as the student's failure;
 * ``skipped``: a rubric check the harness does not assess (``assessed=False``).
 
 Each testcase carries the diagnosis (message, hint, evidence) in ``system-out``. When a result
-has no rubric checks (it did not compile, or the harness failed before grading), the suite has
-one testcase per case, or a single testcase that describes the error. The counts on every
+has no rubric checks (it did not compile, or grading stopped before it), the suite has one
+testcase per case, or a single testcase that describes the error. The counts on every
 ``testsuite`` and on ``testsuites`` agree with the children. The file is written atomically.
 """
 from __future__ import annotations
@@ -17,11 +20,13 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from harness.atomic import atomic_write
-from harness.result import CRASHED, ERROR, TIMEOUT, CheckResult, ErrorInfo
+from harness.report.format import total_time
+from harness.report.verdict import verdict
+from harness.result import CheckResult, ErrorInfo
+from harness.status import Status
 
 _BAD_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]")
-HARNESS_STATUSES = (ERROR, TIMEOUT, CRASHED)
 
 
 def xml_text(s: object) -> str:
@@ -46,13 +51,6 @@ def _error_text(errors: list[ErrorInfo]) -> str:
 def _short(s: str, n: int = 200) -> str:
     s = " ".join(xml_text(s).split())
     return s if len(s) <= n else s[: n - 1] + "…"
-
-
-def _total_time(r: CheckResult) -> float:
-    t = r.timings or {}
-    if "total" in t:
-        return float(t["total"])
-    return float(sum(float(v) for v in t.values() if isinstance(v, (int, float))))
 
 
 class _Suite:
@@ -92,9 +90,11 @@ class _Suite:
 
 
 def _suite_for(student: str, r: CheckResult) -> _Suite:
-    s = _Suite(student, _total_time(r))
-    harness_problem = r.status in HARNESS_STATUSES
+    s = _Suite(student, total_time(r))
+    v = verdict(r)
+    outcome = v.policy.junit or "failure"  # what a check that is not passed becomes
     errs = _error_text(r.errors)
+    timed_out = v.status == Status.TIMEOUT
     if r.checks:
         for c in r.checks:
             name = f"{c.id}: {c.title}" if c.title and c.title != c.id else c.id
@@ -109,44 +109,46 @@ def _suite_for(student: str, r: CheckResult) -> _Suite:
             out = "\n".join(out_lines)
             if not c.assessed:
                 s.case(name, student, "skipped", "not assessed automatically (graded by hand)", out=out)
+            elif timed_out:  # no check finished: each scores nothing
+                s.case(name, student, outcome, v.line, detail=errs, out=out, type_="timeout")
             elif c.passed:
                 s.case(name, student, None, out=out)
-            elif harness_problem:
-                s.case(name, student, "error", f"not graded: harness {r.status} (not the submission's fault)",
-                       detail=errs, out=out, type_=f"harness-{r.status}")
+            elif v.harness_fault:
+                s.case(name, student, outcome, f"not graded: harness {v.status} (not the submission's fault)",
+                       detail=errs, out=out, type_=f"harness-{v.status}")
             else:
                 msg = d.message if d is not None else f"{c.title or c.id} failed ({pts})"
-                s.case(name, student, "failure", msg, detail=out, out=out, type_=d.code if d else "failed")
-        if harness_problem and not any(not c.passed and c.assessed for c in r.checks):
-            s.case("harness", student, "error", f"harness {r.status}: {_short(errs) or 'no message'}",
-                   detail=errs, type_=f"harness-{r.status}")
-    elif harness_problem:
-        s.case("harness", student, "error",
-               f"harness {r.status} (not the submission's fault): {_short(errs) or 'no message'}",
-               detail=errs, out=errs, type_=f"harness-{r.status}")
+                s.case(name, student, outcome, msg, detail=out, out=out, type_=d.code if d else "failed")
+        if v.harness_fault and not any(not c.passed and c.assessed for c in r.checks):
+            s.case("harness", student, outcome, f"harness {v.status}: {_short(errs) or 'no message'}",
+                   detail=errs, type_=f"harness-{v.status}")
+    elif v.harness_fault:
+        s.case("harness", student, outcome,
+               f"harness {v.status} (not the submission's fault): {_short(errs) or 'no message'}",
+               detail=errs, out=errs, type_=f"harness-{v.status}")
+    elif timed_out:
+        s.case("timeout", student, outcome, v.line, detail=errs, out=errs, type_="timeout")
     elif r.cases:
         for c in r.cases:
-            metrics = ", ".join(f"{k}={v:g}" if isinstance(v, (int, float)) else f"{k}={v}"
-                                for k, v in c.metrics.items())
+            metrics = ", ".join(f"{k}={x:g}" if isinstance(x, (int, float)) else f"{k}={x}"
+                                for k, x in c.metrics.items())
             out = "\n".join([c.purpose, metrics] + list(c.failures))
             if c.passed:
                 s.case(c.id, student, None, out=out)
             else:
-                s.case(c.id, student, "failure", "; ".join(c.failures) or f"case {c.id} failed",
+                s.case(c.id, student, outcome, "; ".join(c.failures) or f"case {c.id} failed",
                        detail=out, out=out, type_="case")
         if errs:
-            s.case("errors", student, "failure", _short(errs), detail=errs, out=errs,
+            s.case("errors", student, outcome, _short(errs), detail=errs, out=errs,
                    type_=r.errors[0].kind)
     elif r.errors:
         kind = r.errors[0].kind
         name = {"compile-error": "compile", "link-error": "link", "binding": "binding"}.get(kind, kind)
-        outcome = "failure" if not r.passed else None
-        s.case(name, student, outcome, _short(errs), detail=errs, out=errs, type_=kind)
+        s.case(name, student, v.policy.junit or None, _short(errs), detail=errs, out=errs, type_=kind)
+    elif v.status == Status.PASSED:
+        s.case("check", student, None, out=f"status {v.status}")
     else:
-        if r.passed:
-            s.case("check", student, None, out=f"status {r.status}")
-        else:
-            s.case("check", student, "failure", f"status {r.status}, no details", type_=r.status)
+        s.case("check", student, outcome, f"status {v.status}, no details", type_=v.status)
     return s
 
 

@@ -1,9 +1,13 @@
-"""The plain-text verdict of `harness check`: what a student reads in a terminal."""
+"""The plain-text verdict of `harness check`: what a student reads in a terminal.
+
+The verdict line is :func:`harness.report.verdict.verdict`'s, as in every other report."""
 from __future__ import annotations
 
 import sys
 
-from harness.result import ERROR, CheckResult
+from harness.report.verdict import verdict
+from harness.result import CheckResult
+from harness.status import Status
 from harness.submission.source import ShaderSource
 
 
@@ -65,12 +69,11 @@ def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | N
     for n in result.not_assessed:
         w(f"  not assessed: {n}\n")
     n_pass = sum(c.passed for c in result.cases)
-    if result.status == ERROR:
-        verdict = "HARNESS ERROR (not your fault: tell your TA)"
-    else:
-        verdict = "PASS" if result.passed else "FAIL"
-    score = f", score {result.score:g}/{result.max_score:g}" if result.max_score else ""
-    w(f"\nVerdict: {verdict} ({n_pass}/{len(result.cases)} cases passed{score})\n")
+    v = verdict(result)
+    score = f", score {result.score:g}/{result.max_score:g}" if result.max_score and not v.harness_fault else ""
+    w(f"\nVerdict: {v.label} ({n_pass}/{len(result.cases)} cases passed{score})\n")
+    if v.status not in (Status.PASSED, Status.FAILED):  # whose fault it is, and what to do
+        w(f"  {v.line}\n")
     if report:
         w(f"Report with pictures: {report}/index.html\n")
     elif not result.passed and result.cases:

@@ -1,0 +1,49 @@
+"""Numbers, points and durations as the reports print them (one spelling in every page)."""
+from __future__ import annotations
+
+import math
+
+from harness.report.sanitize import clean
+from harness.result import CheckResult
+
+
+def fmt_num(v: object, digits: int = 4) -> str:
+    """A metric value: integers as they are, others to ``digits`` significant digits."""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    try:
+        f = float(v)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return clean(v)
+    if math.isnan(f):
+        return "NaN"
+    if math.isinf(f):
+        return "∞" if f > 0 else "−∞"
+    if f == int(f) and abs(f) < 1e9:
+        return str(int(f))
+    return f"{f:.{digits}g}"
+
+
+def fmt_points(v: float) -> str:
+    """Rubric points, rounded to hundredths (6 / 6, 2.5 / 4)."""
+    return fmt_num(round(float(v), 2), 6)
+
+
+def fmt_seconds(s: float) -> str:
+    """A duration a person reads at a glance: 21 ms, 2.6 s, 3 min 5 s."""
+    s = float(s)
+    if s < 1:
+        return f"{s * 1000:.0f} ms"
+    if s < 120:
+        return f"{s:.1f} s"
+    return f"{int(s // 60)} min {s % 60:.0f} s"
+
+
+def total_time(result: CheckResult) -> float:
+    """The run's total time: its ``total`` timing, else the sum of its steps."""
+    t = result.timings or {}
+    if "total" in t:
+        return float(t["total"])
+    return float(sum(float(v) for v in t.values() if isinstance(v, (int, float))))
