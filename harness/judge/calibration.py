@@ -8,19 +8,25 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
-from harness.judge.compare import Comparison, StudentImage, case_metrics, fit_scale
+from harness.judge.compare import (
+    Comparison,
+    PreparedReference,
+    StudentImage,
+    case_metrics,
+    fit_scale,
+)
 from harness.program.binding import Binding
-from harness.reference.image import RefImage
 from harness.scene.suite import RenderCase
 
 MAX_CALIBRATION_COMBINATIONS = 64
 
 
 def calibrate(render: Callable[[RenderCase, dict[str, str]], StudentImage], binding: Binding,
-              cases: list[RenderCase], refs: dict[str, RefImage]) -> None:
-    """Set ``binding.chosen`` for its ambiguous roles to the renders that match eq. (7) best.
+              cases: list[RenderCase], refs: Mapping[str, PreparedReference]) -> None:
+    """Set ``binding.chosen`` for its ambiguous roles to the renders that match eq. (7) best,
+    against the cases' prepared references ``refs`` (by case id; kept by the caller).
 
     Few combinations are tried exhaustively; many (an unnamed matrix besides two ambiguous
     points) by coordinate descent, one group at a time, until nothing improves."""

@@ -1,6 +1,7 @@
 """Check one shader pair against a scene suite: build, bind, calibrate, render, compare.
 
-A :class:`Checker` keeps its GL context, meshes and references between submissions, so a
+A :class:`Checker` keeps its GL context, meshes and references (and each reference's
+comparison data, :class:`~harness.judge.compare.PreparedReference`) between submissions, so a
 batch worker pays for them once.
 """
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from harness import __version__
 from harness.program.binding import Binding, assign_roles, describe
 from harness.judge.calibration import calibrate
-from harness.judge.compare import Comparison, StudentImage, case_metrics, fit_scale
+from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.compile import BuildError, build_program
 from harness.program.introspect import inputs_of
 from harness.reference.image import RefImage
@@ -47,6 +48,7 @@ class Checker:
         self.renderer = renderer or Renderer()
         self.reference_sources = tuple(reference_sources)
         self._refs: dict[str, dict[str, RefImage]] = {}
+        self._prepared: dict[str, PreparedReferences] = {}  # per source, over self._refs[source]
         self._disagreements: dict[str, list[str]] | None = None
 
     # ---------------------------------------------------------------- references
@@ -56,6 +58,12 @@ class Checker:
 
             self._refs[source] = get_references(self.suite.cases, source, pack=True)
         return self._refs[source]
+
+    def prepared(self, source: str = "analytic") -> PreparedReferences:
+        """The references of ``source`` prepared for comparison, each case when first compared."""
+        if source not in self._prepared:
+            self._prepared[source] = PreparedReferences(self.references(source))
+        return self._prepared[source]
 
     def disagreements(self) -> dict[str, list[str]]:
         """Cases whose independent references disagree: the harness is wrong there, not the student."""
@@ -70,7 +78,7 @@ class Checker:
             ).encode()).hexdigest()[:16]
             found = load_note(key)
             if found is None:
-                refs = [self.references(s) for s in self.reference_sources]
+                refs = [self.prepared(s) for s in self.reference_sources]
                 found = {}
                 for other in refs[1:]:
                     for cid, why in disagreements(refs[0], other, self.suite.thresholds).items():
@@ -85,7 +93,7 @@ class Checker:
 
     def _calibrate(self, prog, binding: Binding) -> None:
         calibrate(lambda case, chosen: _student(self.renderer.render(prog, binding, case, chosen)), binding,
-                  [self.suite.case(c) for c in self.suite.calibration], self.references("analytic"))
+                  [self.suite.case(c) for c in self.suite.calibration], self.prepared("analytic"))
 
     def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
                     bindings: dict[str, str] | None = None) -> np.ndarray:
@@ -106,7 +114,8 @@ class Checker:
         t0 = time.perf_counter()
         result = CheckResult(
             passed=False, status=FAILED, renderer=self.renderer.renderer, harness_version=__version__,
-            suite={"name": self.suite.name, "hash": self.suite.content_hash(), "path": str(self.suite.path)},
+            suite={"name": self.suite.name, "hash": self.suite.content_hash(), "path": str(self.suite.path),
+                   "thresholds": {k: t.value for k, t in self.suite.thresholds.items()}},
             sources={"vertex": vertex.path, "fragment": fragment.path})
         try:
             prog = build_program(self.renderer.ctx, vertex, fragment)
@@ -167,7 +176,7 @@ class Checker:
         from harness.judge.diagnosis import gate_diagnosis
         from harness.judge.rubric import grade
 
-        grade(result, self.suite, gate_diagnosis(self.diagnoser.catalogue, result.errors), True)
+        grade(result, self.suite, gate_diagnosis(self.diagnoser.catalogue, result.errors, self.diagnoser.rubric), True)
 
     @cached_property
     def diagnoser(self):
@@ -190,8 +199,9 @@ class Checker:
                keep_images: bool) -> None:
         suite = self.suite
         primary = self.references("analytic")
+        prepared = self.prepared("analytic")
         students = {c.id: _student(images[c.id]) for c in suite.cases}  # shared by every reference
-        against = {c.id: Comparison(students[c.id], primary[c.id]) for c in suite.cases}
+        against = {c.id: Comparison(students[c.id], prepared[c.id]) for c in suite.cases}
         # one scale for the whole submission: its constants are the same in every case
         k = fit_scale(list(against.values()))
         result.fitted_scale = [round(float(x), 6) for x in k]
@@ -207,7 +217,7 @@ class Checker:
             per_source = {}
             for source in self.reference_sources:
                 cmp = (against[c.id] if source == "analytic"
-                       else Comparison(students[c.id], self.references(source)[c.id]))
+                       else Comparison(students[c.id], self.prepared(source)[c.id]))
                 m = case_metrics(cmp, k, tol)
                 per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
                                           if m[key] > lim])

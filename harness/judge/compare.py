@@ -5,15 +5,19 @@ every comparison is tolerant to that: coverage against the dilated/eroded refere
 depth and shading against the 3x3 range of the other image, in both directions (the idea of
 Khronos' fuzzy image compare).
 
-What a comparison needs of a reference (:class:`_RefPrep`) is computed once per reference, of
-a render (:class:`StudentImage`) once per render, and of the pair (:class:`Comparison`) once,
-for the scale fit and for the metrics at any scale.
+What a comparison needs of a reference (:class:`PreparedReference`) is computed once per
+reference by whoever keeps the references (:class:`PreparedReferences`), of a render
+(:class:`StudentImage`) once per render, and of the pair (:class:`Comparison`) once, for the
+scale fit and for the metrics at any scale.
 """
 from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
 
 import cv2
 import numpy as np
 
+from harness.judge.fastnp import column_abs_max, lstsq, max_columns, percentile
 from harness.reference.image import RefImage
 
 _K3 = np.ones((3, 3), np.uint8)
@@ -50,17 +54,7 @@ def fuzzy_at(a, a_lo, a_hi, b, b_lo, b_hi) -> np.ndarray:
     return np.maximum(d, 0.0, out=d)
 
 
-def max_columns(x: np.ndarray) -> np.ndarray:
-    """x.max(axis=-1) for a few columns, without numpy's slow reduction over a short axis."""
-    if x.shape[-1] == 1:
-        return x[..., 0].copy()
-    out = np.maximum(x[..., 0], x[..., 1])
-    for c in range(2, x.shape[-1]):
-        np.maximum(out, x[..., c], out=out)
-    return out
-
-
-class _Window:
+class Window:
     """An image's values and 3x3 ranges inside the box of a mask, grown by one pixel. They are
     read only at the mask's pixels, whose neighbourhoods lie in the box, and an object covers
     about a fifth of a case's image: this is a fraction of the whole image's work."""
@@ -82,28 +76,49 @@ class _Window:
         return self.planes.take((rows - self.y0) * self.width + (cols - self.x0), axis=2)
 
 
-class _RefPrep:
-    """What the comparison needs of a reference, whatever the student: computed once per
-    reference (a batch worker keeps its references, so once per process)."""
+class PreparedReference:
+    """A reference with what every comparison against it needs, whatever the student: its
+    eroded and dilated coverage and the 3x3 ranges of its depth and shade. Built once per
+    reference by whoever keeps the references (a batch worker's :class:`Checker
+    <harness.judge.checker.Checker>`, so once per process); the reference itself is ``image``."""
 
-    __slots__ = ("eroded", "dilated_not", "count", "inner_count", "depth", "shade")
+    __slots__ = ("count", "depth", "dilated_not", "eroded", "image", "inner_count", "shade")
 
     def __init__(self, ref: RefImage):
+        self.image = ref
         cov = ref.coverage
         self.eroded = erode(cov)
         self.dilated_not = ~dilate(cov)
         self.count = int(np.count_nonzero(cov))
         self.inner_count = int(np.count_nonzero(self.eroded))
-        self.depth = _Window(ref.depth, self.eroded)
-        self.shade = _Window(ref.shade, self.eroded)
+        self.depth = Window(ref.depth, self.eroded)
+        self.shade = Window(ref.shade, self.eroded)
+
+    @classmethod
+    def of(cls, ref: RefImage | PreparedReference) -> PreparedReference:
+        """``ref`` prepared: as it is if it already is (for callers holding either)."""
+        return ref if isinstance(ref, PreparedReference) else cls(ref)
 
 
-def _prep(ref: RefImage) -> _RefPrep:
-    """The reference's comparison data, kept with it (references are frozen)."""
-    p = ref.__dict__.get("_compare_prep")
-    if p is None:
-        p = ref.__dict__["_compare_prep"] = _RefPrep(ref)
-    return p
+class PreparedReferences(Mapping[str, PreparedReference]):
+    """``{case_id: PreparedReference}`` over a ``{case_id: RefImage}``, each prepared when first
+    asked for: a case compared only against its first reference never pays for its second."""
+
+    def __init__(self, refs: Mapping[str, RefImage]):
+        self.images = refs
+        self._prepared: dict[str, PreparedReference] = {}
+
+    def __getitem__(self, case_id: str) -> PreparedReference:
+        p = self._prepared.get(case_id)
+        if p is None:
+            p = self._prepared[case_id] = PreparedReference(self.images[case_id])
+        return p
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.images)
+
+    def __len__(self) -> int:
+        return len(self.images)
 
 
 def _live(scale: np.ndarray) -> np.ndarray:
@@ -111,39 +126,9 @@ def _live(scale: np.ndarray) -> np.ndarray:
     return np.abs(scale) > max(1e-3, 0.02 * float(np.abs(scale).max(initial=0.0)))
 
 
-def _lstsq(A: np.ndarray, y: np.ndarray, fast: bool) -> np.ndarray:
-    """Least squares; ``fast``: through the normal equations when A is narrow and well
-    conditioned (its condition number below 1e4, so the coefficients agree with the SVD
-    solution to about 1e-8), else numpy's SVD solver."""
-    if fast and A.shape[1] <= 4 and len(A) > 4 * A.shape[1]:
-        AtA = A.T @ A
-        if np.isfinite(AtA).all():
-            w = np.linalg.eigvalsh(AtA)
-            if w[0] > 1e-8 * w[-1] > 0:
-                return np.linalg.solve(AtA, A.T @ y)
+def _svd_lstsq(A: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """numpy's SVD least squares: what the verdict's fits use, whatever the conditioning."""
     return np.linalg.lstsq(A, y, rcond=None)[0]
-
-
-def _percentile(x: np.ndarray, q: float) -> float:
-    """np.percentile(x, q) (linear interpolation) of a 1-D array through one partition, without
-    numpy's general-purpose steps (1.7x faster on 10,000 values)."""
-    n = x.size
-    if n == 0 or np.isnan(x).any():
-        return float(np.percentile(x, q))
-    h = (n - 1) * q / 100
-    lo = int(h)
-    if lo + 1 >= n:
-        return float(np.partition(x, lo)[lo])
-    part = np.partition(x, (lo, lo + 1))
-    a, b = float(part[lo]), float(part[lo + 1])
-    return a + (b - a) * (h - lo)
-
-
-def _abs_max_columns(y: np.ndarray) -> np.ndarray:
-    """np.abs(y).max(axis=0) of an (N, k) array, column by column (the same values)."""
-    if y.ndim != 2 or not len(y):
-        return np.abs(y).max(axis=0)
-    return np.array([max(y[:, j].max(), -y[:, j].min()) for j in range(y.shape[1])], dtype=y.dtype)
 
 
 def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = False) -> np.ndarray:
@@ -151,9 +136,10 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
     student gets wrong must not shift the scale of the cases they get right): refit on the
     better half, then on every pixel that fit explains to within ``tolerance`` of the
     brightest colour. ``fast`` solves the normal equations where that is accurate (see
-    :func:`_lstsq`): for ranking hypotheses, not for the verdict's scale."""
-    coef = _lstsq(A, y, fast)
-    norm = np.maximum(_abs_max_columns(y), 1e-9)
+    :func:`harness.judge.fastnp.lstsq`): for ranking hypotheses, not for the verdict's scale."""
+    solve = lstsq if fast else _svd_lstsq
+    coef = solve(A, y)
+    norm = np.maximum(column_abs_max(y), 1e-9)
     buf = np.empty(np.broadcast_shapes(y.shape, (len(A), coef.shape[-1]) if coef.ndim > 1 else (len(A),)),
                    np.result_type(A, y, coef))
 
@@ -164,12 +150,12 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
         return max_columns(r) if r.ndim > 1 else r.copy()
 
     r = residual(coef)
-    half = r <= _percentile(r, 50)
+    half = r <= percentile(r, 50)
     if half.sum() >= A.shape[1]:
-        coef = _lstsq(A[half], y[half], fast)
+        coef = solve(A[half], y[half])
     keep = residual(coef) <= tolerance
     if keep.sum() >= max(A.shape[1], 0.3 * len(y)):
-        coef = _lstsq(A[keep], y[keep], fast)
+        coef = solve(A[keep], y[keep])
     return coef
 
 
@@ -198,7 +184,7 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
 
     k = fit(None)
     r = residual(k)
-    half = r <= _percentile(r, 50)
+    half = r <= percentile(r, 50)
     if half.any():
         k = fit(half)
     keep = residual(k) <= tolerance
@@ -224,17 +210,16 @@ class StudentImage:
     def __init__(self, colour: np.ndarray, depth: np.ndarray, coverage: np.ndarray):
         self.colour, self.depth, self.coverage = colour, depth, coverage
         self.eroded = erode(coverage)
-        self.depth_window = _Window(depth, self.eroded)
-        self.colour_window = _Window(colour, self.eroded)
+        self.depth_window = Window(depth, self.eroded)
+        self.colour_window = Window(colour, self.eroded)
 
 
 class Comparison:
-    """A student's image against one reference: the silhouette and depth metrics, and the
-    colour and shade (with their 3x3 ranges) at the compared pixels, well inside both
+    """A student's image against one prepared reference: the silhouette and depth metrics,
+    and the colour and shade (with their 3x3 ranges) at the compared pixels, well inside both
     silhouettes, gathered once for the scale fit and for the shading metrics at any scale."""
 
-    def __init__(self, st: StudentImage, ref: RefImage):
-        rp = _prep(ref)
+    def __init__(self, st: StudentImage, rp: PreparedReference):
         cov = st.coverage
         self.coverage_mismatch = float((np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov))
                                        / max(rp.count, 1))
@@ -242,8 +227,8 @@ class Comparison:
         rows, cols = np.divmod(np.flatnonzero(st.eroded & rp.eroded), cov.shape[1])
         self.colour = st.colour_window.at(rows, cols)  # (3, channels, n): values, 3x3 min, max
         self.shade = rp.shade.at(rows, cols)[:, 0]  # (3, n)
-        self.depth_p99 = _percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0],
-                                              *rp.depth.at(rows, cols)[:, 0]), 99) if len(rows) else 0.0
+        self.depth_p99 = percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0],
+                                             *rp.depth.at(rows, cols)[:, 0]), 99) if len(rows) else 0.0
 
 
 def case_metrics(cmp: Comparison, scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
@@ -270,7 +255,7 @@ def case_metrics(cmp: Comparison, scale: np.ndarray, shading_tolerance: float) -
     shade, s_lo, s_hi = cmp.shade
     err = np.max(fuzzy_at(a, a_lo, a_hi, shade, s_lo, s_hi), axis=0)  # the worst channel
     m["shading_bad_fraction"] = float(np.count_nonzero(err > shading_tolerance) / err.size)
-    m["shading_p99"] = _percentile(err, 99)
+    m["shading_p99"] = percentile(err, 99)
     s = (a.sum(axis=0) / np.float32(len(a))).astype(np.float64)  # the channels' mean
     r = shade.astype(np.float64)
     m["brightness_ratio"] = float((s * r).sum() / max((r * r).sum(), 1e-12))

@@ -25,7 +25,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from harness.judge.compare import _prep, dilate, fuzzy_at
+from harness.judge.compare import PreparedReference, dilate, fuzzy_at
 from harness.reference.image import RefImage
 
 METRICS = ("coverage", "depth", "shading")
@@ -47,11 +47,15 @@ def _edges(depth: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     return e
 
 
-def compare_references(a: RefImage, b: RefImage) -> dict[str, float]:
+def compare_references(a: PreparedReference | RefImage, b: PreparedReference | RefImage) -> dict[str, float]:
+    """The metrics above of two references of one case. Pass them prepared where they are kept
+    (a :class:`~harness.judge.compare.PreparedReferences`): a plain one is prepared here and
+    the preparation dropped."""
+    pa, pb = PreparedReference.of(a), PreparedReference.of(b)  # eroded/dilated coverage, 3x3 ranges
+    a, b = pa.image, pb.image
     if a.shade.shape != b.shade.shape:
         raise ValueError(f"references differ in size: {a.shade.shape} vs {b.shade.shape}")
     ca, cb = a.coverage.astype(bool), b.coverage.astype(bool)
-    pa, pb = _prep(a), _prep(b)  # eroded and dilated coverage, 3x3 shade ranges (kept per reference)
     union = int(np.count_nonzero(ca | cb))
     beyond = (ca & pb.dilated_not) | (cb & pa.dilated_not)
     interior = pa.eroded & pb.eroded
@@ -109,8 +113,8 @@ def references_agree(metrics: Mapping[str, float], thresholds: Mapping) -> list[
     return out
 
 
-def disagreements(refs_a: Mapping[str, RefImage], refs_b: Mapping[str, RefImage],
-                  thresholds: Mapping) -> dict[str, list[str]]:
+def disagreements(refs_a: Mapping[str, PreparedReference | RefImage],
+                  refs_b: Mapping[str, PreparedReference | RefImage], thresholds: Mapping) -> dict[str, list[str]]:
     """Cases (by id) whose two references disagree, with the failures in words; a case in
     this dict is a harness error, not a student's failure. About 5 ms per 256x256 case."""
     out = {}

@@ -11,7 +11,6 @@ a correct solution matches the reference; the best one is reported, else ``unexp
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -19,11 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from harness.program.binding import Binding, assign_roles
-from harness.judge.compare import dilate, erode, max_columns, robust_lstsq
+from harness.judge.compare import dilate, erode, robust_lstsq
+from harness.judge.fastnp import dot3 as _dot, max_columns, unit3 as _unit
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
+from harness.judge.rubric_data import LIGHTING_FAMILIES, Catalogue, Rubric, load_catalogue, load_rubric
 from harness.result import Diagnosis
-from harness.scene.suite import SCENES_DIR, RenderCase, Suite
+from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
 GLSL = Path(__file__).resolve().parent / "glsl"
@@ -36,10 +37,6 @@ GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
 FIT_STRIDE = 4  # lighting hypotheses are fitted on every 4th one-face pixel, judged on all
 
 
-def load_catalogue(path: Path = SCENES_DIR / "diagnoses.toml") -> dict[str, dict[str, str]]:
-    return tomllib.loads(path.read_text(encoding="utf-8"))
-
-
 @dataclass
 class Hypothesis:
     code: str
@@ -48,19 +45,6 @@ class Hypothesis:
     worst: float = 0.0
     detail: str = ""
     scores: dict[str, float] = field(default_factory=dict)  # per case
-
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(a * b).sum(-1) for 3-vectors, the same sums in the same order, without numpy's slow
-    reduction over a short last axis."""
-    out = a[..., 0] * b[..., 0]
-    out += a[..., 1] * b[..., 1]
-    out += a[..., 2] * b[..., 2]
-    return out
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.sqrt(np.maximum(_dot(v, v), 1e-24))[..., None]
 
 
 def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
@@ -79,12 +63,16 @@ class Diagnoser:
     def __init__(self, renderer: Renderer, suite: Suite):
         self.renderer = renderer
         self.suite = suite
-        data = suite_rubric(suite)
-        self.cases = [c for c in suite.cases if c.group in data.get("diagnosis_cases", []) or c.id in
-                      data.get("diagnosis_cases", [])] or suite.cases
         self.catalogue = load_catalogue()
+        chosen = self.rubric.diagnosis_cases
+        self.cases = [c for c in suite.cases if c.group in chosen or c.id in chosen] or suite.cases
         self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
         self._basis_cache: dict[str, _Bases] = {}
+
+    @property
+    def rubric(self) -> Rubric:
+        """The suite's rubric, validated (read again only when the file changes)."""
+        return load_rubric(self.suite, self.catalogue)
 
     @cached_property
     def _program(self):
@@ -330,20 +318,15 @@ def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, 
     return facts
 
 
-def suite_rubric(suite: Suite) -> dict:
-    from harness.judge.rubric import load_rubric
-
-    return load_rubric(suite).get("rubric", {})
-
-
-def _make(catalogue: dict, code: str, evidence: list[str], score: float | None = None,
+def _make(catalogue: Catalogue, code: str, evidence: list[str], score: float | None = None,
           message: str | None = None) -> Diagnosis:
-    entry = catalogue.get(code, catalogue["unexplained"])
-    return Diagnosis(code, message or entry["message"], entry["hint"], [e for e in evidence if e], score)
+    entry = catalogue.get(code)
+    return Diagnosis(code, message or entry.message, entry.hint, [e for e in evidence if e], score)
 
 
-def gate_diagnosis(catalogue: dict, errors) -> Diagnosis:
-    first = next(e for e in errors if e.kind in ("compile-error", "link-error", "binding"))
+def gate_diagnosis(catalogue: Catalogue, errors, rubric: Rubric) -> Diagnosis:
+    """The diagnosis of a submission the gate stops: its first gate error's kind is the code."""
+    first = next(e for e in errors if e.kind in rubric.gate_codes)
     where = f"{first.file}:{first.line}: " if first.file and first.line else ""
     evidence = [f"{where}{e.message}" for e in errors if e.kind == first.kind][:5]
     return _make(catalogue, first.kind, evidence)
@@ -354,9 +337,10 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
     """The best explanation of a failing submission, and whether it explains it fully."""
     suite = diagnoser.suite
     cat = diagnoser.catalogue
+    rubric = diagnoser.rubric
     failing = {c.id: c for c in result.cases if not c.passed}
-    transform = next((c for c in result.checks if c.id == "transform"), None)
-    if transform is not None and not transform.passed:
+    geometry = rubric.ids("geometry")
+    if any(c.id in geometry and not c.passed for c in result.checks):
         explain = suite.threshold("explain_geometry")
         hyps = diagnoser.geometry(images, binding, vertex, explain)
         best = hyps[0]
@@ -371,8 +355,8 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
             return _make(cat, best.code, ev, best.score if best.score <= explain else None), True
         return _make(cat, "unexplained", [f"silhouettes differ in {len(failing)} cases, e.g. "
                                           + ", ".join(list(failing)[:4])], best.score), False
-    shading_failed = any(c.id in ("normals", "lambert", "point-light", "model-matrix") and not c.passed
-                         for c in result.checks)
+    lit = rubric.ids(*LIGHTING_FAMILIES)
+    shading_failed = any(c.id in lit and not c.passed for c in result.checks)
     if shading_failed:
         explain = suite.threshold("explain_shading")
         diagnoser.fit_lights(images)
@@ -403,7 +387,7 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
         known = {"missing 1/pi": np.pi, "divided by pi twice": 1 / np.pi, "E_L left out": 1 / float(np.mean(
             np.asarray(result.expected_scale) * np.pi / np.array([0.8, 0.6, 0.4])))}
         what = next((k for k, v in known.items() if abs(r / v - 1) < 0.03), None)
-        msg = cat["brightness-scale"]["message"] + (f" Your images are {r:.3g} times as bright"
-                                                     + (f": {what}." if what else "."))
+        msg = cat["brightness-scale"].message + (f" Your images are {r:.3g} times as bright"
+                                                 + (f": {what}." if what else "."))
         return _make(cat, "brightness-scale", [radiometry.message], abs(r - 1), msg), True
     return _make(cat, "unexplained", ["failing cases: " + ", ".join(list(failing)[:6])]), False

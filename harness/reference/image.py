@@ -10,7 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 
 
-@dataclass(frozen=True, eq=False)  # frozen: the comparison keeps data derived from it
+# frozen: data derived from it (the judge's prepared comparison data) stays valid;
+# slots: it holds its three fields and nothing else
+@dataclass(frozen=True, eq=False, slots=True)
 class RefImage:
     shade: np.ndarray  # (H, W) float32, max(n.l, 0); 0 where uncovered; rows top-down
     depth: np.ndarray  # (H, W) float32 window depth in [0, 1]; 1.0 where uncovered
