@@ -15,6 +15,7 @@ shader cache are in the same state for the floor and for the harness) and is the
 several runs. Cold-cache runs use a private HARNESS_CACHE_DIR; the repository's cache is only
 read. `--json FILE` also writes the figures as JSON.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,6 +40,7 @@ PY = sys.executable
 
 # ---------------------------------------------------------------- children (fresh processes)
 
+
 def child_floor() -> dict:
     """Bare moderngl: context, compile + link, every case rendered and read back (f4 colour + depth)."""
     t_start = time.perf_counter()
@@ -48,8 +50,8 @@ def child_floor() -> dict:
 
     t_import = time.perf_counter()
     sys.path.insert(0, str(ROOT))
-    from harness.scene.suite import load_suite  # the suite's data only: cases, cameras, models
     from harness.scene.solids import solid
+    from harness.scene.suite import load_suite  # the suite's data only: cases, cameras, models
 
     suite = load_suite()
     meshes_np = {name: solid(name) for name in {i.solid for c in suite.cases for i in c.instances}}
@@ -72,8 +74,9 @@ def child_floor() -> dict:
     for case in suite.cases:
         W, H = case.width, case.height
         if (W, H) not in fbos:
-            fbos[(W, H)] = ctx.framebuffer([ctx.renderbuffer((W, H), components=4, dtype="f4")],
-                                           ctx.depth_renderbuffer((W, H)))
+            fbos[(W, H)] = ctx.framebuffer(
+                [ctx.renderbuffer((W, H), components=4, dtype="f4")], ctx.depth_renderbuffer((W, H))
+            )
         fbo = fbos[(W, H)]
         fbo.use()
         ctx.viewport = (0, 0, W, H)
@@ -85,8 +88,11 @@ def child_floor() -> dict:
         for inst in case.instances:
             if inst.solid not in bufs:
                 s = meshes_np[inst.solid]
-                bufs[inst.solid] = (ctx.buffer(s.positions.tobytes()), ctx.buffer(s.normals.tobytes()),
-                                    len(s.positions))
+                bufs[inst.solid] = (
+                    ctx.buffer(s.positions.tobytes()),
+                    ctx.buffer(s.normals.tobytes()),
+                    len(s.positions),
+                )
             pos, nrm, n = bufs[inst.solid]
             prog["model"].write(mat(inst.model))
             vao = ctx.vertex_array(prog, [(pos, "3f", "position"), (nrm, "3f", "normal")])
@@ -98,9 +104,17 @@ def child_floor() -> dict:
             first_draw = time.perf_counter() - t_prog
         checksum += float(colour[..., :3].sum()) + float((depth < 1).sum())
     t_end = time.perf_counter()
-    return {"total_s": t_end - t0, "context_s": t_ctx - t0, "compile_s": t_prog - t_ctx,
-            "first_case_s": first_draw, "render_s": t_end - t_prog, "import_s": t_import - t_start,
-            "cases": len(suite.cases), "renderer": ctx.info.get("GL_RENDERER"), "checksum": checksum}
+    return {
+        "total_s": t_end - t0,
+        "context_s": t_ctx - t0,
+        "compile_s": t_prog - t_ctx,
+        "first_case_s": first_draw,
+        "render_s": t_end - t_prog,
+        "import_s": t_import - t_start,
+        "cases": len(suite.cases),
+        "renderer": ctx.info.get("GL_RENDERER"),
+        "checksum": checksum,
+    }
 
 
 def child_inproc() -> dict:
@@ -123,9 +137,15 @@ def child_inproc() -> dict:
     first = dict(r.timings)
     r2 = checker.check(v, f)
     t2 = time.perf_counter()
-    out = {"import_s": t_import - t_start, "first_s": t1 - t0, "passed": r.passed and r2.passed,
-           "first_timings": first, "steady_s": t2 - t1, "steady_timings": dict(r2.timings),
-           "pyrender_imported": any(m == "pyrender" or m.startswith("pyrender.") for m in sys.modules)}
+    out = {
+        "import_s": t_import - t_start,
+        "first_s": t1 - t0,
+        "passed": r.passed and r2.passed,
+        "first_timings": first,
+        "steady_s": t2 - t1,
+        "steady_timings": dict(r2.timings),
+        "pyrender_imported": any(m == "pyrender" or m.startswith("pyrender.") for m in sys.modules),
+    }
     failing = {}
     for name in ("normals-untransformed", "light-position", "matrix-order"):
         d = SHADERS / "mutants" / name
@@ -134,21 +154,27 @@ def child_inproc() -> dict:
         t = time.perf_counter()
         rm = checker.check(mv, mf)
         codes = [c.diagnosis.code for c in rm.checks if c.diagnosis and not c.passed]
-        failing[name] = {"s": time.perf_counter() - t, "passed": rm.passed, "diagnosis": codes[:1],
-                         "timings": dict(rm.timings)}
+        failing[name] = {
+            "s": time.perf_counter() - t,
+            "passed": rm.passed,
+            "diagnosis": codes[:1],
+            "timings": dict(rm.timings),
+        }
     out["failing"] = failing
     return out
 
 
 def _child(mode: str, env: dict | None = None) -> dict:
-    p = subprocess.run([PY, str(Path(__file__).resolve()), "--child", mode], capture_output=True, text=True,
-                       env=env, cwd=ROOT)
+    p = subprocess.run(
+        [PY, str(Path(__file__).resolve()), "--child", mode], capture_output=True, text=True, env=env, cwd=ROOT
+    )
     if p.returncode != 0:
         raise SystemExit(f"benchmark child {mode} failed:\n{p.stderr[-3000:]}")
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
 # ---------------------------------------------------------------- whole processes
+
 
 def _env(**extra) -> dict:
     env = dict(os.environ)
@@ -191,14 +217,26 @@ def harness_check(env: dict) -> tuple[float, int, str]:
 
 
 def imports_pyrender(env: dict) -> bool:
-    cmd = [PY, "-X", "importtime", "-m", "harness", "check", str(REFERENCE / "task3.vert"),
-           str(REFERENCE / "task3.frag")]
+    cmd = [
+        PY,
+        "-X",
+        "importtime",
+        "-m",
+        "harness",
+        "check",
+        str(REFERENCE / "task3.vert"),
+        str(REFERENCE / "task3.frag"),
+    ]
     p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
-    return any(line.rstrip().split("|")[-1].strip().split(".")[0] == "pyrender"
-               for line in p.stderr.splitlines() if line.startswith("import time:"))
+    return any(
+        line.rstrip().split("|")[-1].strip().split(".")[0] == "pyrender"
+        for line in p.stderr.splitlines()
+        if line.startswith("import time:")
+    )
 
 
 # ---------------------------------------------------------------- the generated batch
+
 
 def _zip(folder: Path, dest: Path) -> None:
     with zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as zf:
@@ -240,12 +278,21 @@ def grade(batch: Path, out: Path, jobs: int, env: dict) -> dict:
             if t.get("maxrss_kb"):
                 worker_rss.append(int(t["maxrss_kb"]))
     reports = sum(1 for _ in out.glob("*/index.html"))
-    return {"jobs": jobs, "wall_s": wall, "exit": rc, "submissions": n, "passed": passed,
-            "per_s": n / wall, "reports": reports, "tree_peak_rss_mib": tree_rss / 1024,
-            "worker_peak_rss_mib": max(worker_rss) / 1024 if worker_rss else None}
+    return {
+        "jobs": jobs,
+        "wall_s": wall,
+        "exit": rc,
+        "submissions": n,
+        "passed": passed,
+        "per_s": n / wall,
+        "reports": reports,
+        "tree_peak_rss_mib": tree_rss / 1024,
+        "worker_peak_rss_mib": max(worker_rss) / 1024 if worker_rss else None,
+    }
 
 
 # ---------------------------------------------------------------- main
+
 
 def median(xs):
     return statistics.median(xs) if xs else float("nan")
@@ -257,8 +304,11 @@ def main() -> int:
     ap.add_argument("--runs", type=int, default=None, help="repetitions of each timing (default 5, quick 3)")
     ap.add_argument("--batch", type=int, default=50, help="submissions in the generated batch (default 50)")
     ap.add_argument("--no-batch", action="store_true", help="skip the batch throughput")
-    ap.add_argument("--lp-threads", default=None,
-                    help="also grade --jobs 2 with these LP_NUM_THREADS values, comma-separated (e.g. 1,2)")
+    ap.add_argument(
+        "--lp-threads",
+        default=None,
+        help="also grade --jobs 2 with these LP_NUM_THREADS values, comma-separated (e.g. 1,2)",
+    )
     ap.add_argument("--json", metavar="FILE", help="write the figures as JSON too")
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -268,14 +318,19 @@ def main() -> int:
     runs = args.runs or (3 if args.quick else 5)
     cold_runs = 1 if args.quick else 3
     env = _env()
-    fig: dict = {"python": sys.version.split()[0], "cpus": os.cpu_count(),
-                 "lp_num_threads": os.environ.get("LP_NUM_THREADS", "(default)")}
+    fig: dict = {
+        "python": sys.version.split()[0],
+        "cpus": os.cpu_count(),
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS", "(default)"),
+    }
 
     def say(msg=""):
         print(msg, flush=True)
 
-    say(f"shader-harness benchmark: {os.cpu_count()} CPUs, Python {fig['python']}, "
-        f"LP_NUM_THREADS={fig['lp_num_threads']}, {runs} runs per timing (median)")
+    say(
+        f"shader-harness benchmark: {os.cpu_count()} CPUs, Python {fig['python']}, "
+        f"LP_NUM_THREADS={fig['lp_num_threads']}, {runs} runs per timing (median)"
+    )
 
     # warm-up: Mesa's shader disk cache and the repository's reference cache are filled once
     wall, rc, out = harness_check(env)
@@ -286,22 +341,31 @@ def main() -> int:
 
     floors = [_child("floor", env) for _ in range(runs)]
     floor = median([f["total_s"] for f in floors])
-    fig["floor"] = {"total_s": floor, "context_s": median([f["context_s"] for f in floors]),
-                    "compile_s": median([f["compile_s"] for f in floors]),
-                    "first_case_s": median([f["first_case_s"] for f in floors]),
-                    "render_s": median([f["render_s"] for f in floors]),
-                    "import_s": median([f["import_s"] for f in floors]),
-                    "cases": floors[0]["cases"], "renderer": floors[0]["renderer"]}
+    fig["floor"] = {
+        "total_s": floor,
+        "context_s": median([f["context_s"] for f in floors]),
+        "compile_s": median([f["compile_s"] for f in floors]),
+        "first_case_s": median([f["first_case_s"] for f in floors]),
+        "render_s": median([f["render_s"] for f in floors]),
+        "import_s": median([f["import_s"] for f in floors]),
+        "cases": floors[0]["cases"],
+        "renderer": floors[0]["renderer"],
+    }
     say(f"\nrenderer: {fig['floor']['renderer']}; suite: {fig['floor']['cases']} cases")
     say(f"floor (bare moderngl, context + compile + render/readback of every case): {floor * 1e3:7.0f} ms")
-    say(f"    context {fig['floor']['context_s'] * 1e3:.0f} ms, compile+link {fig['floor']['compile_s'] * 1e3:.0f} ms, "
-        f"render+readback {fig['floor']['render_s'] * 1e3:.0f} ms (first case {fig['floor']['first_case_s'] * 1e3:.0f} ms); "
-        f"import moderngl+numpy {fig['floor']['import_s'] * 1e3:.0f} ms (not counted)")
+    say(
+        f"    context {fig['floor']['context_s'] * 1e3:.0f} ms, compile+link {fig['floor']['compile_s'] * 1e3:.0f} ms, "
+        f"render+readback {fig['floor']['render_s'] * 1e3:.0f} ms "
+        f"(first case {fig['floor']['first_case_s'] * 1e3:.0f} ms); "
+        f"import moderngl+numpy {fig['floor']['import_s'] * 1e3:.0f} ms (not counted)"
+    )
 
     warm = [harness_check(env)[0] for _ in range(runs)]
     fig["check_warm_s"] = median(warm)
-    say(f"`harness check` reference, warm cache (whole process):             {fig['check_warm_s']:7.2f} s"
-        f"   (runs: {', '.join(f'{x:.2f}' for x in warm)})")
+    say(
+        f"`harness check` reference, warm cache (whole process):             {fig['check_warm_s']:7.2f} s"
+        f"   (runs: {', '.join(f'{x:.2f}' for x in warm)})"
+    )
     cold = []
     for _ in range(cold_runs):
         with tempfile.TemporaryDirectory(prefix="bench-cache-") as cache:
@@ -311,42 +375,62 @@ def main() -> int:
                 raise SystemExit("cold `harness check` failed")
             cold.append(w)
     fig["check_cold_s"] = median(cold)
-    say(f"`harness check` reference, cold cache (whole process):             {fig['check_cold_s']:7.2f} s"
-        f"   (runs: {', '.join(f'{x:.2f}' for x in cold)})")
+    say(
+        f"`harness check` reference, cold cache (whole process):             {fig['check_cold_s']:7.2f} s"
+        f"   (runs: {', '.join(f'{x:.2f}' for x in cold)})"
+    )
     fig["warm_check_imports_pyrender"] = imports_pyrender(env)
     say(f"warm `harness check` imports pyrender: {'yes' if fig['warm_check_imports_pyrender'] else 'no'}")
 
     inproc = [_child("inproc", env) for _ in range(runs)]
     first = median([r["first_s"] for r in inproc])
     steady = median([r["steady_s"] for r in inproc])
-    fig["inproc"] = {"first_s": first, "steady_s": steady, "import_s": median([r["import_s"] for r in inproc]),
-                     "ratio_first": first / floor, "ratio_steady": steady / floor,
-                     "first_timings": {k: median([r["first_timings"].get(k, 0.0) for r in inproc])
-                                       for k in inproc[0]["first_timings"]},
-                     "steady_timings": {k: median([r["steady_timings"].get(k, 0.0) for r in inproc])
-                                        for k in inproc[0]["steady_timings"]},
-                     "failing": {k: {"s": median([r["failing"][k]["s"] for r in inproc]),
-                                     "diagnosis": inproc[0]["failing"][k]["diagnosis"],
-                                     "diagnosis_s": median([r["failing"][k]["timings"].get("diagnosis", 0.0)
-                                                            for r in inproc])}
-                                 for k in inproc[0]["failing"]},
-                     "passed": all(r["passed"] for r in inproc)}
+    fig["inproc"] = {
+        "first_s": first,
+        "steady_s": steady,
+        "import_s": median([r["import_s"] for r in inproc]),
+        "ratio_first": first / floor,
+        "ratio_steady": steady / floor,
+        "first_timings": {
+            k: median([r["first_timings"].get(k, 0.0) for r in inproc]) for k in inproc[0]["first_timings"]
+        },
+        "steady_timings": {
+            k: median([r["steady_timings"].get(k, 0.0) for r in inproc]) for k in inproc[0]["steady_timings"]
+        },
+        "failing": {
+            k: {
+                "s": median([r["failing"][k]["s"] for r in inproc]),
+                "diagnosis": inproc[0]["failing"][k]["diagnosis"],
+                "diagnosis_s": median([r["failing"][k]["timings"].get("diagnosis", 0.0) for r in inproc]),
+            }
+            for k in inproc[0]["failing"]
+        },
+        "passed": all(r["passed"] for r in inproc),
+    }
     ft = fig["inproc"]["first_timings"]
-    say(f"in-process check (context + Checker + check, warm cache):         {first * 1e3:7.0f} ms"
-        f" = {first / floor:.2f} x floor")
+    say(
+        f"in-process check (context + Checker + check, warm cache):         {first * 1e3:7.0f} ms"
+        f" = {first / floor:.2f} x floor"
+    )
     say("    " + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in ft.items() if k != "total"))
-    say(f"in-process check again (batch worker steady state):               {steady * 1e3:7.0f} ms"
-        f" = {steady / floor:.2f} x floor")
+    say(
+        f"in-process check again (batch worker steady state):               {steady * 1e3:7.0f} ms"
+        f" = {steady / floor:.2f} x floor"
+    )
     for k, v in fig["inproc"]["failing"].items():
-        say(f"    failing check {k:<22} {v['s'] * 1e3:6.0f} ms (diagnosis {v['diagnosis_s'] * 1e3:.0f} ms) "
-            f"-> {', '.join(v['diagnosis']) or '-'}")
+        say(
+            f"    failing check {k:<22} {v['s'] * 1e3:6.0f} ms (diagnosis {v['diagnosis_s'] * 1e3:.0f} ms) "
+            f"-> {', '.join(v['diagnosis']) or '-'}"
+        )
 
     if not args.no_batch:
         with tempfile.TemporaryDirectory(prefix="bench-batch-") as tmp:
             tmp = Path(tmp)
             counts = make_batch(tmp / "subs", args.batch)
-            say(f"\nbatch: {args.batch} submissions ({counts['reference']} reference, {counts['variant']} variants, "
-                f"{counts['mutant']} mutants; folders and ZIPs), `harness grade`, reports included")
+            say(
+                f"\nbatch: {args.batch} submissions ({counts['reference']} reference, {counts['variant']} variants, "
+                f"{counts['mutant']} mutants; folders and ZIPs), `harness grade`, reports included"
+            )
             configs = [(1, None), (2, None)]
             if args.lp_threads:
                 configs += [(2, v.strip()) for v in args.lp_threads.split(",") if v.strip()]
@@ -357,19 +441,28 @@ def main() -> int:
                 r["lp_num_threads"] = lp or fig["lp_num_threads"]
                 fig["batch"].append(r)
                 worker = f"{r['worker_peak_rss_mib']:.0f} MiB" if r["worker_peak_rss_mib"] else "n/a"
-                say(f"  --jobs {jobs} (LP_NUM_THREADS={r['lp_num_threads']}): {r['wall_s']:6.1f} s, "
+                say(
+                    f"  --jobs {jobs} (LP_NUM_THREADS={r['lp_num_threads']}): {r['wall_s']:6.1f} s, "
                     f"{r['per_s']:5.2f} submissions/s; {r['passed']}/{r['submissions']} passed, "
-                    f"{r['reports']} reports; peak RSS: worker {worker}, largest process {r['tree_peak_rss_mib']:.0f} MiB")
+                    f"{r['reports']} reports; peak RSS: worker {worker}, "
+                    f"largest process {r['tree_peak_rss_mib']:.0f} MiB"
+                )
 
     say("\ntargets:")
-    say(f"  warm `harness check` <= 1.5 s:           {fig['check_warm_s']:.2f} s  "
-        f"{'ok' if fig['check_warm_s'] <= 1.5 else 'MISSED'}")
-    say(f"  in-process check <= 3 x floor:           {fig['inproc']['ratio_first']:.2f} x  "
-        f"{'ok' if fig['inproc']['ratio_first'] <= 3 else 'MISSED'}")
+    say(
+        f"  warm `harness check` <= 1.5 s:           {fig['check_warm_s']:.2f} s  "
+        f"{'ok' if fig['check_warm_s'] <= 1.5 else 'MISSED'}"
+    )
+    say(
+        f"  in-process check <= 3 x floor:           {fig['inproc']['ratio_first']:.2f} x  "
+        f"{'ok' if fig['inproc']['ratio_first'] <= 3 else 'MISSED'}"
+    )
     if fig.get("batch"):
         b2 = next(b for b in fig["batch"] if b["jobs"] == 2)
-        say(f"  batch of {args.batch}, --jobs 2 >= 2 subs/s:    {b2['per_s']:.2f} /s  "
-            f"{'ok' if b2['per_s'] >= 2 else 'MISSED'}")
+        say(
+            f"  batch of {args.batch}, --jobs 2 >= 2 subs/s:    {b2['per_s']:.2f} /s  "
+            f"{'ok' if b2['per_s'] >= 2 else 'MISSED'}"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps(fig, indent=2, default=str))
     return 0

@@ -10,6 +10,7 @@ discrete fields exactly, metrics within 1e-6 (float32 rounding of a reordered su
 
 It runs the installed command (`python -m harness`), so it works on any version of the layout.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -48,11 +49,23 @@ def essentials(doc: dict) -> dict:
     for c in doc["cases"]:  # per-source metrics kept beside the case
         cases[c["id"]]["metrics"].update(_flat_metrics({k: v for k, v in c.get("by_source", {}).items()}))
     return {
-        "status": doc["status"], "passed": doc["passed"], "score": doc["score"], "max_score": doc["max_score"],
-        "checks": [{"id": c["id"], "passed": c["passed"], "points": c["points"], "assessed": c["assessed"],
-                    "diagnosis": (c.get("diagnosis") or {}).get("code")} for c in doc["checks"]],
+        "status": doc["status"],
+        "passed": doc["passed"],
+        "score": doc["score"],
+        "max_score": doc["max_score"],
+        "checks": [
+            {
+                "id": c["id"],
+                "passed": c["passed"],
+                "points": c["points"],
+                "assessed": c["assessed"],
+                "diagnosis": (c.get("diagnosis") or {}).get("code"),
+            }
+            for c in doc["checks"]
+        ],
         "interpretation": doc.get("interpretation", {}),
-        "fitted_scale": doc.get("fitted_scale"), "expected_scale": doc.get("expected_scale"),
+        "fitted_scale": doc.get("fitted_scale"),
+        "expected_scale": doc.get("expected_scale"),
         "errors": sorted(e["kind"] for e in doc.get("errors", [])),
         "not_assessed": doc.get("not_assessed", []),
         "cases": cases,
@@ -64,8 +77,13 @@ def snapshot() -> dict[str, dict]:
     out = {}
     for name, folder in pairs().items():
         vert, frag = next(folder.glob("*.vert")), next(folder.glob("*.frag"))
-        proc = subprocess.run([sys.executable, "-m", "harness", "check", str(vert), str(frag), "--json"],
-                              capture_output=True, text=True, env=env, cwd=ROOT)
+        proc = subprocess.run(
+            [sys.executable, "-m", "harness", "check", str(vert), str(frag), "--json"],
+            capture_output=True,
+            text=True,
+            env=env,
+            cwd=ROOT,
+        )
         if proc.returncode not in (0, 1):
             raise SystemExit(f"{name}: exit {proc.returncode}\n{proc.stderr[-2000:]}")
         out[name] = essentials(json.loads(proc.stdout))

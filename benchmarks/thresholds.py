@@ -7,6 +7,7 @@ radiometry tolerance and the diagnosis engine's "explained" thresholds.
 
     python benchmarks/thresholds.py            # all variants and mutants, under a minute
 """
+
 from __future__ import annotations
 
 import math
@@ -66,14 +67,17 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
     rows = []
     for spec in rubric.checks:
         for metric in spec.metrics:
-            def worst(result):
+
+            def worst(result, metric=metric, spec=spec):
                 return max((c.metrics.get(metric, 0.0) for c in cases_of(spec, result)), default=0.0)
+
             caught = [(worst(r), name) for name, (code, r) in bad.items() if code in spec.codes and r.cases]
             shown = [x for x in caught if x[0] > limits[metric]]  # the mistakes this metric catches
             if shown:
                 high, name = min(shown)
-                rows.append(Margin(f"{spec.id}/{metric}", limits[metric], max(worst(r) for r in good.values()),
-                                   high, name))
+                rows.append(
+                    Margin(f"{spec.id}/{metric}", limits[metric], max(worst(r) for r in good.values()), high, name)
+                )
     p99 = max(c.metrics.get("shading_p99", 0.0) for r in good.values() for c in r.cases)
     if "per-vertex" in bad:
         subtle = max(c.metrics.get("shading_p99", 0.0) for c in bad["per-vertex"][1].cases)
@@ -82,11 +86,19 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
     wrong = [(_radiometry_error(r), n) for n, (code, r) in bad.items() if code in brightness]
     if rad and wrong:
         rows.append(Margin("radiometry", limits["radiometry"], max(rad), *min(wrong)))
-    explained = [(r.main_diagnosis.score, n, code) for n, (code, r) in bad.items()
-                 if r.main_diagnosis and r.main_diagnosis.code == code and r.main_diagnosis.score is not None
-                 and code not in brightness | unattached]
-    unexplained = [(r.main_diagnosis.score, n) for n, (code, r) in bad.items()
-                   if code in unattached and r.main_diagnosis.score is not None]
+    explained = [
+        (r.main_diagnosis.score, n, code)
+        for n, (code, r) in bad.items()
+        if r.main_diagnosis
+        and r.main_diagnosis.code == code
+        and r.main_diagnosis.score is not None
+        and code not in brightness | unattached
+    ]
+    unexplained = [
+        (r.main_diagnosis.score, n)
+        for n, (code, r) in bad.items()
+        if code in unattached and r.main_diagnosis.score is not None
+    ]
     mine = [(s, n) for s, n, c in explained if c not in geometry]
     if mine and unexplained:  # a lighting hypothesis that explains, against the closest that does not
         rows.append(Margin("explain_shading", limits["explain_shading"], max(mine)[0], *min(unexplained)))
@@ -101,12 +113,17 @@ def main() -> int:
     checker = Checker(suite)
     good, bad = collect(lambda folder: checker.check(*pair(folder)))
     print(f"{len(good)} correct pairs, {len(bad)} planted mistakes, renderer {checker.renderer.renderer}\n")
-    print(f"{'check/metric or threshold':34s} {'worst correct':>13s} {'threshold':>10s} {'best mistake':>13s}  closest mistake")
+    print(
+        f"{'check/metric or threshold':34s} {'worst correct':>13s} {'threshold':>10s} "
+        f"{'best mistake':>13s}  closest mistake"
+    )
     for m in margins(suite, good, bad):
         ratio = m.best_mistake / m.threshold if m.threshold else math.inf
         where = "inside the margin" if m.inside else "OUTSIDE THE MARGIN"
-        print(f"{m.name:34s} {m.worst_correct:13.3g} {m.threshold:10.3g} {m.best_mistake:13.3g}  "
-              f"{m.mistake} ({ratio:.3g}x the threshold); {where}")
+        print(
+            f"{m.name:34s} {m.worst_correct:13.3g} {m.threshold:10.3g} {m.best_mistake:13.3g}  "
+            f"{m.mistake} ({ratio:.3g}x the threshold); {where}"
+        )
     return 0
 
 

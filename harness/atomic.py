@@ -1,4 +1,5 @@
 """Files that appear whole or not at all: a reader never sees half a report or cache file."""
+
 from __future__ import annotations
 
 import os
@@ -43,7 +44,8 @@ def replace_dir(tmp: Path, out_dir: Path) -> None:
         if any(out_dir.iterdir()) and not (out_dir / MARKER).exists():
             raise FileExistsError(
                 f"{out_dir} is not empty and was not written by shader-harness; "
-                "choose another report directory (it would be replaced)")
+                "choose another report directory (it would be replaced)"
+            )
         old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old-", dir=out_dir.parent))
         old.rmdir()
         os.rename(out_dir, old)

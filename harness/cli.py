@@ -4,6 +4,7 @@ Exit codes: 0 all checks pass; 1 the submission fails a check (a compile error i
 2 usage problem (missing file, bad option, unreadable scene file); 3 internal harness error.
 Subcommand modules are imported only when chosen, so a quick command stays quick.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -65,7 +66,6 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.close()
         return EXIT_PASS
     except Exception:  # a harness bug: never a student's failure, never a pass
-        print(f"harness {args.command}: internal error (not the submission's fault); please report:",
-              file=sys.stderr)
+        print(f"harness {args.command}: internal error (not the submission's fault); please report:", file=sys.stderr)
         traceback.print_exc()
         return EXIT_INTERNAL

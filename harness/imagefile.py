@@ -6,6 +6,7 @@ straight to an 8-bit framebuffer and that is what the student sees on screen.
 :func:`read_image` / :func:`write_image` pick the format from the file extension (``.png`` is
 written as 8 bit, ``.exr`` as float, keeping values above 1).
 """
+
 from __future__ import annotations
 
 import hashlib

@@ -3,6 +3,7 @@
 Every output (terminal table, JSON, HTML report, JUnit, Gradescope, the batch store) is
 written from a :class:`CheckResult`, so they cannot disagree.
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, replace
@@ -113,8 +114,10 @@ class CheckResult:
         """A result rebuilt from its ``to_json()`` document (images are not kept)."""
         d = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k != "images"}
         d["status"] = Status.of(d.get("status"))
-        d["checks"] = [CheckItem(**{**c, "diagnosis": Diagnosis(**c["diagnosis"]) if c.get("diagnosis") else None})
-                       for c in d.get("checks") or []]
+        d["checks"] = [
+            CheckItem(**{**c, "diagnosis": Diagnosis(**c["diagnosis"]) if c.get("diagnosis") else None})
+            for c in d.get("checks") or []
+        ]
         d["cases"] = [CaseResult(**c) for c in d.get("cases") or []]
         d["errors"] = [ErrorInfo(**e) for e in d.get("errors") or []]
         d["bindings"] = [BindingInfo(**b) for b in d.get("bindings") or []]

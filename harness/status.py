@@ -10,6 +10,7 @@ batch store all ask this module what a status means, so they cannot disagree:
   (the cause may have gone: a fixed harness, a less loaded machine), passes and failures kept;
 * the exit code of ``harness check`` and the JUnit element it becomes.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

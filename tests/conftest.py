@@ -1,5 +1,6 @@
 """Shared fixtures: one real EGL context (Mesa llvmpipe here, a GPU where there is one) and
 one Checker for the whole session, as moderngl's own tests do."""
+
 from __future__ import annotations
 
 import os

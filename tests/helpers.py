@@ -1,4 +1,5 @@
 """Plain helpers shared by the tests (fixtures live in conftest.py)."""
+
 from __future__ import annotations
 
 import io
@@ -13,8 +14,7 @@ def pair(folder: Path):
     """The (vertex, fragment) ShaderSources of a shader pair folder."""
     from harness.submission.source import ShaderSource
 
-    return (ShaderSource.from_file(next(folder.glob("*.vert"))),
-            ShaderSource.from_file(next(folder.glob("*.frag"))))
+    return (ShaderSource.from_file(next(folder.glob("*.vert"))), ShaderSource.from_file(next(folder.glob("*.frag"))))
 
 
 def zip_bytes(files: dict[str, str | bytes]) -> bytes:

@@ -7,6 +7,7 @@ time-out, a crashed grader or a harness error, is built as ``harness.batch`` bui
 ErrorInfo and its message, through the JSON round trip the batch store makes). Injection tests
 start from a real failing result and plant script in every string a submission controls.
 """
+
 from __future__ import annotations
 
 import copy
@@ -32,8 +33,7 @@ _checked: dict[tuple[Path, bool], CheckResult] = {}
 
 
 def sources_of(folder: Path) -> tuple[ShaderSource, ShaderSource]:
-    return (ShaderSource.from_file(next(folder.glob("*.vert"))),
-            ShaderSource.from_file(next(folder.glob("*.frag"))))
+    return (ShaderSource.from_file(next(folder.glob("*.vert"))), ShaderSource.from_file(next(folder.glob("*.frag"))))
 
 
 def shown_sources(folder: Path) -> dict[str, tuple[str, str]]:
@@ -92,16 +92,23 @@ def batch_verdict(status: str, kind: str, message: str) -> CheckResult:
     """A result for a submission that was not (fully) checked, as harness.batch writes one."""
     from harness import __version__
 
-    doc = CheckResult(passed=False, status=status, harness_version=__version__,
-                      suite={"name": "task3", "hash": "3f2a9c1d"},
-                      errors=[ErrorInfo(kind, message)]).to_json()
+    doc = CheckResult(
+        passed=False,
+        status=status,
+        harness_version=__version__,
+        suite={"name": "task3", "hash": "3f2a9c1d"},
+        errors=[ErrorInfo(kind, message)],
+    ).to_json()
     return CheckResult.from_json(doc)
 
 
 def timeout_result(seconds: float = 6) -> CheckResult:
-    return batch_verdict("timeout", "timeout",
-                         f"grading did not finish within {seconds:g} s and was stopped: a shader that "
-                         "runs (or compiles) for too long, e.g. an endless or very heavy loop")
+    return batch_verdict(
+        "timeout",
+        "timeout",
+        f"grading did not finish within {seconds:g} s and was stopped: a shader that "
+        "runs (or compiles) for too long, e.g. an endless or very heavy loop",
+    )
 
 
 def crashed_result() -> CheckResult:
@@ -109,8 +116,11 @@ def crashed_result() -> CheckResult:
 
 
 def harness_error_result() -> CheckResult:
-    return batch_verdict("error", "harness", "the checker failed (not the submission's fault): "
-                         "RuntimeError: eglInitialize failed (EGL_NOT_INITIALIZED)")
+    return batch_verdict(
+        "error",
+        "harness",
+        "the checker failed (not the submission's fault): RuntimeError: eglInitialize failed (EGL_NOT_INITIALIZED)",
+    )
 
 
 def xss_result(failing: CheckResult) -> CheckResult:
@@ -119,8 +129,10 @@ def xss_result(failing: CheckResult) -> CheckResult:
     r = copy_of(failing)
     vp, fp = f"evil/{XSS}.vert", f"evil/{XSS}.frag"
     r.sources = {"vertex": vp, "fragment": fp}
-    r.errors = [ErrorInfo("compile-error", f"0:3(1): error: {XSS}", file=fp, line=3, stage="fragment"),
-                ErrorInfo("link-error", f"link: {XSS}\x1b[31m red \x00 nul")]
+    r.errors = [
+        ErrorInfo("compile-error", f"0:3(1): error: {XSS}", file=fp, line=3, stage="fragment"),
+        ErrorInfo("link-error", f"link: {XSS}\x1b[31m red \x00 nul"),
+    ]
     r.bindings[0].name = XSS
     r.bindings[0].interpretation = XSS
     r.interpretation = {XSS: XSS}
@@ -131,12 +143,15 @@ def xss_result(failing: CheckResult) -> CheckResult:
 
 
 def xss_sources() -> dict[str, tuple[str, str]]:
-    return {"vertex": (f"evil/{XSS}.vert", "#version 330 core\nvoid main() {}\n"),
-            "fragment": (f"evil/{XSS}.frag", f"// {XSS}\n#version 330\n{XSS}\nvoid main(){{}}\n")}
+    return {
+        "vertex": (f"evil/{XSS}.vert", "#version 330 core\nvoid main() {}\n"),
+        "fragment": (f"evil/{XSS}.frag", f"// {XSS}\n#version 330\n{XSS}\nvoid main(){{}}\n"),
+    }
 
 
-def sphere(h: int = 256, w: int = 256, colour=(0.9, 0.55, 0.25), light=(0.0, 0.0, 1.0),
-           radius: float = 0.7, gain: float = 1.0):
+def sphere(
+    h: int = 256, w: int = 256, colour=(0.9, 0.55, 0.25), light=(0.0, 0.0, 1.0), radius: float = 0.7, gain: float = 1.0
+):
     """A Lambert-shaded sphere seen head-on, for the image helpers: (float32 (H,W,3), bool (H,W))."""
     ys, xs = np.mgrid[0:h, 0:w].astype(np.float32)
     x = (xs + 0.5) / w * 2 - 1

@@ -3,6 +3,7 @@
 The batch tests use a three-case suite (written to tmp from reference_scenes/task3.toml) so
 that each real submission takes about a second.
 """
+
 from __future__ import annotations
 
 import csv
@@ -21,15 +22,16 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from helpers import zip_bytes
 
 from harness.batch.options import BatchOptions
+from harness.batch.process import WorkerProcess
 from harness.batch.run import grade_batch
+from harness.batch.store import Store
 from harness.batch.submissions import content_hash, find_submissions
 from harness.scene.suite import DEFAULT_SUITE
-from harness.batch.store import Store
-from harness.batch.process import WorkerProcess
 
-from helpers import zip_bytes
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"
@@ -40,7 +42,8 @@ MINI_CASES = ("cube-basic", *tomllib.loads(DEFAULT_SUITE.read_text(encoding="utf
 # iterations in all (measured: nesting loops does not multiply the work), so the loop body is
 # unrolled 64 times: about 14 s per 1,024 fragments, several minutes per 256x256 case.
 _HEAVY_STEP = "        x = sin(x * 1.0001 + float(i)) * cos(x + 0.5) + exp(-x * x) + sqrt(abs(x) + 1.0);\n"
-HEAVY_FRAG = """#version 330 core
+HEAVY_FRAG = (
+    """#version 330 core
 in vec3 worldPosition;
 in vec3 worldNormal;
 uniform vec3 lightPosition;
@@ -49,10 +52,13 @@ void main()
 {
     float x = gl_FragCoord.x * 1e-3 + dot(worldNormal, lightPosition) * 1e-6;
     for (int i = 0; i < 60000; i++) {
-""" + _HEAVY_STEP * 64 + """    }
+"""
+    + _HEAVY_STEP * 64
+    + """    }
     fragColor = vec4(vec3(fract(x)), 1.0);
 }
 """
+)
 
 
 def mini_suite(path: Path) -> Path:
@@ -69,9 +75,12 @@ def mini_suite(path: Path) -> Path:
         elif head.startswith("["):
             keep.append(b)
     path.write_text("".join(keep), encoding="utf-8")
-    rubric = DEFAULT_SUITE.parent / "rubric.toml"  # read from beside the suite
-    if rubric.exists():
-        shutil.copy(rubric, path.parent / "rubric.toml")
+    # the rubric is read from beside the suite; it may name only cases the suite has, so each
+    # check of the mini rubric judges all three cases
+    rubric = (DEFAULT_SUITE.parent / "rubric.toml").read_text(encoding="utf-8")
+    rubric = re.sub(r"(?ms)^diagnosis_cases\s*=\s*\[.*?\]", "", rubric)
+    rubric = re.sub(r"(?ms)^cases\s*=\s*\[.*?\]", 'cases = "all"', rubric)
+    (path.parent / "rubric.toml").write_text(rubric, encoding="utf-8")
     return path
 
 
@@ -107,34 +116,52 @@ def files_under(root: Path, skip: Path | None = None) -> dict[str, int]:
 
 
 def run_cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "harness", "grade", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "harness", "grade", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout
+    )
 
 
 def comparable(result: dict) -> dict:
     """The parts of a result that must not change between runs (no timings, pids or paths)."""
-    return {"status": result["status"], "passed": result["passed"], "score": result["score"],
-            "max_score": result["max_score"],
-            "checks": [(c["id"], c["passed"], c["points"], (c.get("diagnosis") or {}).get("code"))
-                       for c in result.get("checks") or []],
-            "cases": [(c["id"], c["passed"], c["failures"]) for c in result.get("cases") or []],
-            "errors": [(e["kind"], e.get("file"), e.get("line")) for e in result.get("errors") or []]}
+    return {
+        "status": result["status"],
+        "passed": result["passed"],
+        "score": result["score"],
+        "max_score": result["max_score"],
+        "checks": [
+            (c["id"], c["passed"], c["points"], (c.get("diagnosis") or {}).get("code"))
+            for c in result.get("checks") or []
+        ],
+        "cases": [(c["id"], c["passed"], c["failures"]) for c in result.get("cases") or []],
+        "errors": [(e["kind"], e.get("file"), e.get("line")) for e in result.get("errors") or []],
+    }
 
 
 def rows(out: Path) -> dict[str, dict]:
     db = sqlite3.connect(out / "results.sqlite")
     try:
-        cur = db.execute("SELECT student, status, score, result_json, attempts, graded_at, content_hash "
-                         "FROM submissions ORDER BY student")
-        return {r[0]: {"status": r[1], "score": r[2], "result": json.loads(r[3]), "attempts": r[4],
-                       "graded_at": r[5], "hash": r[6]} for r in cur.fetchall()}
+        cur = db.execute(
+            "SELECT student, status, score, result_json, attempts, graded_at, content_hash "
+            "FROM submissions ORDER BY student"
+        )
+        return {
+            r[0]: {
+                "status": r[1],
+                "score": r[2],
+                "result": json.loads(r[3]),
+                "attempts": r[4],
+                "graded_at": r[5],
+                "hash": r[6],
+            }
+            for r in cur.fetchall()
+        }
     finally:
         db.close()
 
 
 # ---------------------------------------------------------------- isolation with a stand-in checker
 
-FAKE_CHECKER = '''
+FAKE_CHECKER = """
 import os, signal, time
 from harness.result import CheckResult
 
@@ -157,7 +184,7 @@ class FakeChecker:
         r = CheckResult(passed=True, status="passed", sources={"vertex": vertex.path, "fragment": fragment.path})
         r.timings["checks_in_this_process"] = self.n
         return r
-'''
+"""
 
 VERT_TXT = "#version 330 core\nin vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"
 
@@ -169,8 +196,7 @@ def _frag(marker: str) -> str:
 def test_worker_timeout_crash_oom_and_reuse(tmp_path, monkeypatch):
     (tmp_path / "fake_checker.py").write_text(FAKE_CHECKER)
     monkeypatch.setenv("PYTHONPATH", str(tmp_path))
-    opts = {"checker": "fake_checker:FakeChecker", "reports": False, "memory_limit": 2**30,
-            "scratch": str(tmp_path)}
+    opts = {"checker": "fake_checker:FakeChecker", "reports": False, "memory_limit": 2**30, "scratch": str(tmp_path)}
 
     def entry(marker: str) -> dict:
         return {"kind": "file-bytes", "files": {"a.vert": VERT_TXT.encode(), "a.frag": _frag(marker).encode()}}
@@ -220,8 +246,13 @@ def test_find_submissions_and_hash(tmp_path):
     os.symlink("/etc", tmp_path / "e")
     skipped: list[str] = []
     subs = find_submissions(tmp_path, skipped)
-    assert [(s.student, s.kind) for s in subs] == [("a", "dir"), ("b", "zip"), ("c", "files"), ("d", "refused"),
-                                                   ("e", "refused")]
+    assert [(s.student, s.kind) for s in subs] == [
+        ("a", "dir"),
+        ("b", "zip"),
+        ("c", "files"),
+        ("d", "refused"),
+        ("e", "refused"),
+    ]
     assert skipped == ["notes.md"]
     h = content_hash(subs[0])
     assert h == content_hash(subs[0])
@@ -231,12 +262,31 @@ def test_find_submissions_and_hash(tmp_path):
 
 def test_store_roundtrip(tmp_path):
     with Store(tmp_path) as st:
-        r = st.put("alice", "a.zip", "h1", "0.1", "s1", "o1", {"status": "failed", "passed": False, "score": 3,
-                                                                "max_score": 20, "errors": [{"kind": "compile-error"}]},
-                   ["n"], {"total_s": 1}, "alice/index.html")
+        r = st.put(
+            "alice",
+            "a.zip",
+            "h1",
+            "0.1",
+            "s1",
+            "o1",
+            {"status": "failed", "passed": False, "score": 3, "max_score": 20, "errors": [{"kind": "compile-error"}]},
+            ["n"],
+            {"total_s": 1},
+            "alice/index.html",
+        )
         assert r.attempts == 1 and r.main_diagnosis == "compile-error"
-        r = st.put("alice", "a.zip", "h1", "0.1", "s1", "o1", {"status": "passed", "passed": True, "score": 20,
-                                                                "max_score": 20}, [], {}, None)
+        r = st.put(
+            "alice",
+            "a.zip",
+            "h1",
+            "0.1",
+            "s1",
+            "o1",
+            {"status": "passed", "passed": True, "score": 20, "max_score": 20},
+            [],
+            {},
+            None,
+        )
         assert r.attempts == 2 and r.status == "passed"
         assert st.is_current("alice", "h1", "0.1", "s1", "o1")
         assert not st.is_current("alice", "h2", "0.1", "s1", "o1")
@@ -247,6 +297,7 @@ def test_store_roundtrip(tmp_path):
 
 
 # ---------------------------------------------------------------- real batches
+
 
 def build_hostile(subs: Path) -> dict[str, str]:
     """Submissions of every kind; returns student -> expected status."""
@@ -266,8 +317,12 @@ def build_hostile(subs: Path) -> dict[str, str]:
     noise.mkdir(parents=True)
     (noise / "task3.vert").write_bytes(ref_v)
     (noise / "task3.frag").write_bytes(os.urandom(5000))
-    coursezip_bytes(subs / "traversal.zip", ref_v, shader("reference", "frag"),
-               {"../../escaped.txt": b"pwned", "rtg/../../../escaped2.txt": b"pwned"})
+    coursezip_bytes(
+        subs / "traversal.zip",
+        ref_v,
+        shader("reference", "frag"),
+        {"../../escaped.txt": b"pwned", "rtg/../../../escaped2.txt": b"pwned"},
+    )
     with zipfile.ZipFile(subs / "bomb.zip", "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("rtg/assets/shaders/task3/task3.vert", ref_v)
         zf.writestr("rtg/filler.bin", b"\0" * (100 * 2**20))
@@ -280,9 +335,19 @@ def build_hostile(subs: Path) -> dict[str, str]:
     linked.mkdir(parents=True)
     (linked / "task3.vert").write_bytes(ref_v)
     os.symlink("/etc/passwd", linked / "task3.frag")
-    return {"good": "passed", "wrong": "failed", "broken": "failed", "endless": "timeout", "huge": "failed",
-            "garbage": "failed", "noise": "failed", "traversal": "failed", "bomb": "failed",
-            "ziplink": "failed", "dirlink": "failed"}
+    return {
+        "good": "passed",
+        "wrong": "failed",
+        "broken": "failed",
+        "endless": "timeout",
+        "huge": "failed",
+        "garbage": "failed",
+        "noise": "failed",
+        "traversal": "failed",
+        "bomb": "failed",
+        "ziplink": "failed",
+        "dirlink": "failed",
+    }
 
 
 def test_hostile_batch(tmp_path):
@@ -291,8 +356,7 @@ def test_hostile_batch(tmp_path):
     out = tmp_path / "out"
     before = files_under(tmp_path)
     t0 = time.monotonic()
-    p = run_cli(str(tmp_path / "subs"), "--out", str(out), "--jobs", "2",
-                "--timeout", "6", "--suite", str(suite))
+    p = run_cli(str(tmp_path / "subs"), "--out", str(out), "--jobs", "2", "--timeout", "6", "--suite", str(suite))
     elapsed = time.monotonic() - t0
     assert p.returncode == 1, p.stdout + p.stderr  # failures and a timeout, no harness error
     got = rows(out)
@@ -341,8 +405,13 @@ def small_batch(tmp_path_factory):
     suite = mini_suite(base / "mini.toml")
     subs = base / "subs"
     subs.mkdir()
-    for name, code in (("s1-ref", "reference"), ("s2-matrix", "matrix-order"), ("s3-broken", "compile-error"),
-                       ("s4-normals", "normals-untransformed"), ("s5-ref", "reference")):
+    for name, code in (
+        ("s1-ref", "reference"),
+        ("s2-matrix", "matrix-order"),
+        ("s3-broken", "compile-error"),
+        ("s4-normals", "normals-untransformed"),
+        ("s5-ref", "reference"),
+    ):
         coursezip_bytes(subs / f"{name}.zip", shader(code, "vert"), shader(code, "frag"))
     out = base / "baseline"
     p = run_cli(str(subs), "--out", str(out), "--suite", str(suite), "--timeout", "60")
@@ -353,9 +422,13 @@ def small_batch(tmp_path_factory):
 def test_resume_after_kill(small_batch):
     subs, suite, base = small_batch["subs"], small_batch["suite"], small_batch["base"]
     out = base / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "harness", "grade", str(subs), "--out", str(out), "--suite",
-                             str(suite), "--no-reports"], cwd=ROOT, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "harness", "grade", str(subs), "--out", str(out), "--suite", str(suite), "--no-reports"],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 120
         done_before: dict[str, dict] = {}
@@ -403,8 +476,9 @@ def test_resume_of_complete_run_regrades_nothing(small_batch, tmp_path):
     p = run_cli(str(small_batch["subs"]), "--out", str(out), "--suite", str(small_batch["suite"]))
     again = rows(out)
     assert all(r["attempts"] == 2 for r in again.values())
-    assert {s: comparable(r["result"]) for s, r in again.items()} == \
-        {s: comparable(r["result"]) for s, r in before.items()}
+    assert {s: comparable(r["result"]) for s, r in again.items()} == {
+        s: comparable(r["result"]) for s, r in before.items()
+    }
 
 
 def test_include_folder_shipped_to_a_worker_without_it(tmp_path):
@@ -412,10 +486,12 @@ def test_include_folder_shipped_to_a_worker_without_it(tmp_path):
     (BatchOptions.task_options), and messages still name the folder the TA gave."""
     framework = tmp_path / "framework"
     framework.mkdir()
-    (framework / "lambert.glsl").write_text("const float PI = 3.14159265358979;\n"
-                                            "float lambert(vec3 n, vec3 l) { return max(dot(n, l), 0.0); }\n")
-    opts = BatchOptions(out_dir=tmp_path / "out", dask="tcp://unused:0", include_dirs=[str(framework)],
-                        reports=False).task_options(None)
+    (framework / "lambert.glsl").write_text(
+        "const float PI = 3.14159265358979;\nfloat lambert(vec3 n, vec3 l) { return max(dot(n, l), 0.0); }\n"
+    )
+    opts = BatchOptions(
+        out_dir=tmp_path / "out", dask="tcp://unused:0", include_dirs=[str(framework)], reports=False
+    ).task_options(None)
     given = opts["include_dirs"][0]
     shutil.rmtree(framework)  # as on the worker's machine
     frag = (SHADERS / "reference" / "task3.frag").read_text()
@@ -440,15 +516,19 @@ def test_include_folder_shipped_to_a_worker_without_it(tmp_path):
 
 def test_dask_local_cluster_same_results(small_batch, tmp_path):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         subs = find_submissions(small_batch["subs"])
-        outcomes = grade_batch(subs, BatchOptions(out_dir=tmp_path / "dask", dask=cluster.scheduler_address,
-                                                  suite=str(small_batch["suite"]), timeout=60))
+        outcomes = grade_batch(
+            subs,
+            BatchOptions(
+                out_dir=tmp_path / "dask", dask=cluster.scheduler_address, suite=str(small_batch["suite"]), timeout=60
+            ),
+        )
     baseline = rows(small_batch["baseline"])
     got = rows(tmp_path / "dask")
     assert [o.student for o in outcomes] == sorted(baseline)
-    assert {s: comparable(r["result"]) for s, r in got.items()} == \
-        {s: comparable(r["result"]) for s, r in baseline.items()}
+    assert {s: comparable(r["result"]) for s, r in got.items()} == {
+        s: comparable(r["result"]) for s, r in baseline.items()
+    }
     assert {s: r["hash"] for s, r in got.items()} == {s: r["hash"] for s, r in baseline.items()}
     assert (tmp_path / "dask" / "s1-ref" / "index.html").is_file()  # reports come back from the workers

@@ -1,11 +1,11 @@
 """End to end on llvmpipe: the reference and every correct variant pass with full marks;
 every planted mistake fails with its own diagnosis as the top one."""
+
 from __future__ import annotations
 
 import tomllib
 
 import pytest
-
 from helpers import SHADERS, pair
 
 VARIANTS = sorted(p for p in (SHADERS / "variants").iterdir() if p.is_dir())
@@ -97,14 +97,13 @@ def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suit
     analytic reference both use it, pyrender (its own camera, its own process) does not."""
     import dataclasses
 
-    from harness.scene import transforms
     from harness.judge.checker import Checker
+    from harness.scene import transforms
 
     monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
     good = transforms.perspective
     monkeypatch.setattr(transforms, "perspective", lambda fov, aspect, n, f: good(fov, 1 / aspect, n, f))
-    small = dataclasses.replace(suite, cases=[suite.case(c) for c in
-                                              ("landscape-320x240", *suite.calibration)])
+    small = dataclasses.replace(suite, cases=[suite.case(c) for c in ("landscape-320x240", *suite.calibration)])
     result = Checker(small, renderer).check(*pair(SHADERS / "reference"))
     assert result.status == "error" and not result.passed
     harness_errors = [e for e in result.errors if e.kind == "harness"]

@@ -1,4 +1,5 @@
 """`harness check` as a user runs it: exit codes, JSON, messages naming file and line."""
+
 from __future__ import annotations
 
 import json
@@ -7,15 +8,22 @@ import subprocess
 import sys
 
 import pytest
-
 from helpers import ROOT, SHADERS
+
+pytestmark = pytest.mark.slow
 
 REF = [str(SHADERS / "reference" / "task3.vert"), str(SHADERS / "reference" / "task3.frag")]
 
 
 def harness(*args, env=None, cwd=ROOT):
-    return subprocess.run([sys.executable, "-m", "harness", *args], capture_output=True, text=True,
-                          cwd=cwd, env={**os.environ, **(env or {})}, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "harness", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env={**os.environ, **(env or {})},
+        timeout=300,
+    )
 
 
 def test_reference_exits_0_with_json_document():
@@ -81,12 +89,15 @@ def test_mutant_exits_1_with_diagnosis_and_hint_in_text():
     assert "[light-directional]" in p.stdout and "hint:" in p.stdout and "Verdict: FAIL" in p.stdout
 
 
-@pytest.mark.parametrize("args, message", [
-    (["check", "no-such.vert", REF[1]], "no such file"),
-    (["check", *REF, "--suite", "missing.toml"], "scene file not found"),
-    (["check", *REF, "--frobnicate"], "unrecognized arguments"),
-    (["check", *REF, "--bindings", str(SHADERS / "reference" / "task3.frag")], "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["check", "no-such.vert", REF[1]], "no such file"),
+        (["check", *REF, "--suite", "missing.toml"], "scene file not found"),
+        (["check", *REF, "--frobnicate"], "unrecognized arguments"),
+        (["check", *REF, "--bindings", str(SHADERS / "reference" / "task3.frag")], "not valid TOML"),
+    ],
+)
 def test_usage_problems_exit_2(args, message, tmp_path):
     gs = tmp_path / "results.json"
     p = harness(*args, "--gradescope", str(gs)) if "--frobnicate" not in args else harness(*args)
@@ -99,8 +110,15 @@ def test_usage_problems_exit_2(args, message, tmp_path):
 
 def test_unreadable_scene_file_names_file_and_case(tmp_path):
     bad = tmp_path / "suite.toml"
-    bad.write_text((ROOT / "reference_scenes" / "task3.toml").read_text().replace(
-        'solid = "tetrahedron"\ninstance = [{ transform = [{ rotate_y = 20 }', 'solid = "sphere"\ninstance = [{ transform = [{ rotate_y = 20 }', 1))
+    bad.write_text(
+        (ROOT / "reference_scenes" / "task3.toml")
+        .read_text()
+        .replace(
+            'solid = "tetrahedron"\ninstance = [{ transform = [{ rotate_y = 20 }',
+            'solid = "sphere"\ninstance = [{ transform = [{ rotate_y = 20 }',
+            1,
+        )
+    )
     p = harness("check", *REF, "--suite", str(bad))
     assert p.returncode == 2
     assert "suite.toml" in p.stderr and "tetrahedron-basic" in p.stderr and "sphere" in p.stderr

@@ -1,5 +1,6 @@
 """The comparison's data: a reference is prepared explicitly (PreparedReference), once, by
 whoever keeps it, and nothing is kept on the RefImage itself. No GL: analytic references."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -109,8 +110,9 @@ def test_a_render_equal_to_the_reference_scores_zero(refs):
 
 def test_a_shifted_render_is_seen(refs):
     ref = refs["cube-basic"]
-    shifted = StudentImage(np.roll(ref.expected_colour(SCALE), 6, axis=1), np.roll(ref.depth, 6, axis=1),
-                           np.roll(ref.coverage, 6, axis=1))
+    shifted = StudentImage(
+        np.roll(ref.expected_colour(SCALE), 6, axis=1), np.roll(ref.depth, 6, axis=1), np.roll(ref.coverage, 6, axis=1)
+    )
     m = case_metrics(Comparison(shifted, PreparedReference(ref)), SCALE, 0.02)
     assert m["coverage_mismatch"] > 0.05 and m["shading_bad_fraction"] > 0.01
 

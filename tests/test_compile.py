@@ -1,4 +1,5 @@
 """Students' files as they come: CRLF, BOM, Latin-1, blank lines before #version, no #version."""
+
 from __future__ import annotations
 
 import pytest
@@ -11,26 +12,33 @@ VERT = "void main() {\n    gl_Position = vec4(0.0, 0.0, 0.0, 1.0);\n}\n"
 
 
 def build(renderer, vert_bytes: bytes, frag_bytes: bytes = FRAG.encode()):
-    return build_program(renderer.ctx, ShaderSource.from_bytes(vert_bytes, "s.vert"),
-                         ShaderSource.from_bytes(frag_bytes, "s.frag"))
+    return build_program(
+        renderer.ctx, ShaderSource.from_bytes(vert_bytes, "s.vert"), ShaderSource.from_bytes(frag_bytes, "s.frag")
+    )
 
 
-@pytest.mark.parametrize("data", [
-    b"\xef\xbb\xbf#version 330 core\r\n" + VERT.replace("\n", "\r\n").encode(),  # BOM + CRLF
-    b"\n\n// a comment first\n#version 330 core\n" + VERT.encode(),  # blank lines before #version
-    b"#version 330 core\n// K\xfcrzeste L\xf6sung\n" + VERT.encode(),  # Latin-1 comment
-    VERT.encode(),  # no #version at all
-])
+@pytest.mark.parametrize(
+    "data",
+    [
+        b"\xef\xbb\xbf#version 330 core\r\n" + VERT.replace("\n", "\r\n").encode(),  # BOM + CRLF
+        b"\n\n// a comment first\n#version 330 core\n" + VERT.encode(),  # blank lines before #version
+        b"#version 330 core\n// K\xfcrzeste L\xf6sung\n" + VERT.encode(),  # Latin-1 comment
+        VERT.encode(),  # no #version at all
+    ],
+)
 def test_accepts_what_students_hand_in(renderer, data):
     build(renderer, data).release()
 
 
-@pytest.mark.parametrize("prefix, line", [
-    ("#version 330 core\n", 3),
-    ("", 2),  # the harness adds #version and a #line directive
-    ("\n\n\n#version 330 core\n", 6),  # #version moved up, numbering kept
-    ("\xef\xbb\xbf#version 330 core\r\n", 3),
-])
+@pytest.mark.parametrize(
+    "prefix, line",
+    [
+        ("#version 330 core\n", 3),
+        ("", 2),  # the harness adds #version and a #line directive
+        ("\n\n\n#version 330 core\n", 6),  # #version moved up, numbering kept
+        ("\xef\xbb\xbf#version 330 core\r\n", 3),
+    ],
+)
 def test_errors_keep_the_students_line_numbers(renderer, prefix, line):
     text = prefix + "void main() {\n    gl_Position = vec4(0.0) +;\n}\n"
     with pytest.raises(BuildError) as e:

@@ -1,13 +1,13 @@
 """Finding the shader pair in a submission (no GL needed)."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-
-from harness.submission.discovery import (DiscoveryError, classify, discover, find_candidates, load_submission)
-
 from helpers import zip_bytes
+
+from harness.submission.discovery import DiscoveryError, classify, discover, find_candidates, load_submission
 
 VERT = """#version 330 core
 in vec3 position;
@@ -47,8 +47,9 @@ def test_by_extension(tmp_path):
     assert any("vertex shader: rtg/assets/shaders/task3/task3.vert" in n for n in notes)
 
 
-@pytest.mark.parametrize("vname,fname", [("s.vs", "s.fs"), ("s.vsh", "s.fsh"), ("a.glsl", "b.glsl"),
-                                         ("basic_v.shader", "basic_f.shader")])
+@pytest.mark.parametrize(
+    "vname,fname", [("s.vs", "s.fs"), ("s.vsh", "s.fsh"), ("a.glsl", "b.glsl"), ("basic_v.shader", "basic_f.shader")]
+)
 def test_other_names(tmp_path, vname, fname):
     write(tmp_path, {vname: VERT, fname: FRAG})
     v, f, _ = discover(tmp_path)
@@ -56,17 +57,27 @@ def test_other_names(tmp_path, vname, fname):
 
 
 def test_content_decides_generic_names(tmp_path):
-    write(tmp_path, {"shaders/one.glsl": FRAG, "shaders/two.glsl": VERT, "shaders/common.glsl": "float sq(float x){return x*x;}"})
+    write(
+        tmp_path,
+        {"shaders/one.glsl": FRAG, "shaders/two.glsl": VERT, "shaders/common.glsl": "float sq(float x){return x*x;}"},
+    )
     v, f, notes = discover(tmp_path)
     assert v.path == "shaders/two.glsl" and f.path == "shaders/one.glsl"
     assert any("content" in n for n in notes)
 
 
 def test_preference_task3_then_shortest(tmp_path):
-    write(tmp_path, {"rtg/assets/shaders/task2/task2.vert": VERT, "rtg/assets/shaders/task2/task2.frag": FRAG,
-                     "rtg/assets/shaders/task3/task3.vert": VERT, "rtg/assets/shaders/task3/task3.frag": FRAG,
-                     "rtg/assets/shaders/task3/old/backup_task3.vert": VERT,
-                     "rtg/assets/shaders/task3/old/backup_task3.frag": FRAG})
+    write(
+        tmp_path,
+        {
+            "rtg/assets/shaders/task2/task2.vert": VERT,
+            "rtg/assets/shaders/task2/task2.frag": FRAG,
+            "rtg/assets/shaders/task3/task3.vert": VERT,
+            "rtg/assets/shaders/task3/task3.frag": FRAG,
+            "rtg/assets/shaders/task3/old/backup_task3.vert": VERT,
+            "rtg/assets/shaders/task3/old/backup_task3.frag": FRAG,
+        },
+    )
     v, f, notes = discover(tmp_path)
     assert v.path == "rtg/assets/shaders/task3/task3.vert"
     assert f.path == "rtg/assets/shaders/task3/task3.frag"
@@ -100,10 +111,12 @@ def test_nothing_found(tmp_path):
 
 
 def test_raw_strings_in_cpp(tmp_path):
-    cpp = ('#include <cstdio>\n'
-           'static const char* vs = R"(\n' + VERT + ')";\n'
-           'static const char* fs = R"glsl(' + FRAG + ')glsl";\n'
-           'static const char* other = R"(not a shader)";\n')
+    cpp = (
+        "#include <cstdio>\n"
+        'static const char* vs = R"(\n' + VERT + ')";\n'
+        'static const char* fs = R"glsl(' + FRAG + ')glsl";\n'
+        'static const char* other = R"(not a shader)";\n'
+    )
     write(tmp_path, {"rtg/src/task3/main.cpp": cpp})
     v, f, notes = discover(tmp_path)
     assert v.path == f.path == "rtg/src/task3/main.cpp"
@@ -117,22 +130,26 @@ def test_raw_strings_in_cpp(tmp_path):
 
 def test_adjacent_string_literals_in_cpp(tmp_path):
     # LearnOpenGL style: one literal per line, "\0" at the end, comments and odd literals about
-    cpp = ('#include <cstdio>\n'
-           'char quote = \'"\';  // a "quoted" comment\n'
-           'const char *vertexShaderSource = "#version 330 core\\n"\n'
-           '    "in vec3 position;\\n"  // the vertex\n'
-           '    /* uniforms */ "uniform mat4 mvp;\\n"\n'
-           '    "void main()\\n"\n'
-           '    "{\\n"\n'
-           '    "\\tgl_Position = mvp * vec4(position, 1.0);\\n"\n'
-           '    "}\\0";\n'
-           'const char *fragmentShaderSource = "#version 330 core\\nout vec4 color;\\n"\n'
-           '    "void main() { color = vec4(1.0, 0.5, 0.2, 1.0); }\\n";\n'
-           'int main() { std::printf("%s \\"%s\\"\\n", vertexShaderSource, "void main() {}"); }\n')
+    cpp = (
+        "#include <cstdio>\n"
+        'char quote = \'"\';  // a "quoted" comment\n'
+        'const char *vertexShaderSource = "#version 330 core\\n"\n'
+        '    "in vec3 position;\\n"  // the vertex\n'
+        '    /* uniforms */ "uniform mat4 mvp;\\n"\n'
+        '    "void main()\\n"\n'
+        '    "{\\n"\n'
+        '    "\\tgl_Position = mvp * vec4(position, 1.0);\\n"\n'
+        '    "}\\0";\n'
+        'const char *fragmentShaderSource = "#version 330 core\\nout vec4 color;\\n"\n'
+        '    "void main() { color = vec4(1.0, 0.5, 0.2, 1.0); }\\n";\n'
+        'int main() { std::printf("%s \\"%s\\"\\n", vertexShaderSource, "void main() {}"); }\n'
+    )
     write(tmp_path, {"src/main.cpp": cpp})
     v, f, notes = discover(tmp_path)
-    assert v.text == ("#version 330 core\nin vec3 position;\nuniform mat4 mvp;\nvoid main()\n{\n"
-                      "\tgl_Position = mvp * vec4(position, 1.0);\n}")
+    assert v.text == (
+        "#version 330 core\nin vec3 position;\nuniform mat4 mvp;\nvoid main()\n{\n"
+        "\tgl_Position = mvp * vec4(position, 1.0);\n}"
+    )
     assert f.text.startswith("#version 330 core\nout vec4 color;\nvoid main()")
     lines = cpp.split("\n")
     for k, glsl in enumerate(v.text.split("\n"), 1):  # each line maps to the literal it starts in
@@ -179,8 +196,10 @@ def test_comment_markers(tmp_path):
 
 
 def test_ifdef_stage_macros(tmp_path):
-    text = ("#version 330 core\n#ifdef VERTEX\nin vec3 p;\nvoid main(){ gl_Position = vec4(p,1.0); }\n"
-            "#endif\n#ifdef FRAGMENT\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n#endif\n")
+    text = (
+        "#version 330 core\n#ifdef VERTEX\nin vec3 p;\nvoid main(){ gl_Position = vec4(p,1.0); }\n"
+        "#endif\n#ifdef FRAGMENT\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n#endif\n"
+    )
     write(tmp_path, {"uber.glsl": text})
     v, f, _ = discover(tmp_path)
     assert v.text.split("\n")[1] == "#define VERTEX 1"
@@ -189,13 +208,23 @@ def test_ifdef_stage_macros(tmp_path):
 
 
 def test_includes_inlined_with_line_map(tmp_path):
-    frag = ('#version 330 core\n#extension GL_GOOGLE_include_directive : require\n'
-            '#include "lib/light.glsl"\n#include <camera>\nout vec4 color;\n'
-            'void main() { color = vec4(lambert(), 1.0); }\n')
-    write(tmp_path / "sub", {"shaders/task3.vert": VERT, "shaders/task3.frag": frag,
-                             "shaders/lib/light.glsl": "// light\nvec3 lambert() { return vec3(1.0); }\n"})
-    inc = write(tmp_path / "framework", {"camera.glsl": "uniform vec3 camPos;\n#include \"detail.glsl\"\n",
-                                         "detail.glsl": "const float PI = 3.14159;\n"})
+    frag = (
+        "#version 330 core\n#extension GL_GOOGLE_include_directive : require\n"
+        '#include "lib/light.glsl"\n#include <camera>\nout vec4 color;\n'
+        "void main() { color = vec4(lambert(), 1.0); }\n"
+    )
+    write(
+        tmp_path / "sub",
+        {
+            "shaders/task3.vert": VERT,
+            "shaders/task3.frag": frag,
+            "shaders/lib/light.glsl": "// light\nvec3 lambert() { return vec3(1.0); }\n",
+        },
+    )
+    inc = write(
+        tmp_path / "framework",
+        {"camera.glsl": 'uniform vec3 camPos;\n#include "detail.glsl"\n', "detail.glsl": "const float PI = 3.14159;\n"},
+    )
     v, f, _ = discover(tmp_path / "sub", include_dirs=[inc])
     lines = f.text.split("\n")
     assert "#include" not in f.text
@@ -228,15 +257,22 @@ def test_include_cannot_escape(tmp_path):
 
 def test_include_cycle(tmp_path):
     frag = '#version 330 core\n#include "a.glsl"\nout vec4 c;\nvoid main(){ c = vec4(1.0); }\n'
-    write(tmp_path, {"task3.vert": VERT, "task3.frag": frag, "a.glsl": '#include "b.glsl"\n',
-                     "b.glsl": '#include "a.glsl"\n'})
+    write(
+        tmp_path,
+        {"task3.vert": VERT, "task3.frag": frag, "a.glsl": '#include "b.glsl"\n', "b.glsl": '#include "a.glsl"\n'},
+    )
     with pytest.raises(DiscoveryError, match="cycle"):
         discover(tmp_path)
 
 
 def test_crlf_latin1_bom(tmp_path):
-    write(tmp_path, {"task3.vert": b"\xef\xbb\xbf" + VERT.replace("\n", "\r\n").encode(),
-                     "task3.frag": ("// Schattierung f\xfcr Aufgabe 3\n" + FRAG).encode("latin-1")})
+    write(
+        tmp_path,
+        {
+            "task3.vert": b"\xef\xbb\xbf" + VERT.replace("\n", "\r\n").encode(),
+            "task3.frag": ("// Schattierung f\xfcr Aufgabe 3\n" + FRAG).encode("latin-1"),
+        },
+    )
     v, f, _ = discover(tmp_path)
     assert "\r" not in v.text and v.text.startswith("#version")
     assert "für" in f.text

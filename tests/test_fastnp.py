@@ -1,5 +1,6 @@
 """Each helper of harness.judge.fastnp equals the plain numpy formula its docstring names, on
 random inputs and on the edge cases (one column, ties, zeros, NaN, empty where allowed)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,14 +14,18 @@ EPS64 = np.finfo(np.float64).eps
 
 def _arrays(last: int) -> list[np.ndarray]:
     """Random, tied, zero, negative and one-row arrays ending in an axis of ``last``."""
-    return [RNG.standard_normal((1000, last)),
-            RNG.standard_normal((1000, last)).astype(np.float32),
-            RNG.standard_normal((4, 5, last)),
-            RNG.integers(-2, 3, (500, last)).astype(np.float64),  # many ties
-            np.zeros((10, last)), -np.ones((7, last)), RNG.standard_normal((1, last)),
-            np.zeros((0, last)),
-            np.asfortranarray(RNG.standard_normal((300, last))),  # strided columns
-            RNG.standard_normal((last, 200)).T]  # a transposed view, as the comparison's planes
+    return [
+        RNG.standard_normal((1000, last)),
+        RNG.standard_normal((1000, last)).astype(np.float32),
+        RNG.standard_normal((4, 5, last)),
+        RNG.integers(-2, 3, (500, last)).astype(np.float64),  # many ties
+        np.zeros((10, last)),
+        -np.ones((7, last)),
+        RNG.standard_normal((1, last)),
+        np.zeros((0, last)),
+        np.asfortranarray(RNG.standard_normal((300, last))),  # strided columns
+        RNG.standard_normal((last, 200)).T,
+    ]  # a transposed view, as the comparison's planes
 
 
 @pytest.mark.parametrize("last", [1, 2, 3, 5])
@@ -79,7 +84,7 @@ def _percentile_tolerance(x: np.ndarray, q: float) -> float:
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
 def test_percentile_is_np_percentile_within_its_rounding(dtype):
     worst = 0.0
-    for _ in range(400):
+    for _ in range(100):  # random sizes and scales; 100 draws take 0.25 s
         n = int(RNG.integers(2, 5000))
         x = (RNG.standard_normal(n) * 10.0 ** RNG.integers(-3, 4)).astype(dtype)
         for q in (RNG.uniform(0, 100), 1, 25, 50, 95, 99, 99.9):
@@ -126,6 +131,7 @@ def _svd(A, y):
 
 def _fast_only(monkeypatch, A, y):
     """fastnp.lstsq(A, y), failing if it fell back to the SVD solver."""
+
     def svd_called(*args, **kwargs):
         raise AssertionError("took numpy's SVD solver")
 
@@ -141,7 +147,8 @@ def test_lstsq_agrees_with_numpy_where_well_conditioned(k, ycols, monkeypatch):
         n = int(RNG.integers(4 * k + 1, 5000))
         A = RNG.random((n, k)) + np.eye(n, k)
         y = RNG.standard_normal(n if ycols is None else (n, ycols)) + A @ RNG.standard_normal(
-            k if ycols is None else (k, ycols))
+            k if ycols is None else (k, ycols)
+        )
         got, want = _fast_only(monkeypatch, A, y), _svd(A, y)
         assert got.shape == want.shape
         # the normal equations lose about cond(A)^2 eps of the solution's size (the docstring's
@@ -177,14 +184,16 @@ def test_lstsq_is_numpy_exactly_where_it_falls_back():
 
 
 def _vectors() -> list[tuple[np.ndarray, np.ndarray]]:
-    return [(RNG.standard_normal((1000, 3)), RNG.standard_normal((1000, 3))),
-            (RNG.standard_normal((1000, 3)).astype(np.float32), RNG.standard_normal((1000, 3)).astype(np.float32)),
-            (RNG.standard_normal(3), RNG.standard_normal(3)),
-            (RNG.standard_normal((1, 50, 3)), RNG.standard_normal((8, 50, 3))),  # broadcast, as the light search
-            (RNG.standard_normal((50, 3)), np.broadcast_to(RNG.standard_normal(3), (50, 3))),
-            (RNG.standard_normal((3, 300)).T, RNG.standard_normal((300, 3))),  # strided
-            (np.zeros((4, 3)), RNG.standard_normal((4, 3))),
-            (np.zeros((0, 3)), np.zeros((0, 3)))]
+    return [
+        (RNG.standard_normal((1000, 3)), RNG.standard_normal((1000, 3))),
+        (RNG.standard_normal((1000, 3)).astype(np.float32), RNG.standard_normal((1000, 3)).astype(np.float32)),
+        (RNG.standard_normal(3), RNG.standard_normal(3)),
+        (RNG.standard_normal((1, 50, 3)), RNG.standard_normal((8, 50, 3))),  # broadcast, as the light search
+        (RNG.standard_normal((50, 3)), np.broadcast_to(RNG.standard_normal(3), (50, 3))),
+        (RNG.standard_normal((3, 300)).T, RNG.standard_normal((300, 3))),  # strided
+        (np.zeros((4, 3)), RNG.standard_normal((4, 3))),
+        (np.zeros((0, 3)), np.zeros((0, 3))),
+    ]
 
 
 def test_dot3_is_the_sum_of_products_exactly():

@@ -1,5 +1,6 @@
 """JUnit XML (parsed strictly) and Gradescope results.json, from real results; and the one
 status policy (harness.status) as every output applies it."""
+
 from __future__ import annotations
 
 import io
@@ -35,9 +36,16 @@ def _cases_only(real):
 
 
 def _all_results(real):
-    return [("alice", real.unassessed()), ("bob", real.compile_error()), ("carol", real.failing()),
-            ("dave", rf.harness_error_result()), ("erin", rf.timeout_result(6)),
-            ("frank", rf.crashed_result()), ("gina", _cases_only(real)), (XSS, rf.xss_result(real.failing()))]
+    return [
+        ("alice", real.unassessed()),
+        ("bob", real.compile_error()),
+        ("carol", real.failing()),
+        ("dave", rf.harness_error_result()),
+        ("erin", rf.timeout_result(6)),
+        ("frank", rf.crashed_result()),
+        ("gina", _cases_only(real)),
+        (XSS, rf.xss_result(real.failing())),
+    ]
 
 
 def _outcome(tc: ET.Element) -> str:
@@ -102,7 +110,8 @@ def test_junit_structure_and_counts(tmp_path, real):
 
     gina = by["gina"].findall("testcase")
     assert [(tc.get("name"), _outcome(tc)) for tc in gina] == [
-        (c.id, "passed" if c.passed else "failure") for c in res["gina"].cases]
+        (c.id, "passed" if c.passed else "failure") for c in res["gina"].cases
+    ]
     # the injected strings survive as text, ANSI and NUL from the compiler log are gone
     raw = path.read_text(encoding="utf-8")
     assert "\x1b" not in raw and "\x00" not in raw
@@ -132,8 +141,9 @@ TEST = {"name", "score", "max_score", "status", "output", "tags", "visibility"}
 
 
 def _load(path):
-    doc = json.loads(path.read_text(encoding="utf-8"),
-                     parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}"))
+    doc = json.loads(
+        path.read_text(encoding="utf-8"), parse_constant=lambda c: pytest.fail(f"non-standard JSON constant {c}")
+    )
     assert TOP <= set(doc)
     assert isinstance(doc["tests"], list) and doc["tests"]
     for t in doc["tests"]:
@@ -214,11 +224,16 @@ def test_gradescope_survives_a_malformed_result(tmp_path, real):
 
 # ------------------------------------------------------------------------------ one policy
 
+
 def _per_status(real):
     """A result of each status: real where a check gives it, as harness.batch writes it otherwise."""
-    return {Status.PASSED: real.passing(), Status.FAILED: real.failing(),
-            Status.TIMEOUT: rf.timeout_result(6), Status.ERROR: rf.harness_error_result(),
-            Status.CRASHED: rf.crashed_result()}
+    return {
+        Status.PASSED: real.passing(),
+        Status.FAILED: real.failing(),
+        Status.TIMEOUT: rf.timeout_result(6),
+        Status.ERROR: rf.harness_error_result(),
+        Status.CRASHED: rf.crashed_result(),
+    }
 
 
 @pytest.mark.parametrize("status", list(Status))
@@ -240,8 +255,11 @@ def test_every_output_applies_the_status_policy(tmp_path, real, status):
 
     # the HTML report: the same label, in the colour of whose fault it is
     raw = write_submission_report(r, tmp_path / "report").read_text(encoding="utf-8")
-    css, label, score = re.search(r'<div class="verdict (\w+)" role="status"><div class="label">(.*?)</div>'
-                                  r'<div class="score">(.*?)</div>', raw).groups()
+    css, label, score = re.search(
+        r'<div class="verdict (\w+)" role="status"><div class="label">(.*?)</div>'
+        r'<div class="score">(.*?)</div>',
+        raw,
+    ).groups()
     assert label == policy.label
     assert css == ("error" if policy.harness_fault else "fail" if policy.junit else "pass")
     assert (score == "score not available") == policy.harness_fault

@@ -3,6 +3,7 @@
 Every import counts, function-level ones included: a stage imports only the stages below it,
 no modules import each other in a circle, and no module uses another module's private names.
 """
+
 from __future__ import annotations
 
 import ast
@@ -67,7 +68,7 @@ def imports_of(path: Path) -> list[tuple[str, str, int]]:
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
-                parent = package.split(".")[:len(package.split(".")) - node.level + 1]
+                parent = package.split(".")[: len(package.split(".")) - node.level + 1]
                 base = ".".join(parent + ([node.module] if node.module else []))
             for a in node.names:
                 sub = f"{base}.{a.name}"
@@ -102,7 +103,7 @@ def test_no_import_circle():
         state[m] = "open"
         for n in sorted(edges[m]):
             if state.get(n) == "open":
-                circles.append(" -> ".join(path[path.index(n):] + [n]))
+                circles.append(" -> ".join(path[path.index(n) :] + [n]))
             elif n not in state:
                 visit(n, path + [n])
         state[m] = "done"
@@ -129,8 +130,13 @@ def _private_uses(path: Path) -> list[str]:
                 if a.name in MODULES and a.asname:
                     aliases[a.asname] = a.name
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
-                and node.attr.startswith("_") and not node.attr.startswith("__")):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in aliases
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
             found.append(f"{path.name}:{node.lineno}: uses {aliases[node.value.id]}.{node.attr}")
     return found
 
@@ -142,6 +148,10 @@ def test_no_private_name_crosses_a_module(folder):
 
 
 def test_tests_share_helpers_through_fixtures_not_conftest_imports():
-    found = [f"{p.name}:{n.lineno}" for p in sorted(TESTS.glob("*.py")) for n in ast.walk(ast.parse(p.read_text()))
-             if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("conftest")]
+    found = [
+        f"{p.name}:{n.lineno}"
+        for p in sorted(TESTS.glob("*.py"))
+        for n in ast.walk(ast.parse(p.read_text()))
+        if isinstance(n, ast.ImportFrom) and (n.module or "").startswith("conftest")
+    ]
     assert not found, found

@@ -1,4 +1,5 @@
 """`harness scenes`, `harness reference` and `harness render`, through the real CLI entry."""
+
 from __future__ import annotations
 
 import json
@@ -8,10 +9,10 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
-from harness.reference import cache as refcache
-from harness.reference import exr
 from harness.cli import main
 from harness.judge.compare import dilate
+from harness.reference import cache as refcache
+from harness.reference import exr
 from harness.scene.suite import load_suite
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -47,15 +48,14 @@ def test_scenes_lists_every_case(capsys):
 def test_scenes_json_and_bad_suite(capsys, tmp_path):
     assert main(["scenes", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert rows[0] == {"id": "cube-basic", "solids": "cube", "viewport": "256x256",
-                       "purpose": SUITE.cases[0].purpose}
+    assert rows[0] == {"id": "cube-basic", "solids": "cube", "viewport": "256x256", "purpose": SUITE.cases[0].purpose}
     bad = tmp_path / "bad.toml"
     bad.write_text("[[case]\n")
     assert main(["scenes", "--suite", str(bad)]) == 2
     assert "not valid TOML" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("source", ["analytic", "pyrender"])
+@pytest.mark.parametrize("source", ["analytic", pytest.param("pyrender", marks=pytest.mark.pyrender)])
 def test_reference_exr(cache, tmp_path, source):
     out = tmp_path / "ref.exr"
     assert main(["reference", "--case", "landscape-320x240", "-o", str(out), "--source", source]) == 0
@@ -101,5 +101,7 @@ def test_render_compile_error_exits_1(cache, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "bad.frag:3" in err and "error" in err
     assert not (tmp_path / "x.png").exists()
-    assert main(["render", str(tmp_path / "none.vert"), str(bad), "--case", "cube-basic",
-                 "-o", str(tmp_path / "x.png")]) == 2
+    assert (
+        main(["render", str(tmp_path / "none.vert"), str(bad), "--case", "cube-basic", "-o", str(tmp_path / "x.png")])
+        == 2
+    )

@@ -10,6 +10,7 @@ Measured figures (40 renders of reference_scenes/task3.toml, Mesa llvmpipe, pyre
   shading, 3x3 fuzzy, interior    1.39e-3      offaxis-camera (a face-edge pixel)
   shading pointwise, smooth       4.2e-7       close-up-wide (24-bit fixed point: 6e-8)
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -29,6 +30,8 @@ from harness.reference import cache as refcache
 from harness.reference import exr
 from harness.reference.pyrender_child import camera_pose, window_depth
 from harness.scene.suite import load_suite
+
+pytestmark = pytest.mark.pyrender
 
 REPO = Path(__file__).resolve().parent.parent
 SUITE = load_suite()
@@ -120,6 +123,7 @@ def _half_depth_offset(orig):
         M = orig(fov, aspect, n, f)
         M[2, 3] /= 2  # the classic missing factor 2 of -2fn/(f-n)
         return M
+
     return p
 
 
@@ -130,21 +134,24 @@ def _transposed_rotation(orig):
         out = np.eye(4)
         out[:3, :3], out[:3, 3] = R, -R @ np.asarray(eye, dtype=np.float64)
         return out
+
     return v
 
 
-@pytest.mark.parametrize("attr, breaker, cid, failing", [
-    # measured: coverage 0.42, depth 0.039, shading 0.57
-    ("perspective", _swapped_aspect, "landscape-320x240", {"coverage", "depth", "shading"}),
-    ("perspective", _swapped_aspect, "portrait-240x320", {"coverage", "depth", "shading"}),
-    # measured: depth 0.18 with coverage and shading intact
-    ("perspective", _half_depth_offset, "cube-basic", {"depth"}),
-    # measured: coverage 1.0 (the object leaves the picture)
-    ("look_at", _transposed_rotation, "offaxis-camera", {"coverage"}),
-    ("look_at", _transposed_rotation, "seed-example", {"coverage"}),
-])
-def test_broken_harness_matrix_makes_references_disagree(monkeypatch, refs, attr, breaker, cid,
-                                                         failing):
+@pytest.mark.parametrize(
+    "attr, breaker, cid, failing",
+    [
+        # measured: coverage 0.42, depth 0.039, shading 0.57
+        ("perspective", _swapped_aspect, "landscape-320x240", {"coverage", "depth", "shading"}),
+        ("perspective", _swapped_aspect, "portrait-240x320", {"coverage", "depth", "shading"}),
+        # measured: depth 0.18 with coverage and shading intact
+        ("perspective", _half_depth_offset, "cube-basic", {"depth"}),
+        # measured: coverage 1.0 (the object leaves the picture)
+        ("look_at", _transposed_rotation, "offaxis-camera", {"coverage"}),
+        ("look_at", _transposed_rotation, "seed-example", {"coverage"}),
+    ],
+)
+def test_broken_harness_matrix_makes_references_disagree(monkeypatch, refs, attr, breaker, cid, failing):
     _, p = refs
     monkeypatch.setattr(tf, attr, breaker(getattr(tf, attr)))
     broken = analytic.render_analytic(SUITE.case(cid))  # the analytic reference uses the matrices
@@ -158,8 +165,9 @@ def test_broken_harness_matrix_makes_references_disagree(monkeypatch, refs, attr
 def test_broken_normal_matrix_shows_in_shading(monkeypatch, refs):
     _, p = refs
     monkeypatch.setattr(analytic, "normal_matrix", lambda M: np.asarray(M)[:3, :3])  # M, not M^-T
-    m = crosscheck.compare_references(analytic.render_analytic(SUITE.case("nonuniform-scale-cube")),
-                                      p["nonuniform-scale-cube"])
+    m = crosscheck.compare_references(
+        analytic.render_analytic(SUITE.case("nonuniform-scale-cube")), p["nonuniform-scale-cube"]
+    )
     assert m["shading"] > 0.1 and m["coverage"] == 0  # measured 0.44
     assert [x for x in crosscheck.references_agree(m, SUITE.thresholds) if " shading " in x]
 
@@ -168,8 +176,9 @@ def test_references_agree_accepts_plain_floats_and_reports_nan():
     ok = {"coverage": 0.0, "depth": 1e-7, "shading": 1e-3}
     assert crosscheck.references_agree(ok, {"coverage": 0.002, "depth": 1e-5, "shading": 0.01}) == []
     bad = dict(ok, depth=float("nan"))
-    assert len(crosscheck.references_agree(bad, {"xref_coverage": 0.002, "xref_depth": 1e-5,
-                                                 "xref_shading": 0.01})) == 1
+    assert (
+        len(crosscheck.references_agree(bad, {"xref_coverage": 0.002, "xref_depth": 1e-5, "xref_shading": 0.01})) == 1
+    )
     with pytest.raises(KeyError):
         crosscheck.references_agree(ok, {"coverage": 1.0})
 
@@ -191,10 +200,10 @@ def test_warm_path_does_not_import_pyrender(refs, cache):
         "import sys; from harness.scene.suite import load_suite; from harness.reference import cache as refcache\n"
         "s = load_suite()\n"
         "for src in ('analytic', 'pyrender'): refcache.get_references(s.cases, src)\n"
-        "print(refcache.total_rendered(), 'pyrender' in sys.modules)\n")
+        "print(refcache.total_rendered(), 'pyrender' in sys.modules)\n"
+    )
     env = dict(os.environ, HARNESS_CACHE_DIR=str(cache), PYTHONPATH=str(REPO))
-    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=REPO, capture_output=True,
-                         text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=REPO, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["0", "False"]
 
@@ -202,8 +211,9 @@ def test_warm_path_does_not_import_pyrender(refs, cache):
 CHEAP = [SUITE.case("small-192x144"), SUITE.case("pulse@0"), SUITE.case("rotate-x")]
 
 
-@pytest.mark.parametrize("damage", ["truncate-half", "truncate-1-byte", "flip-bytes", "empty",
-                                    "not-exr", "wrong-values"])
+@pytest.mark.parametrize(
+    "damage", ["truncate-half", "truncate-1-byte", "flip-bytes", "empty", "not-exr", "wrong-values"]
+)
 def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
     good = refcache.get_references(CHEAP, "analytic", tmp_path)
     victim = refcache.cache_path(CHEAP[1], "analytic", tmp_path)
@@ -214,7 +224,7 @@ def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
     elif damage == "truncate-1-byte":
         victim.write_bytes(data[:-1])
     elif damage == "flip-bytes":
-        victim.write_bytes(data[:mid] + bytes(b ^ 0xFF for b in data[mid:mid + 500]) + data[mid + 500:])
+        victim.write_bytes(data[:mid] + bytes(b ^ 0xFF for b in data[mid : mid + 500]) + data[mid + 500 :])
     elif damage == "empty":
         victim.write_bytes(b"")
     elif damage == "not-exr":
@@ -236,6 +246,7 @@ def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
 def _no_exr_decoding(monkeypatch):
     def refuse(path):
         raise AssertionError(f"decoded {path}: the pack should have served it")
+
     monkeypatch.setattr(refcache, "read_reference_exr", refuse)
 
 
@@ -253,7 +264,7 @@ def test_suite_pack_serves_a_warm_read_and_follows_its_exrs(tmp_path, monkeypatc
     # an EXR damaged in place, same size: the pack no longer matches, the EXR is recomputed
     victim = refcache.cache_path(CHEAP[1], "analytic", tmp_path)
     data = bytearray(victim.read_bytes())
-    data[len(data) // 2:len(data) // 2 + 200] = bytes(200)
+    data[len(data) // 2 : len(data) // 2 + 200] = bytes(200)
     victim.write_bytes(bytes(data))
     before = refcache.total_rendered()
     again = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
@@ -302,8 +313,12 @@ def test_header_metadata_and_source_separation(refs, cache):
     case = SUITE.case("seed-example")
     for source in ("analytic", "pyrender"):
         ref, meta = exr.read_reference_exr(refcache.cache_path(case, source, cache))
-        assert meta == {"harness:version": harness.__version__, "harness:source": source,
-                        "harness:case_id": case.id, "harness:case_hash": case.content_hash()}
+        assert meta == {
+            "harness:version": harness.__version__,
+            "harness:source": source,
+            "harness:case_id": case.id,
+            "harness:case_hash": case.content_hash(),
+        }
         assert ref.shade.dtype == np.float32 and ref.shade.shape == (case.height, case.width)
 
 
@@ -334,7 +349,8 @@ def test_disagreements_lists_only_bad_cases(refs):
     assert crosscheck.disagreements(a, p, SUITE.thresholds) == {}
     shifted = dict(a)
     r = a["cube-basic"]
-    shifted["cube-basic"] = dataclasses.replace(r, coverage=np.roll(r.coverage, 3, axis=1),
-                                                shade=np.roll(r.shade, 3, axis=1))
+    shifted["cube-basic"] = dataclasses.replace(
+        r, coverage=np.roll(r.coverage, 3, axis=1), shade=np.roll(r.shade, 3, axis=1)
+    )
     bad = crosscheck.disagreements(shifted, p, SUITE.thresholds)
     assert list(bad) == ["cube-basic"] and any(" coverage " in x for x in bad["cube-basic"])

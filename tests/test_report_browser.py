@@ -4,6 +4,7 @@ Chromium is required, not optional: without it these tests FAIL and say how to i
 (``.ci/run`` installs it). Playwright drives the system Chromium; ``playwright install`` is never
 needed.
 """
+
 from __future__ import annotations
 
 import os
@@ -17,19 +18,33 @@ from report_fixtures import XSS
 from harness.report.class_index import IndexEntry, write_class_index
 from harness.report.html import write_submission_report
 
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run",
-                 "--disable-dev-shm-usage"]
-INSTALL = ("Chromium is needed for the report browser tests. Install it with "
-           "`apt-get update && apt-get install -y --no-install-recommends chromium` "
-           "(Debian/Ubuntu, as root; .ci/run does this), or set CHROMIUM=/path/to/chromium. "
-           "The Python package `playwright` must be installed too (pip install -e '.[test]'); "
-           "`playwright install` is not needed.")
+pytestmark = pytest.mark.browser
+
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-dev-shm-usage",
+]
+INSTALL = (
+    "Chromium is needed for the report browser tests. Install it with "
+    "`apt-get update && apt-get install -y --no-install-recommends chromium` "
+    "(Debian/Ubuntu, as root; .ci/run does this), or set CHROMIUM=/path/to/chromium. "
+    "The Python package `playwright` must be installed too (pip install -e '.[test]'); "
+    "`playwright install` is not needed."
+)
 
 
 def _chromium_path() -> str | None:
-    for c in (os.environ.get("CHROMIUM"), "/usr/bin/chromium", shutil.which("chromium"),
-              shutil.which("chromium-browser")):
+    for c in (
+        os.environ.get("CHROMIUM"),
+        "/usr/bin/chromium",
+        shutil.which("chromium"),
+        shutil.which("chromium-browser"),
+    ):
         if c and os.path.isfile(c) and os.access(c, os.X_OK):
             return c
     return None
@@ -53,8 +68,13 @@ def _browser(tmp_path_factory):
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_playwright() as p:
         ctx = p.chromium.launch_persistent_context(
-            str(profile), executable_path=exe, headless=True, args=CHROMIUM_ARGS,
-            viewport={"width": 1200, "height": 900}, offline=True)
+            str(profile),
+            executable_path=exe,
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1200, "height": 900},
+            offline=True,
+        )
         try:
             yield ctx
         finally:
@@ -74,13 +94,16 @@ class Watched:
     def __init__(self, ctx):
         self.page = ctx.new_page()
         self.problems: list[str] = []
-        self.page.on("console", lambda m: self.problems.append(f"console.{m.type}: {m.text}")
-                     if m.type in ("error", "warning") else None)
+        self.page.on(
+            "console",
+            lambda m: self.problems.append(f"console.{m.type}: {m.text}") if m.type in ("error", "warning") else None,
+        )
         self.page.on("pageerror", lambda e: self.problems.append(f"pageerror: {e}"))
         self.page.on("requestfailed", lambda r: self.problems.append(f"requestfailed: {r.url}"))
         self.remote: list[str] = []
-        self.page.on("request", lambda r: self.remote.append(r.url)
-                     if not r.url.startswith(("file:", "data:")) else None)
+        self.page.on(
+            "request", lambda r: self.remote.append(r.url) if not r.url.startswith(("file:", "data:")) else None
+        )
 
     def open(self, path: Path):
         self.page.goto(path.resolve().as_uri())
@@ -127,8 +150,11 @@ def test_failed_report_in_chromium(_browser, tmp_path, real, suite):
 def test_compile_error_and_harness_error_reports_render(_browser, tmp_path, real):
     browser = need(_browser)
     w = Watched(browser)
-    for name, r, src in [("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
-                         ("dave", rf.harness_error_result(), None), ("alice", real.passing(), None)]:
+    for name, r, src in [
+        ("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
+        ("dave", rf.harness_error_result(), None),
+        ("alice", real.passing(), None),
+    ]:
         page = w.open(write_submission_report(r, tmp_path / name, sources=src))
         assert _all_images_loaded(page) == []
         if name == "bob":
@@ -148,8 +174,9 @@ def test_injection_does_not_execute(_browser, tmp_path, real):
     r = rf.xss_result(real.failing())
     sub = tmp_path / "evil"
     index = write_submission_report(r, sub, sources=rf.xss_sources())
-    cls = write_class_index([IndexEntry(XSS, r, "evil/index.html"),
-                             IndexEntry("bob", real.compile_error(), None)], tmp_path)
+    cls = write_class_index(
+        [IndexEntry(XSS, r, "evil/index.html"), IndexEntry("bob", real.compile_error(), None)], tmp_path
+    )
     w = Watched(browser)
     for path in (index, cls):
         page = w.open(path)
@@ -172,8 +199,12 @@ def test_injection_does_not_execute(_browser, tmp_path, real):
 def test_class_index_sorts_on_header_click(_browser, tmp_path, real):
     browser = need(_browser)
     entries = []
-    for name, r in [("mallory", real.failing()), ("alice", real.passing()),
-                    ("dave", rf.harness_error_result()), ("bob", real.compile_error())]:
+    for name, r in [
+        ("mallory", real.failing()),
+        ("alice", real.passing()),
+        ("dave", rf.harness_error_result()),
+        ("bob", real.compile_error()),
+    ]:
         write_submission_report(r, tmp_path / name)
         entries.append(IndexEntry(name, r, f"{name}/index.html"))
     w = Watched(browser)

@@ -2,6 +2,7 @@
 
 The results are real: the session's checker checks shader pairs under shaders/ (see
 report_fixtures); time-outs, crashes and harness errors are built as harness.batch builds them."""
+
 from __future__ import annotations
 
 import re
@@ -83,8 +84,9 @@ def assert_safe(page: Page, raw: str):
         for k, v in attrs.items():
             assert not k.lower().startswith("on"), (tag, k, v)
             if k in ("src", "href") and v:
-                assert not re.match(r"^\s*(javascript|https?|data|//)", v, re.IGNORECASE) or \
-                    (k == "src" and v.startswith("data:image/")), (tag, k, v)
+                assert not re.match(r"^\s*(javascript|https?|data|//)", v, re.IGNORECASE) or (
+                    k == "src" and v.startswith("data:image/")
+                ), (tag, k, v)
     metas = [m for m in page.all("meta") if (m.get("http-equiv") or "").lower() == "content-security-policy"]
     assert len(metas) == 1
     csp = metas[0]["content"]
@@ -94,6 +96,7 @@ def assert_safe(page: Page, raw: str):
 
 
 # ------------------------------------------------------------------------------ imaging
+
 
 def test_exr_round_trip_is_exact_and_png_is_clamped(tmp_path):
     img, _ = sphere(64, 48, gain=3.0)  # values above 1
@@ -136,6 +139,7 @@ def test_heatmap_black_where_equal_and_bright_where_different():
 
 # ------------------------------------------------------------------------------ submission report
 
+
 def _images_ok(out: Path, page: Page):
     srcs = [a["src"] for a in page.all("img")]
     assert srcs
@@ -153,8 +157,12 @@ def _articles(raw: str) -> list[str]:
 
 def _metric_rows(article: str) -> list[tuple[bool, str, str]]:
     """(marked bad, metric, value) for each row of a case's metrics table."""
-    return [(cls is not None and "bad" in cls, name, value) for cls, name, value in re.findall(
-        r'<tr(?: class="([^"]*)")?><td class="mono">([^<]*)</td><td class="num">([^<]*)</td></tr>', article)]
+    return [
+        (cls is not None and "bad" in cls, name, value)
+        for cls, name, value in re.findall(
+            r'<tr(?: class="([^"]*)")?><td class="mono">([^<]*)</td><td class="num">([^<]*)</td></tr>', article
+        )
+    ]
 
 
 def test_passing_report(tmp_path, real):
@@ -200,7 +208,7 @@ def test_failed_report_puts_failing_case_first_and_explains(tmp_path, real):
     articles = page.all("article")
     assert [a["data-passed"] for a in articles] == ["false"] * len(failing) + ["true"] * len(passing)
     anchors = {c.id: f"case-{i}" for i, c in enumerate(r.cases)}
-    assert [a["id"] for a in articles[:len(failing)]] == [anchors[c] for c in failing]
+    assert [a["id"] for a in articles[: len(failing)]] == [anchors[c] for c in failing]
     first = next(c for c in r.cases if c.id == failing[0])
     article = _articles(index.read_text(encoding="utf-8"))[0]
     assert article.index(f"<h3>{first.id}</h3>") < article.index(first.purpose)  # heading, then purpose
@@ -248,8 +256,11 @@ def test_compile_error_shown_under_its_source_line(tmp_path, real):
     raw = index.read_text(encoding="utf-8")
     parse(index)
     # line 20 of the fragment shader is highlighted, the compiler's message right under it
-    m = re.search(r'<tr class="hit"><td class="ln">20</td><td>(.*?)</td></tr>'
-                  r'<tr class="note"><td class="ln">▲</td><td>(.*?)</td></tr>', raw)
+    m = re.search(
+        r'<tr class="hit"><td class="ln">20</td><td>(.*?)</td></tr>'
+        r'<tr class="note"><td class="ln">▲</td><td>(.*?)</td></tr>',
+        raw,
+    )
     assert m, raw
     assert "vec3 f_r = diffuseColor / PI;" in m.group(1)
     assert "syntax error" in m.group(2)
@@ -265,8 +276,9 @@ def test_compile_error_reads_sources_from_result_paths(tmp_path, real):
     assert '<tr class="hit"><td class="ln">20</td>' in index.read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize("make,label", [(rf.harness_error_result, "HARNESS ERROR"),
-                                        (rf.crashed_result, "GRADER CRASHED")])
+@pytest.mark.parametrize(
+    "make,label", [(rf.harness_error_result, "HARNESS ERROR"), (rf.crashed_result, "GRADER CRASHED")]
+)
 def test_harness_problems_are_never_the_students_fault(tmp_path, make, label):
     r = make()
     index = write_submission_report(r, tmp_path / "dave")
@@ -328,8 +340,7 @@ def test_forty_case_report_stays_small(tmp_path, real):
 
 
 def test_everything_from_the_submission_is_escaped(tmp_path, real):
-    index = write_submission_report(rf.xss_result(real.failing()), tmp_path / "evil",
-                                    sources=rf.xss_sources())
+    index = write_submission_report(rf.xss_result(real.failing()), tmp_path / "evil", sources=rf.xss_sources())
     raw = index.read_text(encoding="utf-8")
     page = parse(index)
     assert_safe(page, raw)
@@ -340,11 +351,15 @@ def test_everything_from_the_submission_is_escaped(tmp_path, real):
 
 # ------------------------------------------------------------------------------ class index
 
+
 def _entries(tmp_path: Path, real) -> list[IndexEntry]:
-    made = [("alice", real.passing(), None),
-            ("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
-            ("carol", real.failing(), None), ("dave", rf.harness_error_result(), None),
-            ("erin", rf.timeout_result(), None)]
+    made = [
+        ("alice", real.passing(), None),
+        ("bob", real.compile_error(), rf.shown_sources(rf.COMPILE_ERROR)),
+        ("carol", real.failing(), None),
+        ("dave", rf.harness_error_result(), None),
+        ("erin", rf.timeout_result(), None),
+    ]
     out = []
     for name, r, src in made:
         write_submission_report(r, tmp_path / name, sources=src)
@@ -362,8 +377,7 @@ def test_class_index(tmp_path, real):
     rows = raw.split("<tbody>")[-1]
     assert rows.count("<tr") == len(entries)
     hrefs = [a["href"] for a in page.all("a")]
-    assert hrefs == ["alice/index.html", "bob/index.html", "carol/index.html", "dave/index.html",
-                     "erin/index.html"]
+    assert hrefs == ["alice/index.html", "bob/index.html", "carol/index.html", "dave/index.html", "erin/index.html"]
     for h in hrefs:
         assert (tmp_path / h).is_file()
     for img in page.all("img"):
@@ -376,8 +390,13 @@ def test_class_index(tmp_path, real):
     assert HARNESS_PROBLEM in text
     assert "within the time limit of 6 s" in text  # erin's time-out, her own failure
     stats = {label: n for n, label in re.findall(r'<div class="n">([^<]*)</div><div class="l">([^<]*)</div>', raw)}
-    assert stats == {"submissions": "6", "passed": "1", "failed": "4", "harness errors": "1",
-                     "median score": "80%"}  # the time-out counts as failed
+    assert stats == {
+        "submissions": "6",
+        "passed": "1",
+        "failed": "4",
+        "harness errors": "1",
+        "median score": "80%",
+    }  # the time-out counts as failed
     # per-check failure rates over the graded submissions with checks: the normals check fails
     # for bob (did not compile), carol and the XSS submission, and passes for alice
     normals = next(c for c in entries[0].result.checks if c.id == "normals")

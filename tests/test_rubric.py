@@ -1,6 +1,7 @@
 """The rubric and the diagnosis catalogue agree with each other, the suite and the planted
 mistakes; a broken rubric stops `harness check` and `harness grade` with exit 2 before any
 render, with a message naming the file, the check and the key."""
+
 from __future__ import annotations
 
 import shutil
@@ -33,8 +34,11 @@ def catalogue():
 
 
 def mutant_codes() -> dict[str, str]:
-    return {p.name: tomllib.loads((p / "meta.toml").read_text())["code"]
-            for p in sorted((SHADERS / "mutants").iterdir()) if (p / "meta.toml").is_file()}
+    return {
+        p.name: tomllib.loads((p / "meta.toml").read_text())["code"]
+        for p in sorted((SHADERS / "mutants").iterdir())
+        if (p / "meta.toml").is_file()
+    }
 
 
 # ---------------------------------------------------------------------- consistency
@@ -108,8 +112,7 @@ def test_rubric_is_read_once_per_version_of_the_file(tmp_path):
     suite = write_suite(tmp_path, RUBRIC.read_text())
     first = load_rubric(load_suite(suite))
     assert load_rubric(load_suite(suite)) is first
-    (tmp_path / "rubric.toml").write_text(RUBRIC.read_text().replace('title = "Point light',
-                                                                     'title = "A point light'))
+    (tmp_path / "rubric.toml").write_text(RUBRIC.read_text().replace('title = "Point light', 'title = "A point light'))
     again = load_rubric(load_suite(suite))
     assert again is not first and again.checks[4].title.startswith("A point light")
 
@@ -144,55 +147,87 @@ def _edit(old: str, new: str, count: int = 1):
     def edit(text: str) -> str:
         assert old in text, old
         return text.replace(old, new, count)
+
     return edit
 
 
 # name -> (edit of the shipped rubric text, or None for no rubric file; what the message must say)
 BROKEN = {
-    "missing-key": (_edit('points = 4\n', ''), ["[[check]] #3 (id 'normals')", "missing key 'points'"]),
-    "missing-id": (_edit('id = "normals"\n', ''), ["[[check]] #3", "missing key 'id'"]),
-    "wrong-type": (_edit('points = 4\n', 'points = "four"\n'),
-                   ["(id 'normals')", "key 'points' must be a number", "'four'"]),
-    "wrong-type-list": (_edit('codes = ["brightness-scale"]', 'codes = "brightness-scale"'),
-                        ["(id 'radiometry')", "key 'codes' must be an array"]),
-    "unknown-family": (_edit('family = "normals"', 'family = "lighting"'),
-                       ["(id 'normals')", "key 'family'", "'lighting'", "geometry"]),
+    "missing-key": (_edit("points = 4\n", ""), ["[[check]] #3 (id 'normals')", "missing key 'points'"]),
+    "missing-id": (_edit('id = "normals"\n', ""), ["[[check]] #3", "missing key 'id'"]),
+    "wrong-type": (
+        _edit("points = 4\n", 'points = "four"\n'),
+        ["(id 'normals')", "key 'points' must be a number", "'four'"],
+    ),
+    "wrong-type-list": (
+        _edit('codes = ["brightness-scale"]', 'codes = "brightness-scale"'),
+        ["(id 'radiometry')", "key 'codes' must be an array"],
+    ),
+    "unknown-family": (
+        _edit('family = "normals"', 'family = "lighting"'),
+        ["(id 'normals')", "key 'family'", "'lighting'", "geometry"],
+    ),
     "unknown-case": (_edit('"rotate-x"', '"rotate-q"'), ["(id 'normals')", "key 'cases'", "'rotate-q'"]),
-    "unknown-diagnosis-case": (_edit('"camera-behind", "close-up-wide",\n  "close-up-tetrahedron"',
-                                     '"camera-behind", "close-up-wide",\n  "close-up-tetrahedra"'),
-                               ["[rubric]", "key 'diagnosis_cases'", "'close-up-tetrahedra'"]),
-    "unknown-metric": (_edit('metrics = ["shading_bad_fraction"]\ncodes = ["per-vertex"',
-                             'metrics = ["shading_bad_fractoin"]\ncodes = ["per-vertex"'),
-                       ["(id 'lambert')", "key 'metrics'", "'shading_bad_fractoin'", "shading_bad_fraction"]),
-    "unknown-key": (_edit('metrics = ["shading_bad_fraction"]\ncodes = ["per-vertex"',
-                          'metric = ["shading_bad_fraction"]\ncodes = ["per-vertex"'),
-                    ["(id 'lambert')", "unknown key 'metric'"]),
-    "points-do-not-add-up": (_edit('points = 1\nfamily = "radiometry"', 'points = 2\nfamily = "radiometry"'),
-                             ["add up to 21", "key 'total'", "20"]),
-    "code-without-catalogue-entry": (_edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "too-dark"]'),
-                                     ["(id 'radiometry')", "key 'codes'", "'too-dark'", "diagnoses.toml"]),
-    "code-in-two-checks": (_edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "gamma"]'),
-                           ["(id 'radiometry')", "key 'codes'", "'gamma'", "'lambert'"]),
-    "gate-outside-build": (_edit('family = "build"\ngate = true', 'family = "geometry"\ngate = true'),
-                           ["(id 'builds')", "key 'gate'"]),
+    "unknown-diagnosis-case": (
+        _edit(
+            '"camera-behind", "close-up-wide",\n  "close-up-tetrahedron"',
+            '"camera-behind", "close-up-wide",\n  "close-up-tetrahedra"',
+        ),
+        ["[rubric]", "key 'diagnosis_cases'", "'close-up-tetrahedra'"],
+    ),
+    "unknown-metric": (
+        _edit(
+            'metrics = ["shading_bad_fraction"]\ncodes = ["per-vertex"',
+            'metrics = ["shading_bad_fractoin"]\ncodes = ["per-vertex"',
+        ),
+        ["(id 'lambert')", "key 'metrics'", "'shading_bad_fractoin'", "shading_bad_fraction"],
+    ),
+    "unknown-key": (
+        _edit(
+            'metrics = ["shading_bad_fraction"]\ncodes = ["per-vertex"',
+            'metric = ["shading_bad_fraction"]\ncodes = ["per-vertex"',
+        ),
+        ["(id 'lambert')", "unknown key 'metric'"],
+    ),
+    "points-do-not-add-up": (
+        _edit('points = 1\nfamily = "radiometry"', 'points = 2\nfamily = "radiometry"'),
+        ["add up to 21", "key 'total'", "20"],
+    ),
+    "code-without-catalogue-entry": (
+        _edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "too-dark"]'),
+        ["(id 'radiometry')", "key 'codes'", "'too-dark'", "diagnoses.toml"],
+    ),
+    "code-in-two-checks": (
+        _edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "gamma"]'),
+        ["(id 'radiometry')", "key 'codes'", "'gamma'", "'lambert'"],
+    ),
+    "gate-outside-build": (
+        _edit('family = "build"\ngate = true', 'family = "geometry"\ngate = true'),
+        ["(id 'builds')", "key 'gate'"],
+    ),
     "invalid-toml": (lambda text: text + "\n[[check]\n", ["not valid TOML"]),
     "missing-file": (None, ["rubric.toml", "not found", "task3.toml"]),
 }
 
 
 def harness(*args):
-    return subprocess.run([sys.executable, "-m", "harness", *args], check=False,
-                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "harness", *args], check=False, capture_output=True, text=True, cwd=ROOT, timeout=120
+    )
 
 
 @pytest.mark.parametrize("kind", BROKEN, ids=list(BROKEN))
-def test_a_broken_rubric_exits_2_naming_file_check_and_key(tmp_path, kind):
+def test_a_broken_rubric_exits_2_naming_file_check_and_key(tmp_path, capsys, kind):
+    """In process (the command line's own main), to spare an interpreter start per kind; the
+    next test runs the real command."""
+    from harness.cli import main
+
     edit, wanted = BROKEN[kind]
     suite = write_suite(tmp_path, None if edit is None else edit(RUBRIC.read_text()))
-    p = harness("check", *REF, "--suite", str(suite))
-    assert p.returncode == 2, (p.returncode, p.stdout, p.stderr)
-    assert "Traceback" not in p.stderr and p.stdout == ""
-    message = p.stderr
+    rc = main(["check", *REF, "--suite", str(suite)])
+    out, message = capsys.readouterr()
+    assert rc == 2, (rc, out, message)
+    assert "Traceback" not in message and out == ""
     assert message.startswith("harness check: ") and str(tmp_path / "rubric.toml") in message, message
     for w in wanted:
         assert w in message, (w, message)
@@ -200,7 +235,7 @@ def test_a_broken_rubric_exits_2_naming_file_check_and_key(tmp_path, kind):
 
 def test_a_rubric_the_suite_names_is_the_one_read(tmp_path):
     suite = write_suite(tmp_path, None, 'rubric = "marks.toml"')
-    (tmp_path / "marks.toml").write_text(RUBRIC.read_text().replace('points = 6\n', 'points = "six"\n'))
+    (tmp_path / "marks.toml").write_text(RUBRIC.read_text().replace("points = 6\n", 'points = "six"\n'))
     p = harness("check", *REF, "--suite", str(suite))
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert str(tmp_path / "marks.toml") in p.stderr and "(id 'transform')" in p.stderr

@@ -1,4 +1,5 @@
 """The batch store: rows survive a kill, and --resume reuses exactly what the status policy keeps."""
+
 from __future__ import annotations
 
 import pytest
@@ -26,8 +27,9 @@ def test_resume_reuses_a_row_unless_its_status_is_regraded(tmp_path, status):
 def test_a_changed_key_is_always_regraded(tmp_path):
     store = Store(tmp_path)
     try:
-        store.put("bob", "bob.zip", *KEY, {"status": "passed", "passed": True, "score": 20.0, "max_score": 20.0},
-                  [], {}, None)
+        store.put(
+            "bob", "bob.zip", *KEY, {"status": "passed", "passed": True, "score": 20.0, "max_score": 20.0}, [], {}, None
+        )
         assert store.is_current("bob", *KEY) is not None
         for i in range(len(KEY)):
             changed = list(KEY)

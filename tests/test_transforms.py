@@ -54,14 +54,17 @@ def test_normal_matrix_is_inverse_transpose():
     assert (M[:3, :3] @ n) @ (M[:3, :3] @ t) != pytest.approx(0, abs=1e-3)  # M itself would not
 
 
-@pytest.mark.parametrize("call", [
-    lambda: tf.look_at([0, 5, 0], [0, 0, 0], [0, 1, 0]),  # up collinear with view direction
-    lambda: tf.look_at([1, 1, 1], [1, 1, 1], [0, 1, 0]),  # eye == target
-    lambda: tf.aspect_ratio(0, 240),  # zero-size viewport
-    lambda: tf.perspective(45, 1.0, 0.0, 10),  # near <= 0
-    lambda: tf.perspective(45, 1.0, 2.0, 2.0),  # far <= near
-    lambda: tf.perspective(180, 1.0, 1.0, 2.0),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: tf.look_at([0, 5, 0], [0, 0, 0], [0, 1, 0]),  # up collinear with view direction
+        lambda: tf.look_at([1, 1, 1], [1, 1, 1], [0, 1, 0]),  # eye == target
+        lambda: tf.aspect_ratio(0, 240),  # zero-size viewport
+        lambda: tf.perspective(45, 1.0, 0.0, 10),  # near <= 0
+        lambda: tf.perspective(45, 1.0, 2.0, 2.0),  # far <= near
+        lambda: tf.perspective(180, 1.0, 1.0, 2.0),
+    ],
+)
 def test_degenerate_cameras_are_errors(call):
     with pytest.raises(tf.DegenerateCamera):
         call()

@@ -1,4 +1,5 @@
 """Safe unpacking: nothing escapes the work folder, bombs and odd archives are refused."""
+
 from __future__ import annotations
 
 import io
@@ -12,8 +13,9 @@ import pytest
 from harness.submission.unpack import Limits, UnpackError, copy_tree, extract_zip, safe_relpath, unpack
 
 
-def make_zip(entries: list[tuple[str, bytes] | zipfile.ZipInfo | tuple[zipfile.ZipInfo, bytes]],
-             method=zipfile.ZIP_DEFLATED) -> bytes:
+def make_zip(
+    entries: list[tuple[str, bytes] | zipfile.ZipInfo | tuple[zipfile.ZipInfo, bytes]], method=zipfile.ZIP_DEFLATED
+) -> bytes:
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", method) as zf:
         for e in entries:
@@ -36,8 +38,19 @@ def test_plain_zip(tmp_path):
     assert (tmp_path / "x/rtg/assets/shaders/task3/task3.vert").read_bytes() == b"void main(){}"
 
 
-@pytest.mark.parametrize("name", ["../evil.txt", "rtg/../../evil.txt", "/tmp/evil.txt", "C:/evil.txt",
-                                  "C:evil.txt", "..\\evil.txt", "\\\\server\\share\\evil.txt", "a/b:c"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "../evil.txt",
+        "rtg/../../evil.txt",
+        "/tmp/evil.txt",
+        "C:/evil.txt",
+        "C:evil.txt",
+        "..\\evil.txt",
+        "\\\\server\\share\\evil.txt",
+        "a/b:c",
+    ],
+)
 def test_path_escapes_refused(tmp_path, name):
     data = make_zip([("ok.txt", b"x"), (name, b"pwned")])
     with pytest.raises(UnpackError) as e:
@@ -56,7 +69,7 @@ def test_safe_relpath():
 
 def test_symlink_entry_in_zip(tmp_path):
     info = zipfile.ZipInfo("rtg/link.frag")
-    info.external_attr = (0o120777 << 16)
+    info.external_attr = 0o120777 << 16
     data = make_zip([(info, b"/etc/passwd")])
     with pytest.raises(UnpackError) as e:
         extract_zip(data, tmp_path / "d")

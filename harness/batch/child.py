@@ -1,4 +1,6 @@
-"""The grading child (``python -m harness.batch.child``): it sets its memory limit, then grades the tasks the parent sends until told to quit."""
+"""The grading child (``python -m harness.batch.child``): it sets its memory limit, then grades the
+tasks the parent sends until told to quit."""
+
 from __future__ import annotations
 
 import os
@@ -54,8 +56,13 @@ def child_main() -> int:
             get_checker(options)
         send(out_fd, {"op": "ready", "pid": os.getpid()})
     except MemoryError:
-        send(out_fd, {"op": "init-error", "error": "out of memory while creating the checker "
-                       f"(memory limit {options.get('memory_limit')} bytes)"})
+        send(
+            out_fd,
+            {
+                "op": "init-error",
+                "error": f"out of memory while creating the checker (memory limit {options.get('memory_limit')} bytes)",
+            },
+        )
         return 1
     except BaseException:
         send(out_fd, {"op": "init-error", "error": traceback.format_exc()})

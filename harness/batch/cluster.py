@@ -1,4 +1,5 @@
 """Grading on a dask.distributed cluster: the same isolated task, each in a child of a dask worker."""
+
 from __future__ import annotations
 
 from harness.batch.options import BatchError, BatchOptions
@@ -20,17 +21,30 @@ def run_dask(todo, opts: BatchOptions, task_opts, record) -> None:
         futures = {}
         for sub, h in todo:
             entry = entry_for(sub, True, opts.limits)
-            f = client.submit(run_isolated_task, sub.student, entry, task_opts, opts.timeout,
-                              key=f"grade-{sub.student}-{h[:12]}", pure=False)
+            f = client.submit(
+                run_isolated_task,
+                sub.student,
+                entry,
+                task_opts,
+                opts.timeout,
+                key=f"grade-{sub.student}-{h[:12]}",
+                pure=False,
+            )
             futures[f] = (sub, h)
         for f in as_completed(list(futures)):
             sub, h = futures[f]
             try:
                 res = f.result()
             except Exception as e:  # the dask worker died or the task raised
-                res = {"student": sub.student, "notes": [], "report_files": None, "timings": {},
-                       "result": verdict("crashed", "crashed", f"the dask task failed: {type(e).__name__}: {e}",
-                                         task_opts)}
+                res = {
+                    "student": sub.student,
+                    "notes": [],
+                    "report_files": None,
+                    "timings": {},
+                    "result": verdict(
+                        "crashed", "crashed", f"the dask task failed: {type(e).__name__}: {e}", task_opts
+                    ),
+                }
             record(sub, h, res)
     finally:
         client.close()

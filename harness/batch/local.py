@@ -1,4 +1,5 @@
 """Grading on this machine: a pool of long-lived isolated child processes fed from a queue."""
+
 from __future__ import annotations
 
 import queue
@@ -33,13 +34,23 @@ def run_local(todo, opts: BatchOptions, task_opts, record, scratch: Path) -> Non
                 failures = 0
             except Exception as e:
                 if not isinstance(e, WorkerError):  # a harness bug: a verdict, never a lost row
-                    res = {"student": sub.student, "notes": [], "report_files": None, "timings": {},
-                           "result": verdict("error", "harness", f"{type(e).__name__}: {e}", task_opts)}
+                    res = {
+                        "student": sub.student,
+                        "notes": [],
+                        "report_files": None,
+                        "timings": {},
+                        "result": verdict("error", "harness", f"{type(e).__name__}: {e}", task_opts),
+                    }
                     results.put(("done", sub, h, res))
                     continue
                 failures += 1
-                res = {"student": sub.student, "notes": [], "report_files": None, "timings": {},
-                       "result": verdict("error", "harness", str(e), task_opts)}
+                res = {
+                    "student": sub.student,
+                    "notes": [],
+                    "report_files": None,
+                    "timings": {},
+                    "result": verdict("error", "harness", str(e), task_opts),
+                }
                 if failures >= 2:  # the harness cannot start a worker: stop instead of failing everyone
                     results.put(("fatal", sub, h, res))
                     stop.set()

@@ -2,6 +2,7 @@
 
 Both sides read with :func:`receive`: the child blocks, the parent gives a deadline (a task's
 time limit), so a child stuck in a shader is noticed without a reader thread."""
+
 from __future__ import annotations
 
 import os
@@ -19,7 +20,7 @@ def send(fd: int, obj: Any) -> None:
     data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
     view = memoryview(HEADER.pack(len(data)) + data)
     while view:
-        view = view[os.write(fd, view):]
+        view = view[os.write(fd, view) :]
 
 
 def receive(fd: int, deadline: float | None = None) -> tuple[Any, str]:
@@ -39,11 +40,11 @@ def receive(fd: int, deadline: float | None = None) -> tuple[Any, str]:
             return None, "exited"
         buf += chunk
         if not header_done and len(buf) >= HEADER.size:
-            (n,) = HEADER.unpack(bytes(buf[:HEADER.size]))
+            (n,) = HEADER.unpack(bytes(buf[: HEADER.size]))
             if n > MAX_MESSAGE:
                 return None, "garbled message"
             header_done = True
-            del buf[:HEADER.size]
+            del buf[: HEADER.size]
             need = n
         if header_done and len(buf) >= need:
             return pickle.loads(bytes(buf[:need])), "ok"

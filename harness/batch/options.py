@@ -1,4 +1,5 @@
 """What a batch is run with: the TA's options, and what a task receives of them."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -36,13 +37,19 @@ class BatchOptions:
 
         suite = str(Path(self.suite or DEFAULT_SUITE).resolve())
         include = [Path(d).resolve() for d in self.include_dirs]
-        return {"suite": suite, "suite_text": Path(suite).read_text(encoding="utf-8") if self.dask else None,
-                "include_dirs": [str(d) for d in include],
-                "include_files": [_include_files(d) for d in include] if self.dask else None,
-                "preference": list(self.preference), "reports": self.reports,
-                "memory_limit": self.memory_limit, "max_source": self.max_source,
-                "limits": {k: getattr(self.limits, k) for k in Limits.__dataclass_fields__},
-                "checker": self.checker, "scratch": scratch}
+        return {
+            "suite": suite,
+            "suite_text": Path(suite).read_text(encoding="utf-8") if self.dask else None,
+            "include_dirs": [str(d) for d in include],
+            "include_files": [_include_files(d) for d in include] if self.dask else None,
+            "preference": list(self.preference),
+            "reports": self.reports,
+            "memory_limit": self.memory_limit,
+            "max_source": self.max_source,
+            "limits": {k: getattr(self.limits, k) for k in Limits.__dataclass_fields__},
+            "checker": self.checker,
+            "scratch": scratch,
+        }
 
 
 class BatchError(RuntimeError):
@@ -57,7 +64,9 @@ def _include_files(folder: Path) -> dict[str, bytes]:
     if not folder.is_dir():
         return {}
     if sum(q.stat().st_size for q in folder.rglob("*") if q.is_file() and not q.is_symlink()) > MAX_SHIPPED_INCLUDES:
-        raise BatchError(f"include folder {folder} holds more than {MAX_SHIPPED_INCLUDES // 2**20} MiB; "
-                         "dask workers receive it with every task: point --include-dir at the "
-                         "framework's shader folder only")
+        raise BatchError(
+            f"include folder {folder} holds more than {MAX_SHIPPED_INCLUDES // 2**20} MiB; "
+            "dask workers receive it with every task: point --include-dir at the "
+            "framework's shader folder only"
+        )
     return read_tree(folder)

@@ -7,6 +7,7 @@ wall-clock timeout gets the child's whole process group killed (SIGKILL), a chil
 ``timeout`` or ``crashed`` with the reason, and a fresh child is started for the next
 submission.
 """
+
 from __future__ import annotations
 
 import os
@@ -30,8 +31,13 @@ class WorkerError(RuntimeError):
 class WorkerProcess:
     """One long-lived grading child, restarted after a timeout or a crash."""
 
-    def __init__(self, options: dict[str, Any], log_path: str | Path | None = None,
-                 startup_timeout: float = 300.0, name: str = "worker"):
+    def __init__(
+        self,
+        options: dict[str, Any],
+        log_path: str | Path | None = None,
+        startup_timeout: float = 300.0,
+        name: str = "worker",
+    ):
         self.options = dict(options)
         self.log_path = Path(log_path) if log_path else None
         self.startup_timeout = startup_timeout
@@ -54,9 +60,15 @@ class WorkerProcess:
         env["HARNESS_PARENT_PID"] = str(os.getpid())
         if self.options.get("scratch"):  # Mesa's shader cache stays inside the output folder too
             env.setdefault("MESA_SHADER_CACHE_DIR", str(Path(self.options["scratch"]) / "mesa-shader-cache"))
-        self.proc = subprocess.Popen([sys.executable, "-m", "harness.batch.child"], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, stderr=self._log, env=env,
-                                     start_new_session=True, close_fds=True)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "harness.batch.child"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self._log,
+            env=env,
+            start_new_session=True,
+            close_fds=True,
+        )
         try:
             send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
         except OSError:
@@ -124,9 +136,13 @@ class WorkerProcess:
             return msg["data"]
         if why == "timeout":
             self.kill()
-            doc = verdict("timeout", "timeout",
-                          f"grading did not finish within {timeout:g} s and was stopped: a shader that runs "
-                          "(or compiles) for too long, e.g. an endless or very heavy loop", self.options)
+            doc = verdict(
+                "timeout",
+                "timeout",
+                f"grading did not finish within {timeout:g} s and was stopped: a shader that runs "
+                "(or compiles) for too long, e.g. an endless or very heavy loop",
+                self.options,
+            )
             return {"student": student, "result": doc, "notes": [], "report_files": None, "timings": timings}
         # the child died
         code = None
@@ -138,8 +154,10 @@ class WorkerProcess:
         tail = self._log_tail(log_mark)
         self.kill()
         if msg is not None and msg.get("op") == "oom":
-            reason = (f"the grading process ran out of memory (limit "
-                      f"{self.options.get('memory_limit', DEFAULT_MEMORY_LIMIT) / 2**30:.1f} GiB)")
+            reason = (
+                f"the grading process ran out of memory (limit "
+                f"{self.options.get('memory_limit', DEFAULT_MEMORY_LIMIT) / 2**30:.1f} GiB)"
+            )
         elif code is not None and code < 0:
             try:
                 signame = signal.Signals(-code).name
@@ -175,8 +193,7 @@ class WorkerProcess:
 _LOCAL = threading.local()
 
 
-def run_isolated_task(student: str, entry: dict[str, Any], options: dict[str, Any],
-                      timeout: float) -> dict[str, Any]:
+def run_isolated_task(student: str, entry: dict[str, Any], options: dict[str, Any], timeout: float) -> dict[str, Any]:
     """:func:`grade_task` in a long-lived child of this process, with the same timeout,
     memory limit and crash handling as a local batch: the task a dask worker runs."""
     # one child per thread: a child dies with the thread that started it (PR_SET_PDEATHSIG)

@@ -7,14 +7,16 @@ context reused) or, with a dask address, by the same task on a dask.distributed 
 Each finished submission is written to the SQLite store at once; ``resume`` skips those
 whose content, harness version, suite and options are unchanged.
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from harness import __version__
 from harness.atomic import replace_dir
@@ -33,8 +35,6 @@ from harness.submission.unpack import (
 WORK_DIR = ".work"  # scratch space inside the output folder, removed at the end
 
 
-
-
 @dataclass
 class Outcome:
     student: str
@@ -42,39 +42,24 @@ class Outcome:
     reused: bool = False
 
 
-
-
-
-
-
-
-
-
 def options_hash(options: dict[str, Any]) -> str:
     """What, besides the submission, harness and suite, changes a grade."""
-    doc = {"preference": list(options.get("preference") or DEFAULT_PREFERENCE),
-           "max_source": options.get("max_source", MAX_SOURCE), "limits": options.get("limits", {}),
-           "include": []}
+    doc = {
+        "preference": list(options.get("preference") or DEFAULT_PREFERENCE),
+        "max_source": options.get("max_source", MAX_SOURCE),
+        "limits": options.get("limits", {}),
+        "include": [],
+    }
     for d in options.get("include_dirs") or []:
         d = Path(d)
         files = sorted(q for q in d.rglob("*") if q.is_file()) if d.is_dir() else []
-        doc["include"].append([str(d), [[q.relative_to(d).as_posix(), hashlib.sha256(q.read_bytes()).hexdigest()]
-                                        for q in files]])
+        doc["include"].append(
+            [str(d), [[q.relative_to(d).as_posix(), hashlib.sha256(q.read_bytes()).hexdigest()] for q in files]]
+        )
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
 
 
-
-
-
-
 # ---------------------------------------------------------------- the batch
-
-
-
-
-
-
-
 
 
 def _suite_hash(suite: str | None) -> str:
@@ -97,8 +82,9 @@ def _suite_hash(suite: str | None) -> str:
     return h.hexdigest()[:16]
 
 
-def grade_batch(subs: list[Submission], opts: BatchOptions,
-                on_done: Callable[[Outcome], None] | None = None) -> list[Outcome]:
+def grade_batch(
+    subs: list[Submission], opts: BatchOptions, on_done: Callable[[Outcome], None] | None = None
+) -> list[Outcome]:
     """Grade every submission (sorted), writing each row to ``OUT/results.sqlite`` as it lands."""
     out = Path(opts.out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -124,8 +110,18 @@ def grade_batch(subs: list[Submission], opts: BatchOptions,
 
         def record(sub: Submission, h: str, res: dict[str, Any]) -> None:
             report_path = _write_report_files(out, sub.student, res) if opts.reports else None
-            row = store.put(sub.student, sub.source, h, __version__, s_hash, o_hash, res["result"],
-                            res.get("notes") or [], res.get("timings") or {}, report_path)
+            row = store.put(
+                sub.student,
+                sub.source,
+                h,
+                __version__,
+                s_hash,
+                o_hash,
+                res["result"],
+                res.get("notes") or [],
+                res.get("timings") or {},
+                report_path,
+            )
             outcomes[sub.student] = Outcome(sub.student, row)
             if on_done:
                 on_done(outcomes[sub.student])
@@ -147,7 +143,6 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
     name = res.get("report_name") or "index.html"
     handed = Path(res["report_dir"]).resolve() if res.get("report_dir") else None
     if handed is not None and handed.parent.parent == (out / WORK_DIR).resolve():  # a local worker's folder
-
         try:
             replace_dir(handed, target)
         except FileExistsError:
@@ -178,7 +173,3 @@ def _write_report_files(out: Path, student: str, res: dict[str, Any]) -> str | N
         shutil.rmtree(tmp, ignore_errors=True)
         return None
     return f"{student}/{name}"
-
-
-
-

@@ -6,6 +6,7 @@ submission whose content hash, harness version, suite hash and grading options a
 its stored row; ``attempts`` counts how often a submission was graded and ``graded_at`` says
 when, so a test can tell that nothing was regraded.
 """
+
 from __future__ import annotations
 
 import json
@@ -65,9 +66,11 @@ class Row:
     attempts: int
 
 
-_COLUMNS = ("student, source, content_hash, harness_version, suite_hash, options_hash, status, passed, "
-            "score, max_score, main_diagnosis, result_json, notes_json, timings_json, report_path, "
-            "graded_at, attempts")
+_COLUMNS = (
+    "student, source, content_hash, harness_version, suite_hash, options_hash, status, passed, "
+    "score, max_score, main_diagnosis, result_json, notes_json, timings_json, report_path, "
+    "graded_at, attempts"
+)
 
 
 class Store:
@@ -83,15 +86,25 @@ class Store:
     def close(self) -> None:
         self.db.close()
 
-    def __enter__(self) -> "Store":
+    def __enter__(self) -> Store:
         return self
 
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def put(self, student: str, source: str, content_hash: str, harness_version: str, suite_hash: str,
-            options_hash: str, result: dict[str, Any], notes: list[str], timings: dict[str, Any],
-            report_path: str | None) -> Row:
+    def put(
+        self,
+        student: str,
+        source: str,
+        content_hash: str,
+        harness_version: str,
+        suite_hash: str,
+        options_hash: str,
+        result: dict[str, Any],
+        notes: list[str],
+        timings: dict[str, Any],
+        report_path: str | None,
+    ) -> Row:
         """Write (or overwrite) one submission's row in its own transaction."""
         diag = main_diagnosis_code(result)
         now = time.time()
@@ -106,10 +119,25 @@ class Store:
                 "result_json=excluded.result_json, notes_json=excluded.notes_json, "
                 "timings_json=excluded.timings_json, report_path=excluded.report_path, "
                 "graded_at=excluded.graded_at, attempts=submissions.attempts + 1",
-                (student, source, content_hash, harness_version, suite_hash, options_hash,
-                 result.get("status", "error"), int(bool(result.get("passed"))), float(result.get("score") or 0.0),
-                 float(result.get("max_score") or 0.0), diag, json.dumps(result, sort_keys=True),
-                 json.dumps(notes), json.dumps(timings, sort_keys=True), report_path, now))
+                (
+                    student,
+                    source,
+                    content_hash,
+                    harness_version,
+                    suite_hash,
+                    options_hash,
+                    result.get("status", "error"),
+                    int(bool(result.get("passed"))),
+                    float(result.get("score") or 0.0),
+                    float(result.get("max_score") or 0.0),
+                    diag,
+                    json.dumps(result, sort_keys=True),
+                    json.dumps(notes),
+                    json.dumps(timings, sort_keys=True),
+                    report_path,
+                    now,
+                ),
+            )
         return self.get(student)  # type: ignore[return-value]
 
     def get(self, student: str) -> Row | None:
@@ -121,21 +149,42 @@ class Store:
         cur = self.db.execute(f"SELECT {_COLUMNS} FROM submissions ORDER BY student")
         return [_row(r) for r in cur.fetchall()]
 
-    def is_current(self, student: str, content_hash: str, harness_version: str, suite_hash: str,
-                   options_hash: str) -> Row | None:
+    def is_current(
+        self, student: str, content_hash: str, harness_version: str, suite_hash: str, options_hash: str
+    ) -> Row | None:
         """The stored row when it can be reused as is; harness problems and time-outs are regraded
         (the status policy)."""
         row = self.get(student)
-        if row and (row.content_hash, row.harness_version, row.suite_hash, row.options_hash) == \
-                (content_hash, harness_version, suite_hash, options_hash) \
-                and not Status.of(row.status).policy.regrade_on_resume:
+        if (
+            row
+            and (row.content_hash, row.harness_version, row.suite_hash, row.options_hash)
+            == (content_hash, harness_version, suite_hash, options_hash)
+            and not Status.of(row.status).policy.regrade_on_resume
+        ):
             return row
         return None
 
 
 def _row(r) -> Row:
-    return Row(r[0], r[1], r[2], r[3], r[4], r[5], r[6], bool(r[7]), r[8], r[9], r[10], json.loads(r[11]),
-               json.loads(r[12]), json.loads(r[13]), r[14], r[15], r[16])
+    return Row(
+        r[0],
+        r[1],
+        r[2],
+        r[3],
+        r[4],
+        r[5],
+        r[6],
+        bool(r[7]),
+        r[8],
+        r[9],
+        r[10],
+        json.loads(r[11]),
+        json.loads(r[12]),
+        json.loads(r[13]),
+        r[14],
+        r[15],
+        r[16],
+    )
 
 
 def main_diagnosis_code(result: dict[str, Any]) -> str | None:

@@ -1,13 +1,16 @@
-"""A class's submissions as found on disk: one entry per student (a ZIP, a folder, or loose shader files sharing a name), its safe id and the hash of what it holds."""
+"""A class's submissions as found on disk: one entry per student (a ZIP, a folder, or loose shader
+files sharing a name), its safe id and the hash of what it holds."""
+
 from __future__ import annotations
 
 import hashlib
 import os
 import re
 import stat
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from harness.submission.discovery import (
     GENERIC_EXTENSIONS,
@@ -67,8 +70,10 @@ def find_submissions(root: str | Path, skipped: list[str] | None = None) -> list
         if name.startswith(".") or name in ("__MACOSX", "Thumbs.db", "desktop.ini"):
             continue
         if p.is_symlink():
-            add(safe_student_id(_stem(name)), Submission("", "refused", [p],
-                f"{name} is a symbolic link; hand in the real file or folder"))
+            add(
+                safe_student_id(_stem(name)),
+                Submission("", "refused", [p], f"{name} is a symbolic link; hand in the real file or folder"),
+            )
         elif p.is_dir():
             add(safe_student_id(name), Submission("", "dir", [p]))
         elif name.lower().endswith(".zip"):
@@ -76,8 +81,10 @@ def find_submissions(root: str | Path, skipped: list[str] | None = None) -> list
         elif p.suffix.lower() in STAGE_EXTENSIONS or p.suffix.lower() in GENERIC_EXTENSIONS:
             loose.setdefault(safe_student_id(_stem(name)), []).append(p)
         elif name.lower().endswith(ARCHIVE_SUFFIXES):
-            add(safe_student_id(_stem(name)), Submission("", "refused", [p],
-                f"{name}: this archive format is not accepted; hand in a ZIP archive"))
+            add(
+                safe_student_id(_stem(name)),
+                Submission("", "refused", [p], f"{name}: this archive format is not accepted; hand in a ZIP archive"),
+            )
         elif skipped is not None:
             skipped.append(name)
     for sid, files in sorted(loose.items()):
@@ -102,7 +109,9 @@ def content_hash(sub: Submission, limits: Limits = DEFAULT_LIMITS) -> str:
 
     for p in sub.paths:
         if p.is_symlink():
-            h.update(b"\0L" + p.name.encode("utf-8", "surrogateescape") + os.readlink(p).encode("utf-8", "surrogateescape"))
+            h.update(
+                b"\0L" + p.name.encode("utf-8", "surrogateescape") + os.readlink(p).encode("utf-8", "surrogateescape")
+            )
         elif p.is_dir():
             for dirpath, dirnames, filenames in os.walk(p, followlinks=False):
                 dirnames.sort()
@@ -111,7 +120,11 @@ def content_hash(sub: Submission, limits: Limits = DEFAULT_LIMITS) -> str:
                     rel = q.relative_to(p).as_posix()
                     st = q.lstat()
                     if stat.S_ISLNK(st.st_mode):
-                        h.update(b"\0L" + rel.encode("utf-8", "surrogateescape") + os.readlink(q).encode("utf-8", "surrogateescape"))
+                        h.update(
+                            b"\0L"
+                            + rel.encode("utf-8", "surrogateescape")
+                            + os.readlink(q).encode("utf-8", "surrogateescape")
+                        )
                     elif stat.S_ISREG(st.st_mode):
                         file(q, rel)
                     else:

@@ -7,6 +7,7 @@ or on a dask.distributed worker. It unpacks and discovers the shaders, runs the
 references survive between submissions) and renders the per-submission report. Isolation
 (time and memory limits, crashes) is :mod:`harness.batch.process`'s.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -22,7 +23,6 @@ DEFAULT_CHECKER = "harness.judge.checker:Checker"
 
 _CHECKERS: dict[tuple, Any] = {}
 _SUITES: dict[str, Any] = {}
-
 
 
 def _suite_path(options: dict[str, Any]) -> str | None:
@@ -105,9 +105,16 @@ def suite_info(options: dict[str, Any]) -> dict[str, Any]:
     return {"name": s.name, "hash": s.content_hash(), "path": str(s.path)}
 
 
-def verdict(status: str, kind: str, message: str, options: dict[str, Any] | None = None,
-            file: str | None = None, line: int | None = None, stage: str | None = None,
-            suite: dict[str, Any] | None = None) -> dict[str, Any]:
+def verdict(
+    status: str,
+    kind: str,
+    message: str,
+    options: dict[str, Any] | None = None,
+    file: str | None = None,
+    line: int | None = None,
+    stage: str | None = None,
+    suite: dict[str, Any] | None = None,
+) -> dict[str, Any]:
     """A CheckResult document for a submission that was not (fully) checked."""
     from harness import __version__
     from harness.result import CheckResult, ErrorInfo
@@ -117,8 +124,13 @@ def verdict(status: str, kind: str, message: str, options: dict[str, Any] | None
             suite = suite_info(options)
         except Exception:
             suite = {}
-    r = CheckResult(passed=False, status=status, harness_version=__version__, suite=suite or {},
-                    errors=[ErrorInfo(kind, message, file, line, stage)])
+    r = CheckResult(
+        passed=False,
+        status=status,
+        harness_version=__version__,
+        suite=suite or {},
+        errors=[ErrorInfo(kind, message, file, line, stage)],
+    )
     return r.to_json()
 
 
@@ -186,8 +198,13 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         try:
             include_dirs, stands_for = _include_dirs(options)
             root, notes = _materialize(entry, tmp / "sub", limits)
-            vs, fs, more = discovery.discover(root, options.get("preference") or DEFAULT_PREFERENCE,
-                                              include_dirs, options.get("max_source", MAX_SOURCE), notes)
+            vs, fs, more = discovery.discover(
+                root,
+                options.get("preference") or DEFAULT_PREFERENCE,
+                include_dirs,
+                options.get("max_source", MAX_SOURCE),
+                notes,
+            )
             for src in (vs, fs):  # messages name the include folder the user gave, not a copy
                 if stands_for and src.line_map:
                     src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
@@ -202,21 +219,33 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         except UnpackError as e:
             result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
         except discovery.DiscoveryError as e:
-            result_doc = verdict("failed", "discovery", _as_given(str(e), stands_for), options,
-                                 e.file and _as_given(e.file, stands_for), e.line, e.stage)
+            result_doc = verdict(
+                "failed",
+                "discovery",
+                _as_given(str(e), stands_for),
+                options,
+                e.file and _as_given(e.file, stands_for),
+                e.line,
+                e.stage,
+            )
         except MemoryError:
             raise
         except Exception as e:  # the harness's fault, never the student's
-            result_doc = verdict("error", "harness", f"unpacking or discovery failed inside the harness: "
-                                 f"{type(e).__name__}: {e}", options)
+            result_doc = verdict(
+                "error",
+                "harness",
+                f"unpacking or discovery failed inside the harness: {type(e).__name__}: {e}",
+                options,
+            )
             notes.append(traceback.format_exc())
         t_disc = time.monotonic() - t0
         result = None
         if sources is not None:
             try:
                 checker = get_checker(options)
-                result = checker.check(sources["vertex"], sources["fragment"], None,
-                                       keep_images=bool(options.get("reports", True)))
+                result = checker.check(
+                    sources["vertex"], sources["fragment"], None, keep_images=bool(options.get("reports", True))
+                )
                 for n in notes:
                     if n.startswith(("vertex shader:", "fragment shader:")):
                         stage, _, text = n.partition(":")
@@ -228,8 +257,12 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             except MemoryError:
                 raise
             except Exception as e:
-                result_doc = verdict("error", "harness", f"the checker failed (not the submission's fault): "
-                                     f"{type(e).__name__}: {e}", options)
+                result_doc = verdict(
+                    "error",
+                    "harness",
+                    f"the checker failed (not the submission's fault): {type(e).__name__}: {e}",
+                    options,
+                )
                 notes.append(traceback.format_exc())
                 result = None
         t_check = time.monotonic() - t0 - t_disc
@@ -252,11 +285,22 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             except Exception as e:
                 notes.append(f"report failed: {type(e).__name__}: {e}")
                 report_files = None
-    timings = {"discovery_s": round(t_disc, 4), "check_s": round(t_check, 4),
-               "total_s": round(time.monotonic() - t0, 4), "pid": os.getpid(),
-               "maxrss_kb": _maxrss_kb()}
-    return {"student": student, "result": result_doc, "notes": notes, "report_files": report_files,
-            "report_dir": report_dir, "report_name": report_name, "timings": timings}
+    timings = {
+        "discovery_s": round(t_disc, 4),
+        "check_s": round(t_check, 4),
+        "total_s": round(time.monotonic() - t0, 4),
+        "pid": os.getpid(),
+        "maxrss_kb": _maxrss_kb(),
+    }
+    return {
+        "student": student,
+        "result": result_doc,
+        "notes": notes,
+        "report_files": report_files,
+        "report_dir": report_dir,
+        "report_name": report_name,
+        "timings": timings,
+    }
 
 
 def _maxrss_kb() -> int | None:
@@ -269,25 +313,4 @@ def _maxrss_kb() -> int | None:
         return None
 
 
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
 # ---------------------------------------------------------------- for dask workers
-
-
-
-

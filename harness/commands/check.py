@@ -1,4 +1,5 @@
 """`harness check VERT FRAG` (or `harness check SUBMISSION`): one verdict, in about a second."""
+
 from __future__ import annotations
 
 import argparse
@@ -15,8 +16,12 @@ MAX_SHADER_BYTES = 1 << 20
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("paths", nargs="+", metavar="PATH",
-                   help="VERT FRAG, or one submission (a ZIP archive or a folder) found as `harness grade` finds it")
+    p.add_argument(
+        "paths",
+        nargs="+",
+        metavar="PATH",
+        help="VERT FRAG, or one submission (a ZIP archive or a folder) found as `harness grade` finds it",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON document on stdout")
     p.add_argument("-v", "--verbose", action="store_true", help="list every case, not only the failing ones")
     p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
@@ -25,8 +30,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--junit", metavar="FILE", help="write JUnit XML")
     p.add_argument("--gradescope", metavar="FILE", help="write a Gradescope results.json (also when grading fails)")
     p.add_argument("--prefer", default="task3", help="folder name preferred when a submission has several shaders")
-    p.add_argument("--include-dir", action="append", default=[], metavar="DIR",
-                   help="where `#include` files are found besides the submission (the course framework's)")
+    p.add_argument(
+        "--include-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="where `#include` files are found besides the submission (the course framework's)",
+    )
 
 
 class _NotFound(Exception):

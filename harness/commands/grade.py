@@ -13,6 +13,7 @@ compiling, not found, timed out); 2 usage problem; 3 a harness error or a crashe
 process for some submission (not the student's fault; see its report), or the batch
 itself failed.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,24 +35,46 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("submissions", metavar="SUBMISSIONS", help="folder with one entry per student")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (reports, results.csv, ...)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
-    p.add_argument("--timeout", type=float, default=60.0, metavar="SECONDS",
-                   help="wall-clock limit per submission (default 60)")
-    p.add_argument("--resume", action="store_true",
-                   help="skip submissions already graded with the same content, harness version, suite "
-                        "and options (after an interruption)")
-    p.add_argument("--dask", metavar="ADDRESS",
-                   help="grade on a dask.distributed cluster (e.g. tcp://scheduler:8786); its workers need "
-                        "this harness version and EGL (submissions, the suite and --include-dir folders "
-                        "are sent with the tasks)")
+    p.add_argument(
+        "--timeout", type=float, default=60.0, metavar="SECONDS", help="wall-clock limit per submission (default 60)"
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="skip submissions already graded with the same content, harness version, suite "
+        "and options (after an interruption)",
+    )
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="grade on a dask.distributed cluster (e.g. tcp://scheduler:8786); its workers need "
+        "this harness version and EGL (submissions, the suite and --include-dir folders "
+        "are sent with the tasks)",
+    )
     p.add_argument("--suite", metavar="FILE", help="scene suite (default reference_scenes/task3.toml)")
-    p.add_argument("--include-dir", action="append", default=[], metavar="DIR",
-                   help="folder for #include files (the course framework's shaders); repeatable")
-    p.add_argument("--prefer", action="append", default=[], metavar="SUBSTRING",
-                   help="when a submission holds several shader pairs, prefer paths containing this "
-                        "(repeatable, in order; default: task3)")
+    p.add_argument(
+        "--include-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="folder for #include files (the course framework's shaders); repeatable",
+    )
+    p.add_argument(
+        "--prefer",
+        action="append",
+        default=[],
+        metavar="SUBSTRING",
+        help="when a submission holds several shader pairs, prefer paths containing this "
+        "(repeatable, in order; default: task3)",
+    )
     p.add_argument("--no-reports", action="store_true", help="skip the HTML reports")
-    p.add_argument("--memory-limit", type=float, default=4.0, metavar="GIB",
-                   help="address-space limit per grading process in GiB (default 4)")
+    p.add_argument(
+        "--memory-limit",
+        type=float,
+        default=4.0,
+        metavar="GIB",
+        help="address-space limit per grading process in GiB (default 4)",
+    )
 
 
 def _summary_line(text: str | None, n: int = 60) -> str:
@@ -63,8 +86,8 @@ def run(args: argparse.Namespace) -> int:
     from harness.batch.options import BatchError, BatchOptions
     from harness.batch.run import grade_batch
     from harness.batch.submissions import find_submissions
-    from harness.submission.pairing import DEFAULT_PREFERENCE
     from harness.scene.suite import load_suite
+    from harness.submission.pairing import DEFAULT_PREFERENCE
 
     root = Path(args.submissions)
     if not root.is_dir():
@@ -83,15 +106,28 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     subs = find_submissions(root)
     out_abs = out.resolve()
-    subs = [s for s in subs if not any(p.resolve() == out_abs or out_abs in p.resolve().parents
-                                       or p.resolve() in out_abs.parents for p in s.paths)]
+    subs = [
+        s
+        for s in subs
+        if not any(
+            p.resolve() == out_abs or out_abs in p.resolve().parents or p.resolve() in out_abs.parents for p in s.paths
+        )
+    ]
     if not subs:
         raise UsageError(f"{root} holds no submissions (ZIP archives, folders or shader files)")
 
-    opts = BatchOptions(out_dir=out, jobs=args.jobs, timeout=args.timeout, resume=args.resume,
-                        dask=args.dask, suite=args.suite, include_dirs=list(args.include_dir),
-                        preference=tuple(args.prefer) or DEFAULT_PREFERENCE, reports=not args.no_reports,
-                        memory_limit=int(args.memory_limit * 2**30))
+    opts = BatchOptions(
+        out_dir=out,
+        jobs=args.jobs,
+        timeout=args.timeout,
+        resume=args.resume,
+        dask=args.dask,
+        suite=args.suite,
+        include_dirs=list(args.include_dir),
+        preference=tuple(args.prefer) or DEFAULT_PREFERENCE,
+        reports=not args.no_reports,
+        memory_limit=int(args.memory_limit * 2**30),
+    )
     bar = None
     try:
         from tqdm import tqdm
@@ -123,8 +159,10 @@ def run(args: argparse.Namespace) -> int:
     print_summary(outcomes, elapsed, out)
 
     # the worst of the submissions' exit codes: 3 where the harness failed, 1 where a student did
-    return max((Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL)
-                for o in outcomes), default=EXIT_PASS)
+    return max(
+        (Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL) for o in outcomes),
+        default=EXIT_PASS,
+    )
 
 
 def _message(o) -> str:
@@ -143,7 +181,9 @@ def _message(o) -> str:
         return f"{e.get('kind')}: {e.get('message')}{where}"
     bad = [c["id"] for c in r.get("cases") or [] if not c.get("passed")]
     if bad:
-        return f"{len(bad)} of {len(r['cases'])} cases differ: " + ", ".join(bad[:4]) + (", ..." if len(bad) > 4 else "")
+        return (
+            f"{len(bad)} of {len(r['cases'])} cases differ: " + ", ".join(bad[:4]) + (", ..." if len(bad) > 4 else "")
+        )
     return ""
 
 
@@ -154,13 +194,42 @@ def write_outputs(out: Path, outcomes, results, reports: bool = True) -> None:
     rows = sorted(outcomes, key=lambda o: o.student)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["student", "status", "passed", "score", "max_score", "main_diagnosis", "message",
-                "source", "content_hash", "harness_version", "suite_hash", "report", "attempts"])
+    w.writerow(
+        [
+            "student",
+            "status",
+            "passed",
+            "score",
+            "max_score",
+            "main_diagnosis",
+            "message",
+            "source",
+            "content_hash",
+            "harness_version",
+            "suite_hash",
+            "report",
+            "attempts",
+        ]
+    )
     for o in rows:
         r = o.row
-        w.writerow([o.student, r.status, int(r.passed), f"{r.score:g}", f"{r.max_score:g}",
-                    r.main_diagnosis or "", _message(o), r.source, r.content_hash, r.harness_version,
-                    r.suite_hash, r.report_path or "", r.attempts])
+        w.writerow(
+            [
+                o.student,
+                r.status,
+                int(r.passed),
+                f"{r.score:g}",
+                f"{r.max_score:g}",
+                r.main_diagnosis or "",
+                _message(o),
+                r.source,
+                r.content_hash,
+                r.harness_version,
+                r.suite_hash,
+                r.report_path or "",
+                r.attempts,
+            ]
+        )
     (out / "results.csv").write_text(buf.getvalue(), encoding="utf-8")
     write_junit(sorted(results, key=lambda x: x[0]), out / "junit.xml")
     for student, res in results:
@@ -182,8 +251,7 @@ def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
         r = o.row
         score = f"{r.score:g}/{r.max_score:g}"
         mark = " (kept)" if o.reused else ""
-        print(f"{o.student:<{w_student}}  {r.status:<8}  {score:>11}  {_summary_line(_message(o))}{mark}",
-              file=file)
+        print(f"{o.student:<{w_student}}  {r.status:<8}  {score:>11}  {_summary_line(_message(o))}{mark}", file=file)
     counts: dict[str, int] = {}
     for o in rows:
         counts[o.row.status] = counts.get(o.row.status, 0) + 1
@@ -191,9 +259,13 @@ def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
     parts = [f"{counts[k]} {k}" for k in order if counts.get(k)]
     parts += [f"{v} {k}" for k, v in sorted(counts.items()) if k not in order]
     kept = sum(1 for o in rows if o.reused)
-    print(f"{len(rows)} submissions: " + ", ".join(parts) +
-          (f"; {kept} kept from an earlier run" if kept else "") + f"; {elapsed:.1f} s", file=file)
+    print(
+        f"{len(rows)} submissions: "
+        + ", ".join(parts)
+        + (f"; {kept} kept from an earlier run" if kept else "")
+        + f"; {elapsed:.1f} s",
+        file=file,
+    )
     if any(Status.of(s).harness_fault for s in counts):
-        print("harness errors or crashed graders: these are not the students' fault; see their reports",
-              file=file)
+        print("harness errors or crashed graders: these are not the students' fault; see their reports", file=file)
     print(f"reports: {out / 'index.html'}  results: {out / 'results.csv'}", file=file)

@@ -4,6 +4,7 @@ The format follows the file extension, through OpenImageIO: ``.exr`` is float32 
 shade, depth, coverage and the case's identity in the header (the cache's own format); any
 other extension (``.png``, ``.tif``, ...) gets the shade as an 8-bit grey image.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -16,8 +17,12 @@ from harness.errors import UsageError
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--case", required=True, metavar="ID", help="case id (see `harness scenes`)")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="output image (.exr, .png, ...)")
-    p.add_argument("--source", choices=("analytic", "pyrender"), default="analytic",
-                   help="analytic ray cast (default) or the pyrender rasterizer")
+    p.add_argument(
+        "--source",
+        choices=("analytic", "pyrender"),
+        default="analytic",
+        help="analytic ray cast (default) or the pyrender rasterizer",
+    )
     p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
     p.add_argument("--no-cache", action="store_true", help="compute afresh in a private cache")
 

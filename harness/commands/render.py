@@ -3,6 +3,7 @@
 Bindings are found and calibrated exactly as `harness check` does. The format follows the
 extension (OpenImageIO): ``.png`` 8 bit by a plain clamp, ``.exr`` float.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,8 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from harness.submission.source import ShaderSource
     from harness.scene.suite import DEFAULT_SUITE, load_suite
+    from harness.submission.source import ShaderSource
 
     for f in (args.vertex, args.fragment):
         if not Path(f).is_file():
@@ -42,13 +43,14 @@ def run(args) -> int:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
+    from harness.imagefile import write_image
     from harness.judge.checker import Checker
     from harness.program.compile import BuildError
-    from harness.imagefile import write_image
 
     try:
-        image = Checker(suite).render_case(ShaderSource.from_file(args.vertex),
-                                           ShaderSource.from_file(args.fragment), args.case, bindings)
+        image = Checker(suite).render_case(
+            ShaderSource.from_file(args.vertex), ShaderSource.from_file(args.fragment), args.case, bindings
+        )
     except BuildError as e:
         for err in e.errors:
             where = f"{err.file}:{err.line}: " if err.file and err.line else ""

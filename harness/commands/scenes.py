@@ -1,4 +1,5 @@
 """`harness scenes [--suite FILE]`: the suite's cases, one line each."""
+
 from __future__ import annotations
 
 import argparse
@@ -26,8 +27,10 @@ def run(args) -> int:
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
     suite = load_suite(args.suite or DEFAULT_SUITE)
-    rows = [{"id": c.id, "solids": _solids(c), "viewport": f"{c.width}x{c.height}",
-             "purpose": c.purpose} for c in suite.cases]
+    rows = [
+        {"id": c.id, "solids": _solids(c), "viewport": f"{c.width}x{c.height}", "purpose": c.purpose}
+        for c in suite.cases
+    ]
     if args.json:
         json.dump(rows, sys.stdout, indent=2)
         sys.stdout.write("\n")

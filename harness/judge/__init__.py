@@ -1,1 +1,2 @@
-"""Verdicts: compare renders with the references, calibrate ambiguous inputs, score against the rubric, diagnose mistakes."""
+"""Verdicts: compare renders with the references, calibrate ambiguous inputs, score against the
+rubric, diagnose mistakes."""

@@ -4,6 +4,7 @@ A normal matrix for world- or view-space lighting, a light position in world or 
 matrix called ``transform``: each interpretation is rendered on the suite's calibration cases,
 and the one whose renders match eq. (7) best is kept.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -23,8 +24,12 @@ from harness.scene.suite import RenderCase
 MAX_CALIBRATION_COMBINATIONS = 64
 
 
-def calibrate(render: Callable[[RenderCase, dict[str, str]], StudentImage], binding: Binding,
-              cases: list[RenderCase], refs: Mapping[str, PreparedReference]) -> None:
+def calibrate(
+    render: Callable[[RenderCase, dict[str, str]], StudentImage],
+    binding: Binding,
+    cases: list[RenderCase],
+    refs: Mapping[str, PreparedReference],
+) -> None:
     """Set ``binding.chosen`` for its ambiguous roles to the renders that match eq. (7) best,
     against the cases' prepared references ``refs`` (by case id; kept by the caller).
 
@@ -45,8 +50,10 @@ def calibrate(render: Callable[[RenderCase, dict[str, str]], StudentImage], bind
             chosen = {n: choice for g, choice in zip(groups, combo) for n in g}
             comps = [Comparison(render(c, chosen), refs[c.id]) for c in cases]
             k = fit_scale(comps)
-            memo[combo] = sum(m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
-                              for m in (case_metrics(cm, k, 0.02) for cm in comps))
+            memo[combo] = sum(
+                m["coverage_mismatch"] + m["shading_p99"] + m["shading_bad_fraction"]
+                for m in (case_metrics(cm, k, 0.02) for cm in comps)
+            )
         return memo[combo]
 
     def better(a: tuple, b: tuple) -> bool:  # ties keep the earlier (default) interpretation
@@ -63,7 +70,7 @@ def calibrate(render: Callable[[RenderCase, dict[str, str]], StudentImage], bind
             improved = False
             for i, opts in enumerate(options):
                 for choice in opts:
-                    trial = best[:i] + (choice,) + best[i + 1:]
+                    trial = best[:i] + (choice,) + best[i + 1 :]
                     if better(trial, best):
                         best, improved = trial, True
     binding.chosen.update({n: choice for g, choice in zip(groups, best) for n in g})

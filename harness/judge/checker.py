@@ -4,6 +4,7 @@ A :class:`Checker` keeps its GL context, meshes and references (and each referen
 comparison data, :class:`~harness.judge.compare.PreparedReference`) between submissions, so a
 batch worker pays for them once.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -14,24 +15,23 @@ from functools import cached_property
 import numpy as np
 
 from harness import __version__
-from harness.program.binding import Binding, assign_roles, describe
 from harness.judge.calibration import calibrate
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
+from harness.program.binding import Binding, assign_roles, describe
 from harness.program.compile import BuildError, build_program
 from harness.program.introspect import inputs_of
-from harness.reference.image import RefImage
-from harness.reference.cache import RefCacheError
 from harness.program.render import Image, Renderer
-from harness.result import (ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult,
-                     ErrorInfo)
+from harness.reference.cache import RefCacheError
+from harness.reference.image import RefImage
+from harness.result import ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseResult, CheckResult, ErrorInfo
 from harness.scene.suite import Suite
 from harness.submission.source import ShaderSource
+
 
 def _failure_text(metric: str, value: float, limit: float) -> str:
     """A failed metric in words a student can act on."""
     if metric == "coverage_mismatch":
-        return (f"silhouette differs: {value:.1%} of the object's pixels are missing or extra "
-                f"(allowed {limit:.1%})")
+        return f"silhouette differs: {value:.1%} of the object's pixels are missing or extra (allowed {limit:.1%})"
     if metric == "depth_p99":
         return f"depth differs by up to {value:.3g} (allowed {limit:.3g}): check the projection, eq. (4)"
     return f"{value:.1%} of the object's pixels are shaded differently from eq. (7) (allowed {limit:.1%})"
@@ -42,8 +42,7 @@ def _student(im: Image) -> StudentImage:
 
 
 class Checker:
-    def __init__(self, suite: Suite, renderer: Renderer | None = None,
-                 reference_sources=("analytic", "pyrender")):
+    def __init__(self, suite: Suite, renderer: Renderer | None = None, reference_sources=("analytic", "pyrender")):
         self.suite = suite
         self.renderer = renderer or Renderer()
         self.reference_sources = tuple(reference_sources)
@@ -72,10 +71,19 @@ class Checker:
             from harness.reference.cache import load_note, save_note
 
             # the verdict follows from the cached references and the thresholds: keep it with them
-            key = "crosscheck-" + hashlib.sha256(json.dumps(
-                [__version__, self.reference_sources, [c.content_hash() for c in self.suite.cases],
-                 {k: t.value for k, t in sorted(self.suite.thresholds.items()) if k.startswith("xref_")}]
-            ).encode()).hexdigest()[:16]
+            key = (
+                "crosscheck-"
+                + hashlib.sha256(
+                    json.dumps(
+                        [
+                            __version__,
+                            self.reference_sources,
+                            [c.content_hash() for c in self.suite.cases],
+                            {k: t.value for k, t in sorted(self.suite.thresholds.items()) if k.startswith("xref_")},
+                        ]
+                    ).encode()
+                ).hexdigest()[:16]
+            )
             found = load_note(key)
             if found is None:
                 refs = [self.prepared(s) for s in self.reference_sources]
@@ -92,11 +100,16 @@ class Checker:
         return assign_roles(inputs_of(prog), bindings)
 
     def _calibrate(self, prog, binding: Binding) -> None:
-        calibrate(lambda case, chosen: _student(self.renderer.render(prog, binding, case, chosen)), binding,
-                  [self.suite.case(c) for c in self.suite.calibration], self.prepared("analytic"))
+        calibrate(
+            lambda case, chosen: _student(self.renderer.render(prog, binding, case, chosen)),
+            binding,
+            [self.suite.case(c) for c in self.suite.calibration],
+            self.prepared("analytic"),
+        )
 
-    def render_case(self, vertex: ShaderSource, fragment: ShaderSource, case_id: str,
-                    bindings: dict[str, str] | None = None) -> np.ndarray:
+    def render_case(
+        self, vertex: ShaderSource, fragment: ShaderSource, case_id: str, bindings: dict[str, str] | None = None
+    ) -> np.ndarray:
         """The student's colour image of one case, bindings calibrated as in a check."""
         prog = build_program(self.renderer.ctx, vertex, fragment)
         try:
@@ -109,14 +122,27 @@ class Checker:
             prog.release()
 
     # ---------------------------------------------------------------- the check
-    def check(self, vertex: ShaderSource, fragment: ShaderSource, bindings: dict[str, str] | None = None,
-              keep_images: bool = False) -> CheckResult:
+    def check(
+        self,
+        vertex: ShaderSource,
+        fragment: ShaderSource,
+        bindings: dict[str, str] | None = None,
+        keep_images: bool = False,
+    ) -> CheckResult:
         t0 = time.perf_counter()
         result = CheckResult(
-            passed=False, status=FAILED, renderer=self.renderer.renderer, harness_version=__version__,
-            suite={"name": self.suite.name, "hash": self.suite.content_hash(), "path": str(self.suite.path),
-                   "thresholds": {k: t.value for k, t in self.suite.thresholds.items()}},
-            sources={"vertex": vertex.path, "fragment": fragment.path})
+            passed=False,
+            status=FAILED,
+            renderer=self.renderer.renderer,
+            harness_version=__version__,
+            suite={
+                "name": self.suite.name,
+                "hash": self.suite.content_hash(),
+                "path": str(self.suite.path),
+                "thresholds": {k: t.value for k, t in self.suite.thresholds.items()},
+            },
+            sources={"vertex": vertex.path, "fragment": fragment.path},
+        )
         try:
             prog = build_program(self.renderer.ctx, vertex, fragment)
         except BuildError as e:
@@ -134,12 +160,12 @@ class Checker:
         result.timings["total"] = time.perf_counter() - t0
         return result
 
-    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool,
-                       vertex: ShaderSource) -> None:
+    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool, vertex: ShaderSource) -> None:
         t = time.perf_counter()
         binding = self._bind(prog, bindings)
-        result.bindings = [BindingInfo(binding.roles[i.name].role, i.name, i.kind, i.gl_type, "")
-                           for i in binding.inputs]
+        result.bindings = [
+            BindingInfo(binding.roles[i.name].role, i.name, i.kind, i.gl_type, "") for i in binding.inputs
+        ]
         if binding.problems:
             result.errors = [ErrorInfo("binding", p) for p in binding.problems]
             self._grade_unbuilt(result)
@@ -184,8 +210,7 @@ class Checker:
 
         return Diagnoser(self.renderer, self.suite)
 
-    def _grade(self, result: CheckResult, binding: Binding, images: dict[str, Image],
-               vertex: ShaderSource) -> None:
+    def _grade(self, result: CheckResult, binding: Binding, images: dict[str, Image], vertex: ShaderSource) -> None:
         from harness.judge.diagnosis import diagnose
         from harness.judge.rubric import grade
 
@@ -195,8 +220,7 @@ class Checker:
         diagnosis, explained = diagnose(self.diagnoser, result, binding, images, vertex)
         grade(result, self.suite, diagnosis, explained)
 
-    def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image],
-               keep_images: bool) -> None:
+    def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite
         primary = self.references("analytic")
         prepared = self.prepared("analytic")
@@ -208,40 +232,52 @@ class Checker:
         expected = binding.expected_scale
         result.expected_scale = None if expected is None else [round(float(x), 6) for x in expected]
         tol = suite.threshold("shading_tolerance")
-        limits = {"coverage_mismatch": suite.threshold("coverage_mismatch"),
-                  "depth_p99": suite.threshold("depth_p99"),
-                  "shading_bad_fraction": suite.threshold("shading_bad_fraction")}
+        limits = {
+            "coverage_mismatch": suite.threshold("coverage_mismatch"),
+            "depth_p99": suite.threshold("depth_p99"),
+            "shading_bad_fraction": suite.threshold("shading_bad_fraction"),
+        }
         all_ok = True
         for c in suite.cases:
             im = images[c.id]
             per_source = {}
             for source in self.reference_sources:
-                cmp = (against[c.id] if source == "analytic"
-                       else Comparison(students[c.id], self.prepared(source)[c.id]))
+                cmp = against[c.id] if source == "analytic" else Comparison(students[c.id], self.prepared(source)[c.id])
                 m = case_metrics(cmp, k, tol)
-                per_source[source] = (m, [_failure_text(key, m[key], lim) for key, lim in limits.items()
-                                          if m[key] > lim])
+                per_source[source] = (
+                    m,
+                    [_failure_text(key, m[key], lim) for key, lim in limits.items() if m[key] > lim],
+                )
                 if not per_source[source][1]:
                     break  # a case fails only where the student disagrees with every reference
             metrics, failures = per_source["analytic"]
             passed = any(not f for _, f in per_source.values())
             others = {source: m for source, (m, _) in per_source.items() if source != "analytic"}
-            result.cases.append(CaseResult(c.id, c.purpose, passed, metrics, [] if passed else failures, c.group,
-                                           others))
+            result.cases.append(
+                CaseResult(c.id, c.purpose, passed, metrics, [] if passed else failures, c.group, others)
+            )
             all_ok &= passed
             if keep_images:
                 result.images[c.id] = CaseImages(
-                    im.colour, primary[c.id].expected_colour(k if expected is None else expected),
+                    im.colour,
+                    primary[c.id].expected_colour(k if expected is None else expected),
                     self.references("pyrender")[c.id].expected_colour(k if expected is None else expected)
-                    if "pyrender" in self.reference_sources else None,
-                    im.coverage, primary[c.id].coverage)
+                    if "pyrender" in self.reference_sources
+                    else None,
+                    im.coverage,
+                    primary[c.id].coverage,
+                )
         radiometry_ok = True
         if expected is not None:
             err = float(np.max(np.abs(k / expected - 1)))
             radiometry_ok = err <= suite.threshold("radiometry")
             if not radiometry_ok:
-                result.errors.append(ErrorInfo(
-                    "radiometry", f"brightness is {np.round(k / expected, 3).tolist()} times c_d/pi * E_L "
-                    "(eq. 7) for the c_d and E_L the harness set"))
+                result.errors.append(
+                    ErrorInfo(
+                        "radiometry",
+                        f"brightness is {np.round(k / expected, 3).tolist()} times c_d/pi * E_L "
+                        "(eq. 7) for the c_d and E_L the harness set",
+                    )
+                )
         result.passed = all_ok and radiometry_ok
         result.status = PASSED if result.passed else FAILED

@@ -10,6 +10,7 @@ reference by whoever keeps the references (:class:`PreparedReferences`), of a re
 (:class:`StudentImage`) once per render, and of the pair (:class:`Comparison`) once, for the
 scale fit and for the metrics at any scale.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
@@ -41,8 +42,7 @@ def dilate(mask: np.ndarray) -> np.ndarray:
 def range_of(b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The [min, max] of each pixel's 3x3 neighbourhood (edges replicated)."""
     b = np.ascontiguousarray(b)
-    return (cv2.erode(b, _K3, borderType=cv2.BORDER_REPLICATE),
-            cv2.dilate(b, _K3, borderType=cv2.BORDER_REPLICATE))
+    return (cv2.erode(b, _K3, borderType=cv2.BORDER_REPLICATE), cv2.dilate(b, _K3, borderType=cv2.BORDER_REPLICATE))
 
 
 def fuzzy_at(a, a_lo, a_hi, b, b_lo, b_hi) -> np.ndarray:
@@ -65,7 +65,7 @@ class Window:
         self.y0, self.x0 = max(y - 1, 0), max(x - 1, 0)
         y1, x1 = (min(y + h + 1, H), min(x + w + 1, W)) if w else (self.y0, self.x0)
         self.width = x1 - self.x0
-        crop = np.ascontiguousarray(image[self.y0:y1, self.x0:x1], np.float32)
+        crop = np.ascontiguousarray(image[self.y0 : y1, self.x0 : x1], np.float32)
         self.channels = 1 if crop.ndim == 2 else crop.shape[2]
         parts = (crop, *range_of(crop)) if w else (crop, crop, crop)
         # (3, channels, pixels): numpy is slow on a short last axis, fast along a long one
@@ -140,8 +140,10 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
     solve = lstsq if fast else _svd_lstsq
     coef = solve(A, y)
     norm = np.maximum(column_abs_max(y), 1e-9)
-    buf = np.empty(np.broadcast_shapes(y.shape, (len(A), coef.shape[-1]) if coef.ndim > 1 else (len(A),)),
-                   np.result_type(A, y, coef))
+    buf = np.empty(
+        np.broadcast_shapes(y.shape, (len(A), coef.shape[-1]) if coef.ndim > 1 else (len(A),)),
+        np.result_type(A, y, coef),
+    )
 
     def residual(c):
         r = np.subtract(y, A @ c, out=buf)
@@ -198,8 +200,10 @@ def fit_scale(comparisons: list[Comparison], tolerance: float = 0.02) -> np.ndar
     shade = np.concatenate([c.shade[0] for c in comparisons]).astype(np.float64)
     if not (shade > 0).any():
         return np.zeros(3)
-    channels = [np.concatenate([c.colour[0, j] for c in comparisons]).astype(np.float64)
-                for j in range(comparisons[0].colour.shape[1])]
+    channels = [
+        np.concatenate([c.colour[0, j] for c in comparisons]).astype(np.float64)
+        for j in range(comparisons[0].colour.shape[1])
+    ]
     return _robust_scale(shade, channels, tolerance)
 
 
@@ -221,14 +225,18 @@ class Comparison:
 
     def __init__(self, st: StudentImage, rp: PreparedReference):
         cov = st.coverage
-        self.coverage_mismatch = float((np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov))
-                                       / max(rp.count, 1))
+        self.coverage_mismatch = float(
+            (np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov)) / max(rp.count, 1)
+        )
         self.reference_inner = rp.inner_count
         rows, cols = np.divmod(np.flatnonzero(st.eroded & rp.eroded), cov.shape[1])
         self.colour = st.colour_window.at(rows, cols)  # (3, channels, n): values, 3x3 min, max
         self.shade = rp.shade.at(rows, cols)[:, 0]  # (3, n)
-        self.depth_p99 = percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0],
-                                             *rp.depth.at(rows, cols)[:, 0]), 99) if len(rows) else 0.0
+        self.depth_p99 = (
+            percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0], *rp.depth.at(rows, cols)[:, 0]), 99)
+            if len(rows)
+            else 0.0
+        )
 
 
 def case_metrics(cmp: Comparison, scale: np.ndarray, shading_tolerance: float) -> dict[str, float]:
@@ -239,8 +247,12 @@ def case_metrics(cmp: Comparison, scale: np.ndarray, shading_tolerance: float) -
     m: dict[str, float] = {"coverage_mismatch": cmp.coverage_mismatch}
     ref_inner = cmp.reference_inner
     if not cmp.shade.shape[1]:
-        m.update(depth_p99=1.0 if ref_inner else 0.0, shading_bad_fraction=1.0 if ref_inner else 0.0,
-                 shading_p99=1.0 if ref_inner else 0.0, brightness_ratio=0.0 if ref_inner else 1.0)
+        m.update(
+            depth_p99=1.0 if ref_inner else 0.0,
+            shading_bad_fraction=1.0 if ref_inner else 0.0,
+            shading_p99=1.0 if ref_inner else 0.0,
+            brightness_ratio=0.0 if ref_inner else 1.0,
+        )
         return m
     m["depth_p99"] = cmp.depth_p99
     scale = np.asarray(scale, dtype=np.float64)

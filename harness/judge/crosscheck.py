@@ -19,6 +19,7 @@ an edge (a rasterizer snaps vertices to 1/256 pixel) may land on the other side,
 Informational: ``coverage_pointwise`` (xor fraction), ``shading_pointwise`` (on smooth interior
 pixels), ``interior_pixels``, ``smooth_pixels``.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -35,6 +36,7 @@ THRESHOLD_KEYS = {"coverage": "xref_coverage", "depth": "xref_depth", "shading":
 # so a planar face's second difference is below 4 steps = 2.4e-7. Face kinks in the suite are
 # above 1e-5 (the flattest: loose-planes, n = 0.05 crowds depth towards 1).
 EDGE_SECOND_DIFFERENCE = 2e-6
+
 
 def _edges(depth: np.ndarray, coverage: np.ndarray) -> np.ndarray:
     """Pixels where the depth is not locally affine (face kinks, occlusion edges, silhouettes)."""
@@ -104,17 +106,24 @@ def references_agree(metrics: Mapping[str, float], thresholds: Mapping) -> list[
             raise KeyError(f"no threshold {key!r} for the reference cross-check")
         v = float(metrics[m])
         if not v <= limit:  # NaN fails too
-            what = {"coverage": "of covered pixels differ by more than one pixel",
-                    "depth": "largest window-depth difference on interior pixels",
-                    "shading": "largest shade difference on interior pixels (3x3 fuzzy)"}[m]
+            what = {
+                "coverage": "of covered pixels differ by more than one pixel",
+                "depth": "largest window-depth difference on interior pixels",
+                "shading": "largest shade difference on interior pixels (3x3 fuzzy)",
+            }[m]
             shown = f"{v:.2%}" if m == "coverage" else f"{v:.3g}"
-            out.append(f"references disagree: {m} {shown} {what}, allowed "
-                       f"{f'{limit:.2%}' if m == 'coverage' else f'{limit:.3g}'}")
+            out.append(
+                f"references disagree: {m} {shown} {what}, allowed "
+                f"{f'{limit:.2%}' if m == 'coverage' else f'{limit:.3g}'}"
+            )
     return out
 
 
-def disagreements(refs_a: Mapping[str, PreparedReference | RefImage],
-                  refs_b: Mapping[str, PreparedReference | RefImage], thresholds: Mapping) -> dict[str, list[str]]:
+def disagreements(
+    refs_a: Mapping[str, PreparedReference | RefImage],
+    refs_b: Mapping[str, PreparedReference | RefImage],
+    thresholds: Mapping,
+) -> dict[str, list[str]]:
     """Cases (by id) whose two references disagree, with the failures in words; a case in
     this dict is a harness error, not a student's failure. About 5 ms per 256x256 case."""
     out = {}

@@ -8,6 +8,7 @@ simple shading models over those buffers, fitted to the student's colours by lea
 one). A hypothesis explains the submission when it matches the student's images as closely as
 a correct solution matches the reference; the best one is reported, else ``unexplained``.
 """
+
 from __future__ import annotations
 
 import re
@@ -17,21 +18,35 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.program.binding import Binding, assign_roles
 from harness.judge.compare import dilate, erode, robust_lstsq
-from harness.judge.fastnp import dot3 as _dot, max_columns, unit3 as _unit
+from harness.judge.fastnp import dot3 as _dot
+from harness.judge.fastnp import max_columns
+from harness.judge.fastnp import unit3 as _unit
+from harness.judge.rubric_data import LIGHTING_FAMILIES, Catalogue, Rubric, load_catalogue, load_rubric
+from harness.program.binding import Binding, assign_roles
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
-from harness.judge.rubric_data import LIGHTING_FAMILIES, Catalogue, Rubric, load_catalogue, load_rubric
 from harness.result import Diagnosis
 from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
 GLSL = Path(__file__).resolve().parent / "glsl"
-GEOMETRY_MODES = {"matrix-order": 1, "matrix-transposed": 2, "projection-ignored": 3, "view-ignored": 4,
-                  "model-ignored": 5}
-QUANTITIES = {"world_pos": 0, "view_pos": 1, "object_normal": 2, "model_normal": 3, "point_normal": 4,
-              "world_normal": 5, "vertex_lambert": 6}
+GEOMETRY_MODES = {
+    "matrix-order": 1,
+    "matrix-transposed": 2,
+    "projection-ignored": 3,
+    "view-ignored": 4,
+    "model-ignored": 5,
+}
+QUANTITIES = {
+    "world_pos": 0,
+    "view_pos": 1,
+    "object_normal": 2,
+    "model_normal": 3,
+    "point_normal": 4,
+    "world_normal": 5,
+    "vertex_lambert": 6,
+}
 SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
 GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
 FIT_STRIDE = 4  # lighting hypotheses are fitted on every 4th one-face pixel, judged on all
@@ -78,10 +93,14 @@ class Diagnoser:
     def _program(self):
         from harness.program.compile import build_program
 
-        prog = build_program(self.renderer.ctx, ShaderSource.from_file(GLSL / "hypothesis.vert"),
-                             ShaderSource.from_file(GLSL / "hypothesis.frag"))
-        binding = assign_roles(inputs_of(prog), {"eye_world": "camera_position:world",
-                                                 "geometry": "zero", "quantity": "zero"})
+        prog = build_program(
+            self.renderer.ctx,
+            ShaderSource.from_file(GLSL / "hypothesis.vert"),
+            ShaderSource.from_file(GLSL / "hypothesis.frag"),
+        )
+        binding = assign_roles(
+            inputs_of(prog), {"eye_world": "camera_position:world", "geometry": "zero", "quantity": "zero"}
+        )
         return prog, binding
 
     def _render(self, case: RenderCase, geometry: int, quantity: int) -> Image:
@@ -103,8 +122,9 @@ class Diagnoser:
         return self._silhouettes[(case.id, mode)]
 
     # ------------------------------------------------------------------ geometry
-    def geometry(self, images: dict[str, Image], binding: Binding, vertex: ShaderSource | None,
-                 explain: float) -> list[Hypothesis]:
+    def geometry(
+        self, images: dict[str, Image], binding: Binding, vertex: ShaderSource | None, explain: float
+    ) -> list[Hypothesis]:
         hyps = []
         drawn = [images[c.id].coverage for c in self.cases]
         empty = sum(int(d.sum()) for d in drawn) <= 0.0005 * sum(d.size for d in drawn)
@@ -122,6 +142,7 @@ class Diagnoser:
             # among renders that match equally (all empty), nothing-drawn is the plainest
             matches = h.score <= explain
             return (not (matches and h.detail), not h.detail, not matches, h.score, h.code != "nothing-drawn")
+
         return sorted(hyps, key=rank)
 
     # ------------------------------------------------------------------ lighting
@@ -140,7 +161,7 @@ class Diagnoser:
         smooth = np.ones_like(flat)
         for axis in (0, 1):
             for shift in (-1, 1):
-                smooth &= (max_columns(np.abs(np.roll(n_full, shift, axis) - n_full)) < 1e-4)
+                smooth &= max_columns(np.abs(np.roll(n_full, shift, axis) - n_full)) < 1e-4
         # judged on a checkerboard of them: every face keeps half its pixels, at half the cost
         checker = (np.add.outer(np.arange(flat.shape[0]), np.arange(flat.shape[1])) % 2) == 0
         flat = flat & smooth & checker
@@ -219,8 +240,10 @@ class Diagnoser:
         b = self._bases(case)
         sub = mask[b.flat]
         n, p = b.normal[sub], b.position[sub]
-        return {"light-position": _lambert(n, _unit(self.fitted_light - p))[:, None],
-                "light-directional/world": _lambert(n, self.fitted_direction[None])[:, None]}
+        return {
+            "light-position": _lambert(n, _unit(self.fitted_light - p))[:, None],
+            "light-directional/world": _lambert(n, self.fitted_direction[None])[:, None],
+        }
 
     def fit_lights(self, images: dict[str, Image]) -> None:
         """A fixed world light position and a fixed world direction, found by grid search
@@ -248,7 +271,7 @@ class Diagnoser:
             k = num / np.maximum(den, 1e-12)
             out = np.empty(len(shade))
             for i in range(0, len(shade), 64):  # per candidate, so blocks give the same sums
-                out[i:i + 64] = ((y[None] - shade[i:i + 64, :, None] * k[i:i + 64, None, :]) ** 2).sum((1, 2))
+                out[i : i + 64] = ((y[None] - shade[i : i + 64, :, None] * k[i : i + 64, None, :]) ** 2).sum((1, 2))
             return out
 
         centre, step, reach = np.zeros(3), 2.0, 4  # [-8, 8]^3 in steps of 2, then finer
@@ -256,8 +279,12 @@ class Diagnoser:
             g = np.arange(-reach, reach + 1) * step
             cand = centre + np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
             # (K, N, 3) temporaries in blocks of candidates: the same values, in the CPU's cache
-            shade = np.concatenate([np.maximum(_dot(n[None], _unit(cand[i:i + 64, None, :] - p[None])), 0)
-                                    for i in range(0, len(cand), 64)])
+            shade = np.concatenate(
+                [
+                    np.maximum(_dot(n[None], _unit(cand[i : i + 64, None, :] - p[None])), 0)
+                    for i in range(0, len(cand), 64)
+                ]
+            )
             centre = cand[np.argmin(sse(shade))]
             step, reach = step / 2, 2
         k = np.arange(400) + 0.5
@@ -277,8 +304,9 @@ class _Bases:
 
 def _summarise(code: str, scores: dict[str, float]) -> Hypothesis:
     worst = max(scores, key=scores.get) if scores else ""
-    return Hypothesis(code, float(np.mean(list(scores.values()))) if scores else 1.0, worst,
-                      scores.get(worst, 0.0), scores=scores)
+    return Hypothesis(
+        code, float(np.mean(list(scores.values()))) if scores else 1.0, worst, scores.get(worst, 0.0), scores=scores
+    )
 
 
 def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, str]:
@@ -301,12 +329,14 @@ def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, 
         if role in ("model", "view", "projection"):
             names[role] = re.escape(inp.name.split(".")[-1])
     code = re.sub(r"//[^\n]*|/\*.*?\*/", "", vertex.text, flags=re.S)
+
     def find(pattern: str) -> str | None:
         m = re.search(pattern, code)
         if not m:
             return None
         line = code.count("\n", 0, m.start()) + 1
         return f"{vertex.path}:{line}: {' '.join(m.group(0).split())}"
+
     if len(names) == 3:
         q = r"(?:\w+\.)?"
         hit = find(rf"\b{q}{names['model']}\s*\*\s*{q}{names['view']}\s*\*\s*{q}{names['projection']}\b")
@@ -318,8 +348,9 @@ def source_evidence(vertex: ShaderSource | None, binding: Binding) -> dict[str, 
     return facts
 
 
-def _make(catalogue: Catalogue, code: str, evidence: list[str], score: float | None = None,
-          message: str | None = None) -> Diagnosis:
+def _make(
+    catalogue: Catalogue, code: str, evidence: list[str], score: float | None = None, message: str | None = None
+) -> Diagnosis:
     entry = catalogue.get(code)
     return Diagnosis(code, message or entry.message, entry.hint, [e for e in evidence if e], score)
 
@@ -332,8 +363,9 @@ def gate_diagnosis(catalogue: Catalogue, errors, rubric: Rubric) -> Diagnosis:
     return _make(catalogue, first.kind, evidence)
 
 
-def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, Image],
-             vertex: ShaderSource | None) -> tuple[Diagnosis, bool]:
+def diagnose(
+    diagnoser: Diagnoser, result, binding: Binding, images: dict[str, Image], vertex: ShaderSource | None
+) -> tuple[Diagnosis, bool]:
     """The best explanation of a failing submission, and whether it explains it fully."""
     suite = diagnoser.suite
     cat = diagnoser.catalogue
@@ -349,12 +381,18 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
             if best.code == "nothing-drawn":
                 ev.append("your images are empty in every case")
             elif best.score <= explain:
-                ev.append(f"the harness's render of this mistake matches your silhouettes: mismatch "
-                          f"{best.score:.3f} on average, worst {best.worst:.3f} in {best.worst_case}")
+                ev.append(
+                    f"the harness's render of this mistake matches your silhouettes: mismatch "
+                    f"{best.score:.3f} on average, worst {best.worst:.3f} in {best.worst_case}"
+                )
             # explained by the source alone: no render figure to report
             return _make(cat, best.code, ev, best.score if best.score <= explain else None), True
-        return _make(cat, "unexplained", [f"silhouettes differ in {len(failing)} cases, e.g. "
-                                          + ", ".join(list(failing)[:4])], best.score), False
+        return _make(
+            cat,
+            "unexplained",
+            [f"silhouettes differ in {len(failing)} cases, e.g. " + ", ".join(list(failing)[:4])],
+            best.score,
+        ), False
     lit = rubric.ids(*LIGHTING_FAMILIES)
     shading_failed = any(c.id in lit and not c.passed for c in result.checks)
     if shading_failed:
@@ -365,29 +403,48 @@ def diagnose(diagnoser: Diagnoser, result, binding: Binding, images: dict[str, I
         wrong = [h for h in hyps if h.code != "correct"]
         if wrong and wrong[0].score <= explain and (correct is None or wrong[0].score < correct.score):
             best = wrong[0]
-            ev = [f"a render with this mistake leaves {best.score:.2%} of pixels unexplained "
-                  f"(eq. 7 as written: {correct.score:.2%})" if correct else ""]
+            ev = [
+                f"a render with this mistake leaves {best.score:.2%} of pixels unexplained "
+                f"(eq. 7 as written: {correct.score:.2%})"
+                if correct
+                else ""
+            ]
             if correct:
                 clearest = sorted(correct.scores, key=correct.scores.get, reverse=True)[:3]
-                ev.append("clearest in " + ", ".join(f"{c} ({correct.scores[c]:.0%} of pixels off)"
-                                                     for c in clearest if correct.scores[c] > 0))
+                ev.append(
+                    "clearest in "
+                    + ", ".join(
+                        f"{c} ({correct.scores[c]:.0%} of pixels off)" for c in clearest if correct.scores[c] > 0
+                    )
+                )
             if best.code == "light-position":
-                ev.append("best-fitting fixed light position: " + np.array2string(
-                    diagnoser.fitted_light, precision=1, separator=", "))
+                ev.append(
+                    "best-fitting fixed light position: "
+                    + np.array2string(diagnoser.fitted_light, precision=1, separator=", ")
+                )
             return _make(cat, best.code, ev, best.score), True
         best = wrong[0] if wrong else None
-        return _make(cat, "unexplained", [
-            f"shading differs from eq. (7) in {len(failing)} cases, e.g. {', '.join(list(failing)[:4])}",
-            f"closest known mistake: {best.code} ({best.score:.2%} of pixels unexplained)" if best else ""],
-            best.score if best else None), False
+        return _make(
+            cat,
+            "unexplained",
+            [
+                f"shading differs from eq. (7) in {len(failing)} cases, e.g. {', '.join(list(failing)[:4])}",
+                f"closest known mistake: {best.code} ({best.score:.2%} of pixels unexplained)" if best else "",
+            ],
+            best.score if best else None,
+        ), False
     radiometry = next((e for e in result.errors if e.kind == "radiometry"), None)
     if radiometry is not None:
         ratio = np.asarray(result.fitted_scale) / np.asarray(result.expected_scale)
         r = float(np.median(ratio))
-        known = {"missing 1/pi": np.pi, "divided by pi twice": 1 / np.pi, "E_L left out": 1 / float(np.mean(
-            np.asarray(result.expected_scale) * np.pi / np.array([0.8, 0.6, 0.4])))}
+        known = {
+            "missing 1/pi": np.pi,
+            "divided by pi twice": 1 / np.pi,
+            "E_L left out": 1 / float(np.mean(np.asarray(result.expected_scale) * np.pi / np.array([0.8, 0.6, 0.4]))),
+        }
         what = next((k for k, v in known.items() if abs(r / v - 1) < 0.03), None)
-        msg = cat["brightness-scale"].message + (f" Your images are {r:.3g} times as bright"
-                                                 + (f": {what}." if what else "."))
+        msg = cat["brightness-scale"].message + (
+            f" Your images are {r:.3g} times as bright" + (f": {what}." if what else ".")
+        )
         return _make(cat, "brightness-scale", [radiometry.message], abs(r - 1), msg), True
     return _make(cat, "unexplained", ["failing cases: " + ", ".join(list(failing)[:6])]), False

@@ -7,6 +7,7 @@ benchmarks/README.md, "Changes (1)" and "(3)"). Each function here names the num
 equals and how exactly; ``tests/test_fastnp.py`` checks every claim against that formula.
 Speed-ups quoted are single-call timings on the 2-core benchmark machine (numpy 2.4).
 """
+
 from __future__ import annotations
 
 import numpy as np

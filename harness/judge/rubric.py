@@ -3,12 +3,12 @@
 Checks are judged by their cases' metrics; a diagnosis that explains the images moves the
 deduction to the check its mistake belongs to, so one mistake costs one check's points.
 """
+
 from __future__ import annotations
 
 import math
 
-from harness.judge.rubric_data import (SHADED_FAMILIES, Rubric, RubricCheck, RubricError, load_rubric,
-                                       rubric_path)
+from harness.judge.rubric_data import SHADED_FAMILIES, Rubric, RubricCheck, RubricError, load_rubric, rubric_path
 from harness.result import CaseResult, CheckItem, CheckResult, Diagnosis
 from harness.scene.suite import Suite
 
@@ -25,8 +25,7 @@ def cases_of(check: RubricCheck, result: CheckResult) -> list[CaseResult]:
     return [c for c in result.cases if check.selects(c.id, c.group)]
 
 
-def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
-          explained: bool = False) -> None:
+def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None, explained: bool = False) -> None:
     rubric = load_rubric(suite)
     result.not_assessed = list(rubric.not_assessed)
     gate_error = next((e for e in result.errors if e.kind in rubric.gate_codes), None)
@@ -42,8 +41,10 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
             if result.expected_scale is None:
                 # the shader's colours are its own constants: the TA judges this by reading it
                 item.assessed = False
-                result.not_assessed.append(f"{spec.title}: your shader's colours are constants, "
-                                           "so the harness cannot see c_d, E_L and the 1/pi")
+                result.not_assessed.append(
+                    f"{spec.title}: your shader's colours are constants, "
+                    "so the harness cannot see c_d, E_L and the 1/pi"
+                )
             else:
                 item.passed = not any(e.kind == "radiometry" for e in result.errors)
         elif spec.metrics:

@@ -10,6 +10,7 @@ and saying what to write instead.
 Grading code never names a check: it asks for the checks of a *family*. The families, and
 which of them the grading rules group together, are defined here (:data:`FAMILIES`).
 """
+
 from __future__ import annotations
 
 import math
@@ -29,13 +30,15 @@ DEFAULT_CATALOGUE = SCENES_DIR / "diagnoses.toml"
 
 # What a check judges. `build` is the gate: a submission that does not compile, link or bind
 # cannot be judged at all, so it is a family of its own (and its checks carry `gate = true`).
-FAMILIES: Mapping[str, str] = MappingProxyType({
-    "build": "the program compiles, links and its inputs are found: the gate before any render",
-    "geometry": "where the object lands: silhouettes and depth from the vertex transform",
-    "normals": "the normals the vertex shader hands on to the shading",
-    "shading": "the shaded colour per fragment: the light model, its light and its inputs",
-    "radiometry": "the absolute brightness c_d / pi * E_L, where the harness sets c_d and E_L",
-})
+FAMILIES: Mapping[str, str] = MappingProxyType(
+    {
+        "build": "the program compiles, links and its inputs are found: the gate before any render",
+        "geometry": "where the object lands: silhouettes and depth from the vertex transform",
+        "normals": "the normals the vertex shader hands on to the shading",
+        "shading": "the shaded colour per fragment: the light model, its light and its inputs",
+        "radiometry": "the absolute brightness c_d / pi * E_L, where the harness sets c_d and E_L",
+    }
+)
 # Families judged by the shaded colour. A wrong normal or light makes all of them fail, so a
 # diagnosed mistake in one of them costs its own check only and excuses the others.
 SHADED_FAMILIES = frozenset({"normals", "shading", "radiometry"})
@@ -43,9 +46,11 @@ SHADED_FAMILIES = frozenset({"normals", "shading", "radiometry"})
 # brightness alone is explained by the fitted scale, not by a shading model.
 LIGHTING_FAMILIES = frozenset({"normals", "shading"})
 # `requires` values: what the harness must know of a submission to judge the check at all.
-REQUIRES: Mapping[str, str] = MappingProxyType({
-    "expected_scale": "the harness set c_d and E_L through the shader's uniforms",
-})
+REQUIRES: Mapping[str, str] = MappingProxyType(
+    {
+        "expected_scale": "the harness set c_d and E_L through the shader's uniforms",
+    }
+)
 
 CHECK_KEYS = ("id", "title", "bullet", "points", "family", "gate", "cases", "metrics", "codes", "requires")
 RUBRIC_KEYS = ("total", "diagnosis_cases")
@@ -156,8 +161,9 @@ def _read_toml(path: Path, what: str) -> dict:
     except FileNotFoundError:
         raise RubricError(f"{path}: {what} not found") from None
     except UnicodeDecodeError as e:
-        raise RubricError(f"{path}: the {what} is not UTF-8 text ({e.reason} at byte {e.start}); "
-                          "save it as UTF-8") from None
+        raise RubricError(
+            f"{path}: the {what} is not UTF-8 text ({e.reason} at byte {e.start}); save it as UTF-8"
+        ) from None
     except tomllib.TOMLDecodeError as e:
         raise RubricError(f"{path}: the {what} is not valid TOML: {e}; fix the syntax there") from None
     except OSError as e:
@@ -166,8 +172,7 @@ def _read_toml(path: Path, what: str) -> dict:
 
 # ---------------------------------------------------------------------- typed keys
 def _toml_type(value: Any) -> str:
-    names = {bool: "a boolean", int: "an integer", float: "a float", str: "a string", list: "an array",
-             dict: "a table"}
+    names = {bool: "a boolean", int: "an integer", float: "a float", str: "a string", list: "an array", dict: "a table"}
     shown = repr(value)
     return f"{names.get(type(value), type(value).__name__)} {shown if len(shown) <= 40 else shown[:37] + '...'}"
 
@@ -192,10 +197,16 @@ _KINDS: dict[str, tuple[Callable[[Any], bool], str, str]] = {
     "points": (_is_points, "a number >= 0", "points = 4"),
     "family": (_is_text, "a string", 'family = "shading"'),
     "gate": (lambda v: isinstance(v, bool), "true or false", "gate = true"),
-    "cases": (lambda v: v == "all" or (_is_names(v) and bool(v)), '"all" or a non-empty array of case ids',
-              'cases = ["cube-basic", "spin"]'),
-    "metrics": (lambda v: _is_names(v) and bool(v), "a non-empty array of metric names",
-                'metrics = ["shading_bad_fraction"]'),
+    "cases": (
+        lambda v: v == "all" or (_is_names(v) and bool(v)),
+        '"all" or a non-empty array of case ids',
+        'cases = ["cube-basic", "spin"]',
+    ),
+    "metrics": (
+        lambda v: _is_names(v) and bool(v),
+        "a non-empty array of metric names",
+        'metrics = ["shading_bad_fraction"]',
+    ),
     "codes": (_is_names, "an array of diagnosis codes (may be empty)", 'codes = ["normal-matrix"]'),
     "requires": (_is_text, "a string", 'requires = "expected_scale"'),
     "total": (_is_points, "a number >= 0", "total = 20"),
@@ -216,16 +227,16 @@ def _key(table: dict, key: str, where: str, default: Any = _NO_DEFAULT) -> Any:
         return default
     value = table[key]
     if not test(value):
-        raise RubricError(f"{where}: key {key!r} must be {what}, not {_toml_type(value)}; "
-                          f"write it as e.g. {example}")
+        raise RubricError(f"{where}: key {key!r} must be {what}, not {_toml_type(value)}; write it as e.g. {example}")
     return value
 
 
 def _known_keys(table: dict, allowed: tuple[str, ...], where: str) -> None:
     extra = [k for k in table if k not in allowed]
     if extra:
-        raise RubricError(f"{where}: unknown key {extra[0]!r}; fix its spelling or remove it "
-                          f"(the keys here are {', '.join(allowed)})")
+        raise RubricError(
+            f"{where}: unknown key {extra[0]!r}; fix its spelling or remove it (the keys here are {', '.join(allowed)})"
+        )
 
 
 def _table(doc: dict, key: str, where: str) -> dict:
@@ -241,14 +252,19 @@ def parse_catalogue(doc: dict, path: Path) -> Catalogue:
     for code, entry in doc.items():
         where = f"{path}: [{code}]"
         if not isinstance(entry, dict):
-            raise RubricError(f"{where}: must be a table with message and hint, not {_toml_type(entry)}; "
-                              f'write [{code}] then message = "..." and hint = "..."')
+            raise RubricError(
+                f"{where}: must be a table with message and hint, not {_toml_type(entry)}; "
+                f'write [{code}] then message = "..." and hint = "..."'
+            )
         _known_keys(entry, ENTRY_KEYS, where)
-        entries[code] = CatalogueEntry(code, _key(entry, "message", where), _key(entry, "hint", where),
-                                       _key(entry, "unattached", where, False))
+        entries[code] = CatalogueEntry(
+            code, _key(entry, "message", where), _key(entry, "hint", where), _key(entry, "unattached", where, False)
+        )
     if "unexplained" not in entries:
-        raise RubricError(f"{path}: no [unexplained] entry; add one with message and hint: a diagnosis "
-                          "reports it when none of the known mistakes explains the images")
+        raise RubricError(
+            f"{path}: no [unexplained] entry; add one with message and hint: a diagnosis "
+            "reports it when none of the known mistakes explains the images"
+        )
     return Catalogue(path, MappingProxyType(entries))
 
 
@@ -279,8 +295,11 @@ class SuiteNames:
     @classmethod
     def of(cls, suite: Suite) -> SuiteNames:
         raw = suite.raw.get("case", [])
-        written = {d["id"] for d in raw if isinstance(d, dict) and isinstance(d.get("id"), str)} \
-            if isinstance(raw, list) else set()
+        written = (
+            {d["id"] for d in raw if isinstance(d, dict) and isinstance(d.get("id"), str)}
+            if isinstance(raw, list)
+            else set()
+        )
         loaded = {c.id for c in suite.cases} | {c.group for c in suite.cases}
         return cls(Path(suite.path), frozenset(written | loaded), frozenset(suite.thresholds))
 
@@ -288,9 +307,11 @@ class SuiteNames:
 def _case_names(names: list[str], suite: SuiteNames, where: str, key: str) -> None:
     for n in names:
         if n not in suite.cases:
-            raise RubricError(f"{where}: key {key!r} names {n!r}, which is not a case id or group of the "
-                              f"suite {suite.path}; use an id `harness scenes --suite {suite.path}` lists"
-                              + (', or "all"' if key == "cases" else ""))
+            raise RubricError(
+                f"{where}: key {key!r} names {n!r}, which is not a case id or group of the "
+                f"suite {suite.path}; use an id `harness scenes --suite {suite.path}` lists"
+                + (', or "all"' if key == "cases" else "")
+            )
 
 
 def _check(raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteNames) -> RubricCheck:
@@ -303,43 +324,68 @@ def _check(raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteN
     check_id = _key(raw, "id", where)
     family = _key(raw, "family", where)
     if family not in FAMILIES:
-        raise RubricError(f"{where}: key 'family' is {family!r}, not one of {', '.join(FAMILIES)}; "
-                          "choose the one this check judges (they are described at the top of the harness's "
-                          "reference_scenes/rubric.toml)")
+        raise RubricError(
+            f"{where}: key 'family' is {family!r}, not one of {', '.join(FAMILIES)}; "
+            "choose the one this check judges (they are described at the top of the harness's "
+            "reference_scenes/rubric.toml)"
+        )
     gate = _key(raw, "gate", where, False)
     if gate != (family == "build"):
-        raise RubricError(f"{where}: key 'gate' is {str(gate).lower()} but the family is {family!r}; the checks "
-                          'of family "build", and only they, are the gate: set gate = true with family = "build"')
+        raise RubricError(
+            f"{where}: key 'gate' is {str(gate).lower()} but the family is {family!r}; the checks "
+            'of family "build", and only they, are the gate: set gate = true with family = "build"'
+        )
     cases = _key(raw, "cases", where, ())
     metrics = _key(raw, "metrics", where, ())
     if bool(cases) != bool(metrics):
         has, lacks = ("cases", "metrics") if cases else ("metrics", "cases")
-        raise RubricError(f"{where}: key {has!r} without key {lacks!r}; a check judged by renders needs both "
-                          "(the cases, and the metrics they must pass), or neither")
+        raise RubricError(
+            f"{where}: key {has!r} without key {lacks!r}; a check judged by renders needs both "
+            "(the cases, and the metrics they must pass), or neither"
+        )
     if cases != "all":
         _case_names(list(cases), suite, where, "cases")
     for m in metrics:
         if m not in suite.thresholds:
-            raise RubricError(f"{where}: key 'metrics' names {m!r}, which has no threshold in the suite "
-                              f"{suite.path}; use one of {', '.join(sorted(suite.thresholds))}")
+            raise RubricError(
+                f"{where}: key 'metrics' names {m!r}, which has no threshold in the suite "
+                f"{suite.path}; use one of {', '.join(sorted(suite.thresholds))}"
+            )
     codes = _key(raw, "codes", where, [])
     for code in codes:
         if code not in catalogue:
-            raise RubricError(f"{where}: key 'codes' names {code!r}, which has no entry in {catalogue.path}; "
-                              f"add [{code}] with message and hint there, or remove the code")
+            raise RubricError(
+                f"{where}: key 'codes' names {code!r}, which has no entry in {catalogue.path}; "
+                f"add [{code}] with message and hint there, or remove the code"
+            )
         if catalogue[code].unattached:
-            raise RubricError(f"{where}: key 'codes' names {code!r}, which {catalogue.path} marks "
-                              "unattached (it belongs to no check); remove it from the check")
+            raise RubricError(
+                f"{where}: key 'codes' names {code!r}, which {catalogue.path} marks "
+                "unattached (it belongs to no check); remove it from the check"
+            )
     requires = _key(raw, "requires", where, None)
     if requires is not None and requires not in REQUIRES:
-        raise RubricError(f"{where}: key 'requires' is {requires!r}, not one of {', '.join(REQUIRES)}; "
-                          "use one of them or remove the key")
+        raise RubricError(
+            f"{where}: key 'requires' is {requires!r}, not one of {', '.join(REQUIRES)}; "
+            "use one of them or remove the key"
+        )
     if requires is not None and metrics:
-        raise RubricError(f"{where}: key 'requires' and key 'metrics' both given; a check is judged "
-                          "by its metrics or by what it requires, not both: remove one")
-    return RubricCheck(check_id, _key(raw, "title", where), _key(raw, "bullet", where),
-                       float(_key(raw, "points", where)), family, gate,
-                       "all" if cases == "all" else tuple(cases), tuple(metrics), tuple(codes), requires)
+        raise RubricError(
+            f"{where}: key 'requires' and key 'metrics' both given; a check is judged "
+            "by its metrics or by what it requires, not both: remove one"
+        )
+    return RubricCheck(
+        check_id,
+        _key(raw, "title", where),
+        _key(raw, "bullet", where),
+        float(_key(raw, "points", where)),
+        family,
+        gate,
+        "all" if cases == "all" else tuple(cases),
+        tuple(metrics),
+        tuple(codes),
+        requires,
+    )
 
 
 def parse_rubric(doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames) -> Rubric:
@@ -363,19 +409,25 @@ def parse_rubric(doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames)
     owners: dict[str, str] = {}
     for i, c in enumerate(checks):
         if c.id in seen_ids:
-            raise RubricError(f"{path}: [[check]] #{i + 1}: key 'id' is {c.id!r}, already the id of "
-                              f"[[check]] #{seen_ids[c.id] + 1}; give every check its own id")
+            raise RubricError(
+                f"{path}: [[check]] #{i + 1}: key 'id' is {c.id!r}, already the id of "
+                f"[[check]] #{seen_ids[c.id] + 1}; give every check its own id"
+            )
         seen_ids[c.id] = i
         for code in c.codes:
             if code in owners:
-                raise RubricError(f"{path}: [[check]] #{i + 1} (id {c.id!r}): key 'codes' names {code!r}, which "
-                                  f"check {owners[code]!r} already lists; a diagnosis belongs to one check: "
-                                  "remove it from one of them")
+                raise RubricError(
+                    f"{path}: [[check]] #{i + 1} (id {c.id!r}): key 'codes' names {code!r}, which "
+                    f"check {owners[code]!r} already lists; a diagnosis belongs to one check: "
+                    "remove it from one of them"
+                )
             owners[code] = c.id
     points = sum(c.points for c in checks)
     if not math.isclose(points, total):
-        raise RubricError(f"{path}: the [[check]] points add up to {points:g}, but [rubric] key 'total' is "
-                          f"{total:g}; make the checks' points add up to the total")
+        raise RubricError(
+            f"{path}: the [[check]] points add up to {points:g}, but [rubric] key 'total' is "
+            f"{total:g}; make the checks' points add up to the total"
+        )
     not_assessed = _table(doc, "not_assessed", str(path))
     _known_keys(not_assessed, ("items",), f"{path}: [not_assessed]")
     items = _key(not_assessed, "items", f"{path}: [not_assessed]", [])
@@ -387,8 +439,10 @@ def rubric_path(suite: Suite) -> Path:
     head = suite.raw.get("suite", {})
     name = head.get("rubric", "rubric.toml") if isinstance(head, dict) else "rubric.toml"
     if not _is_text(name):
-        raise RubricError(f"{suite.path}: [suite] key 'rubric' must be a file name, not {_toml_type(name)}; "
-                          'write it as e.g. rubric = "rubric.toml"')
+        raise RubricError(
+            f"{suite.path}: [suite] key 'rubric' must be a file name, not {_toml_type(name)}; "
+            'write it as e.g. rubric = "rubric.toml"'
+        )
     return Path(suite.path).parent / name
 
 
@@ -401,7 +455,10 @@ def load_rubric(suite: Suite, catalogue: Catalogue | None = None) -> Rubric:
     """The suite's rubric, validated against the suite and the catalogue; read once per version
     of the files (grading asks for it twice per submission)."""
     path = rubric_path(suite)
-    stamp = _stamp(path, "rubric", f"the suite {suite.path} reads it ([suite] rubric, default rubric.toml "
-                                   "beside the suite): create it or point [suite] rubric at it")
-    return _rubric(str(path), stamp, catalogue if catalogue is not None else load_catalogue(),
-                   SuiteNames.of(suite))
+    stamp = _stamp(
+        path,
+        "rubric",
+        f"the suite {suite.path} reads it ([suite] rubric, default rubric.toml "
+        "beside the suite): create it or point [suite] rubric at it",
+    )
+    return _rubric(str(path), stamp, catalogue if catalogue is not None else load_catalogue(), SuiteNames.of(suite))

@@ -6,6 +6,7 @@ matrix for world- or view-space lighting, a light position in world or view spac
 matrix called ``transform``) carry several candidate interpretations; the checker decides
 between them with a calibration render.
 """
+
 from __future__ import annotations
 
 import math
@@ -25,20 +26,69 @@ VIEW_WORDS = {"view", "camera", "cam", "eye", "lookat"}
 PROJ_WORDS = {"projection", "proj", "perspective", "persp", "clip", "screen", "ndc"}
 LETTERS = {"m": "m", "w": "m", "v": "v", "p": "p"}
 MATRIX_ROLES = {  # components -> role
-    frozenset("m"): "model", frozenset("v"): "view", frozenset("p"): "projection",
-    frozenset("mv"): "modelview", frozenset("vp"): "viewprojection", frozenset("mvp"): "mvp",
+    frozenset("m"): "model",
+    frozenset("v"): "view",
+    frozenset("p"): "projection",
+    frozenset("mv"): "modelview",
+    frozenset("vp"): "viewprojection",
+    frozenset("mvp"): "mvp",
 }
 # "X_to_Y" names: spaces in pipeline order, and the matrix spanning them
-ORDINAL = {"model": 0, "object": 0, "obj": 0, "local": 0, "world": 1, "view": 2, "camera": 2, "cam": 2,
-           "eye": 2, "clip": 3, "screen": 3, "ndc": 3, "projection": 3, "proj": 3}
-SPAN = {(0, 1): "model", (0, 2): "modelview", (0, 3): "mvp", (1, 2): "view", (1, 3): "viewprojection",
-        (2, 3): "projection"}
+ORDINAL = {
+    "model": 0,
+    "object": 0,
+    "obj": 0,
+    "local": 0,
+    "world": 1,
+    "view": 2,
+    "camera": 2,
+    "cam": 2,
+    "eye": 2,
+    "clip": 3,
+    "screen": 3,
+    "ndc": 3,
+    "projection": 3,
+    "proj": 3,
+}
+SPAN = {
+    (0, 1): "model",
+    (0, 2): "modelview",
+    (0, 3): "mvp",
+    (1, 2): "view",
+    (1, 3): "viewprojection",
+    (2, 3): "projection",
+}
 MATRIX_CANDIDATES = ("mvp", "model", "view", "projection", "modelview", "viewprojection")
 SPACE = {**{w: "m" for w in MODEL_WORDS}, **{w: "v" for w in VIEW_WORDS}, **{w: "p" for w in PROJ_WORDS}}
-COLOUR_WORDS = {"color", "colour", "col", "rgb", "albedo", "diffuse", "kd", "cd", "base", "reflectance",
-                "surface", "material", "tint"}
-LIGHT_COLOUR_WORDS = {"color", "colour", "col", "rgb", "intensity", "irradiance", "radiance", "power",
-                      "el", "e", "strength", "energy"}
+COLOUR_WORDS = {
+    "color",
+    "colour",
+    "col",
+    "rgb",
+    "albedo",
+    "diffuse",
+    "kd",
+    "cd",
+    "base",
+    "reflectance",
+    "surface",
+    "material",
+    "tint",
+}
+LIGHT_COLOUR_WORDS = {
+    "color",
+    "colour",
+    "col",
+    "rgb",
+    "intensity",
+    "irradiance",
+    "radiance",
+    "power",
+    "el",
+    "e",
+    "strength",
+    "energy",
+}
 POSITION_WORDS = {"pos", "position", "positions", "loc", "location", "origin", "center", "centre", "p", "point"}
 
 # harness-chosen radiometry: distinct channels so a swapped or dropped channel shows
@@ -139,7 +189,7 @@ def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
     transposed = bool(ws & {"transpose", "trans", "tr", "it"})
     if ws & {"normal", "normals"} or (inverse and transposed) or "it" in ws:
         if "to" in words:  # normal_model_to_world / normal_object_to_view
-            dst = {ORDINAL.get(w) for w in words[words.index("to") + 1:]}
+            dst = {ORDINAL.get(w) for w in words[words.index("to") + 1 :]}
             if 1 in dst:
                 return Role("normal_matrix", ("world",), "name: to world")
             if 2 in dst:
@@ -153,11 +203,15 @@ def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
     if "to" in words:  # vertex_world_to_clip, model_to_world, object_to_view
         i = words.index("to")
         src = [ORDINAL[w] for w in words[:i] if w in ORDINAL]
-        dst = [ORDINAL[w] for w in words[i + 1:] if w in ORDINAL]
+        dst = [ORDINAL[w] for w in words[i + 1 :] if w in ORDINAL]
         role = SPAN.get((min(src), max(dst))) if src and dst else None
         if role:
             return Role(("inverse_" if inverse else "") + role, note="name: from-to spaces")
-    if set(words) - {"matrix", "mat", "transform"} <= {"camera", "cam", "eye"} and set(words) & {"camera", "cam", "eye"}:
+    if set(words) - {"matrix", "mat", "transform"} <= {"camera", "cam", "eye"} and set(words) & {
+        "camera",
+        "cam",
+        "eye",
+    }:
         # "camera" means the view matrix in some courses, projection times view in others
         return Role("matrix", ("view", "viewprojection"), "name: view or view-projection, decided by calibration")
     comps = frozenset(_spaces(words))
@@ -257,27 +311,54 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -
     if len(unknown_mats) == 1:
         # one matrix the name does not explain: calibration tries what it could be
         extra = ("normal_matrix/world", "normal_matrix/view", "identity") if has_matrix else ()
-        roles[unknown_mats[0].name] = Role("matrix", MATRIX_CANDIDATES + extra,
-                                           "name not recognised: meaning decided by calibration")
+        roles[unknown_mats[0].name] = Role(
+            "matrix", MATRIX_CANDIDATES + extra, "name not recognised: meaning decided by calibration"
+        )
     elif unknown_mats:
         for m in unknown_mats:
             roles[m.name] = Role("identity", note="not recognised: fed the identity")
         problems.append(
-                "cannot tell which matrix is which: " + ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
-                + "; name them model/view/projection (or MVP, modelView, ...), or map them in a bindings file")
+            "cannot tell which matrix is which: "
+            + ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
+            + "; name them model/view/projection (or MVP, modelView, ...), or map them in a bindings file"
+        )
     ordered = [i for i in inputs]
     return Binding(ordered, roles, problems)
 
 
 ROLE_INTERPRETATIONS = {
-    "normal_matrix": ("world", "view"), "light_position": ("world", "view"),
-    "camera_position": ("world", "view"), "light_direction": ("world", "view"),
+    "normal_matrix": ("world", "view"),
+    "light_position": ("world", "view"),
+    "camera_position": ("world", "view"),
+    "light_direction": ("world", "view"),
 }
 KNOWN_ROLES = {
-    "position", "normal", "colour_attribute", "zero", "identity", "model", "view", "projection",
-    "modelview", "viewprojection", "mvp", "normal_matrix", "camera_position", "light_position",
-    "light_direction", "light_colour", "light_intensity", "diffuse_colour", "brdf", "pi", "aspect",
-    "near", "far", "viewport", "matrix", "unknown",
+    "position",
+    "normal",
+    "colour_attribute",
+    "zero",
+    "identity",
+    "model",
+    "view",
+    "projection",
+    "modelview",
+    "viewprojection",
+    "mvp",
+    "normal_matrix",
+    "camera_position",
+    "light_position",
+    "light_direction",
+    "light_colour",
+    "light_intensity",
+    "diffuse_colour",
+    "brdf",
+    "pi",
+    "aspect",
+    "near",
+    "far",
+    "viewport",
+    "matrix",
+    "unknown",
 } | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
 
 
@@ -330,8 +411,7 @@ def _matrix(frame: Frame, role: str) -> np.ndarray:
     M, V, P = frame.M, frame.V, frame.P
     inverse = role.startswith("inverse_")
     base = role.removeprefix("inverse_")
-    m = {"model": M, "view": V, "projection": P, "modelview": V @ M,
-         "viewprojection": P @ V, "mvp": P @ V @ M}[base]
+    m = {"model": M, "view": V, "projection": P, "modelview": V @ M, "viewprojection": P @ V, "mvp": P @ V @ M}[base]
     return np.linalg.inv(m) if inverse else m
 
 

@@ -4,6 +4,7 @@ The compiler sees a normalised text: ``#version`` first (added as ``330 core`` w
 moved up when blank lines or comments precede it), then a ``#line`` directive so that Mesa's
 ``0:LINE(COL)`` numbers stay the student's.
 """
+
 from __future__ import annotations
 
 import re
@@ -44,7 +45,7 @@ def prepare(src: ShaderSource) -> Prepared:
     if version_line == 1:
         return Prepared(text, src, 0)
     # drop what precedes #version (blank lines, comments) but keep the line count
-    after = text[m.end():]
+    after = text[m.end() :]
     return Prepared(f"{m.group(0).strip()}\n#line {version_line + 1}{after}", src, 0)
 
 

@@ -3,6 +3,7 @@
 moderngl gives attribute and default-block uniform locations; uniform-block member offsets,
 strides and ``row_major`` flags come from PyOpenGL on the same (current) context.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -10,13 +11,32 @@ from dataclasses import dataclass
 import moderngl
 
 GL_TYPES = {
-    0x1404: "int", 0x8B53: "ivec2", 0x8B54: "ivec3", 0x8B55: "ivec4",
-    0x1405: "uint", 0x8DC6: "uvec2", 0x8DC7: "uvec3", 0x8DC8: "uvec4",
-    0x1406: "float", 0x8B50: "vec2", 0x8B51: "vec3", 0x8B52: "vec4",
-    0x8B56: "bool", 0x8B57: "bvec2", 0x8B58: "bvec3", 0x8B59: "bvec4",
-    0x8B5A: "mat2", 0x8B5B: "mat3", 0x8B5C: "mat4",
-    0x8B65: "mat2x3", 0x8B66: "mat2x4", 0x8B67: "mat3x2", 0x8B68: "mat3x4",
-    0x8B69: "mat4x2", 0x8B6A: "mat4x3", 0x140A: "double",
+    0x1404: "int",
+    0x8B53: "ivec2",
+    0x8B54: "ivec3",
+    0x8B55: "ivec4",
+    0x1405: "uint",
+    0x8DC6: "uvec2",
+    0x8DC7: "uvec3",
+    0x8DC8: "uvec4",
+    0x1406: "float",
+    0x8B50: "vec2",
+    0x8B51: "vec3",
+    0x8B52: "vec4",
+    0x8B56: "bool",
+    0x8B57: "bvec2",
+    0x8B58: "bvec3",
+    0x8B59: "bvec4",
+    0x8B5A: "mat2",
+    0x8B5B: "mat3",
+    0x8B5C: "mat4",
+    0x8B65: "mat2x3",
+    0x8B66: "mat2x4",
+    0x8B67: "mat3x2",
+    0x8B68: "mat3x4",
+    0x8B69: "mat4x2",
+    0x8B6A: "mat4x3",
+    0x140A: "double",
 }
 
 
@@ -63,7 +83,7 @@ def _block_members(prog: moderngl.Program) -> list[Input]:
         name, size, typ = GL.glGetActiveUniform(glo, i)
         idx = (GL.GLuint * 1)(i)
 
-        def q(pname):
+        def q(pname, idx=idx):
             v = (GL.GLint * 1)()
             GL.glGetActiveUniformsiv(glo, 1, idx, pname, v)
             return int(v[0])
@@ -72,17 +92,19 @@ def _block_members(prog: moderngl.Program) -> list[Input]:
         if block < 0:
             continue
         name = name.decode() if isinstance(name, bytes) else name
-        out.append(Input(
-            name=name[:-3] if name.endswith("[0]") else name,
-            kind="block-member",
-            gl_type=GL_TYPES.get(int(typ), hex(int(typ))),
-            array_size=int(size),
-            block=block_names.get(block, str(block)),
-            offset=q(GL.GL_UNIFORM_OFFSET),
-            array_stride=q(GL.GL_UNIFORM_ARRAY_STRIDE),
-            matrix_stride=q(GL.GL_UNIFORM_MATRIX_STRIDE),
-            row_major=bool(q(GL.GL_UNIFORM_IS_ROW_MAJOR)),
-        ))
+        out.append(
+            Input(
+                name=name[:-3] if name.endswith("[0]") else name,
+                kind="block-member",
+                gl_type=GL_TYPES.get(int(typ), hex(int(typ))),
+                array_size=int(size),
+                block=block_names.get(block, str(block)),
+                offset=q(GL.GL_UNIFORM_OFFSET),
+                array_stride=q(GL.GL_UNIFORM_ARRAY_STRIDE),
+                matrix_stride=q(GL.GL_UNIFORM_MATRIX_STRIDE),
+                row_major=bool(q(GL.GL_UNIFORM_IS_ROW_MAJOR)),
+            )
+        )
     return out
 
 
@@ -94,8 +116,7 @@ def inputs_of(prog: moderngl.Program) -> list[Input]:
         if isinstance(m, moderngl.Attribute):
             if name.startswith("gl_"):
                 continue
-            items.append(Input(name, "attribute", GL_TYPES.get(m.gl_type, hex(m.gl_type)), m.location,
-                               m.array_length))
+            items.append(Input(name, "attribute", GL_TYPES.get(m.gl_type, hex(m.gl_type)), m.location, m.array_length))
         elif isinstance(m, moderngl.Uniform):
             if m.gl_type not in GL_TYPES:  # samplers, images: not ours to feed
                 continue

@@ -3,6 +3,7 @@
 Float32 colour and float32 depth are read back; the depth test is on, face culling off, no
 multisampling. Coverage comes from the depth buffer (students set alpha freely).
 """
+
 from __future__ import annotations
 
 import os
@@ -15,8 +16,8 @@ import moderngl  # noqa: E402
 
 from harness.program.binding import Binding, Frame, role_value  # noqa: E402
 from harness.program.introspect import Input, block_sizes  # noqa: E402
-from harness.scene.suite import RenderCase  # noqa: E402
 from harness.scene.solids import solid  # noqa: E402
+from harness.scene.suite import RenderCase  # noqa: E402
 
 
 @dataclass
@@ -61,14 +62,14 @@ def _write_block_member(buf: bytearray, value: np.ndarray, inp: Input) -> None:
     shape = inp.matrix_shape
     if shape is None:
         raw = value.astype(np.float32).tobytes()
-        buf[inp.offset:inp.offset + len(raw)] = raw
+        buf[inp.offset : inp.offset + len(raw)] = raw
         return
     # row_major: each row is stored at a matrix stride; otherwise each column
     vectors = value if inp.row_major else value.T
     for k, vec in enumerate(vectors):
         raw = np.ascontiguousarray(vec, dtype=np.float32).tobytes()
         at = inp.offset + k * inp.matrix_stride
-        buf[at:at + len(raw)] = raw
+        buf[at : at + len(raw)] = raw
 
 
 class Renderer:
@@ -123,8 +124,14 @@ class Renderer:
                 content.append((buf, f"{comps}{kind}", inp.name))
         return self.ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES), n
 
-    def render(self, prog: moderngl.Program, binding: Binding, case: RenderCase,
-               chosen: dict[str, str] | None = None, extra: dict[str, int] | None = None) -> Image:
+    def render(
+        self,
+        prog: moderngl.Program,
+        binding: Binding,
+        case: RenderCase,
+        chosen: dict[str, str] | None = None,
+        extra: dict[str, int] | None = None,
+    ) -> Image:
         ctx = self.ctx
         chosen = {**binding.chosen, **(chosen or {})}
         W, H = case.width, case.height
@@ -148,8 +155,17 @@ class Renderer:
         keep: list = []
         V, P = case.view, case.projection
         for inst in case.instances:
-            frame = Frame(inst.model, V, P, np.asarray(case.camera.eye, float),
-                          np.asarray(case.camera.target, float), W, H, case.camera.near, case.camera.far)
+            frame = Frame(
+                inst.model,
+                V,
+                P,
+                np.asarray(case.camera.eye, float),
+                np.asarray(case.camera.target, float),
+                W,
+                H,
+                case.camera.near,
+                case.camera.far,
+            )
             staged = {b: bytearray(s) for b, s in blocks.items()}
             for inp in binding.inputs:
                 if inp.kind == "attribute":

@@ -4,13 +4,14 @@ No rasterizer is involved: for every pixel centre the ray through it is intersec
 convex solid as an intersection of half-spaces (in object space, through M^-1), and the nearest
 entry point is shaded with the point light at the camera.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
 from harness.reference.image import RefImage
-from harness.scene.suite import RenderCase
 from harness.scene.solids import solid
+from harness.scene.suite import RenderCase
 from harness.scene.transforms import normal_matrix
 
 
@@ -21,9 +22,11 @@ def pixel_rays(case: RenderCase) -> tuple[np.ndarray, np.ndarray]:
     y = 1 - (np.arange(H) + 0.5) / H * 2  # top row first
     X, Y = np.meshgrid(x, y)
     inv = np.linalg.inv(case.projection @ case.view)
+
     def unproject(z):
         p = np.stack([X, Y, np.full_like(X, z), np.ones_like(X)], axis=-1) @ inv.T
         return p[..., :3] / p[..., 3:]
+
     near, far = unproject(-1.0), unproject(1.0)
     d = far - near
     return near, d  # point = near + t d, t in [0, 1] spans the frustum

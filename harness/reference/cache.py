@@ -19,6 +19,7 @@ the wrong length or with a wrong CRC, and the pack is not used but rebuilt from 
 (``python -m harness.reference.pyrender_child``): pyrender is never imported here, so a warm check (every
 reference on disk) stays free of it and of its EGL teardown.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -76,15 +77,18 @@ def _load_valid(path: Path, case, source: str) -> RefImage | None:
     except BadCacheFile as e:
         rejected.append((case.id, f"{path.name}: {e}"))
         return None
-    want = {"harness:version": __version__, "harness:source": source,
-            "harness:case_id": case.id, "harness:case_hash": case.content_hash()}
+    want = {
+        "harness:version": __version__,
+        "harness:source": source,
+        "harness:case_id": case.id,
+        "harness:case_hash": case.content_hash(),
+    }
     stale = [k for k, v in want.items() if meta.get(k) != v]
     if stale:
         rejected.append((case.id, f"{path.name}: stale {', '.join(stale)}"))
         return None
     if ref.shade.shape != (case.height, case.width):
-        rejected.append((case.id, f"{path.name}: size {ref.shade.shape[::-1]}, case is "
-                                  f"{case.width}x{case.height}"))
+        rejected.append((case.id, f"{path.name}: size {ref.shade.shape[::-1]}, case is {case.width}x{case.height}"))
         return None
     return ref
 
@@ -104,7 +108,9 @@ def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
     spec = workdir / "cases.json"
     spec.write_text(json.dumps([case_to_json(c) for c in cases]))
     env = dict(os.environ, PYOPENGL_PLATFORM="egl")
-    env["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(REPO_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
     cmd = [sys.executable, "-m", "harness.reference.pyrender_child", "--cases", str(spec), "--out", str(workdir)]
     timeout = CHILD_TIMEOUT_S + CHILD_TIMEOUT_PER_CASE_S * len(cases)
     try:
@@ -113,15 +119,16 @@ def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
         raise RefCacheError(f"pyrender reference renderer timed out after {timeout:.0f} s") from None
     if proc.returncode != 0:
         tail = (proc.stderr or proc.stdout or "").strip().splitlines()[-15:]
-        raise RefCacheError("pyrender reference renderer failed (exit %d):\n%s"
-                            % (proc.returncode, "\n".join(tail)))
+        raise RefCacheError(f"pyrender reference renderer failed (exit {proc.returncode}):\n" + "\n".join(tail))
     out = []
     for i, case in enumerate(cases):
         f = workdir / f"{i}.exr"
         ref = _load_valid(f, case, "pyrender")
         if ref is None:
-            raise RefCacheError(f"pyrender child wrote no valid reference for {case.id}: "
-                                f"{rejected[-1][1] if rejected else 'missing file'}")
+            raise RefCacheError(
+                f"pyrender child wrote no valid reference for {case.id}: "
+                f"{rejected[-1][1] if rejected else 'missing file'}"
+            )
         out.append((f, ref))
     return out
 
@@ -152,11 +159,15 @@ def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
     if len(data) < head + 4:
         return None
     boxes = np.frombuffer(data, np.int32, 4 * len(cases)).reshape(-1, 4)
-    if any(not (0 <= y0 <= y1 <= c.height and 0 <= x0 <= x1 <= c.width)
-           for c, (y0, y1, x0, x1) in zip(cases, boxes.tolist())):
+    if any(
+        not (0 <= y0 <= y1 <= c.height and 0 <= x0 <= x1 <= c.width)
+        for c, (y0, y1, x0, x1) in zip(cases, boxes.tolist())
+    ):
         return None
     areas = (boxes[:, 1] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 2])
-    if len(data) != head + 9 * int(areas.sum()) + 4 or zlib.crc32(memoryview(data)[:-4]) != int.from_bytes(data[-4:], "little"):
+    if len(data) != head + 9 * int(areas.sum()) + 4 or zlib.crc32(memoryview(data)[:-4]) != int.from_bytes(
+        data[-4:], "little"
+    ):
         return None
     out, at = {}, head
     for c, (y0, y1, x0, x1), n in zip(cases, boxes.tolist(), areas.tolist()):
@@ -183,8 +194,10 @@ def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
         drawn = r.coverage | (r.shade != _BACKGROUND[0]) | (r.depth != _BACKGROUND[1])
         x, y, w, h = cv2.boundingRect(drawn.view(np.uint8))
         boxes.append((y, y + h, x, x + w))
-        body += [np.ascontiguousarray(a[y:y + h, x:x + w], dt).tobytes()
-                 for a, dt in ((r.shade, np.float32), (r.depth, np.float32), (r.coverage, np.bool_))]
+        body += [
+            np.ascontiguousarray(a[y : y + h, x : x + w], dt).tobytes()
+            for a, dt in ((r.shade, np.float32), (r.depth, np.float32), (r.coverage, np.bool_))
+        ]
     data = np.asarray(boxes, np.int32).tobytes() + b"".join(body)
     try:
         with atomic_path(path) as tmp:

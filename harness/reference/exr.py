@@ -1,5 +1,6 @@
 """Reference images as float32 OpenEXR files: channels shade, depth, coverage, and the case's
 identity (id, content hash, harness version, source) in the header, so a stale file is known."""
+
 from __future__ import annotations
 
 import os
@@ -25,16 +26,17 @@ def _oiio():
     return oiio
 
 
-def write_reference_exr(path: str | os.PathLike, ref: RefImage, case=None, source: str = "",
-                        extra: dict[str, str] | None = None) -> Path:
+def write_reference_exr(
+    path: str | os.PathLike, ref: RefImage, case=None, source: str = "", extra: dict[str, str] | None = None
+) -> Path:
     """float32 EXR with channels shade, depth, coverage and the case's identity in the header;
     written atomically (temp file beside it, then os.replace)."""
     oiio = _oiio()
     path = Path(path)
     h, w = ref.shade.shape
-    data = np.ascontiguousarray(np.stack(
-        [ref.shade.astype(np.float32), ref.depth.astype(np.float32),
-         ref.coverage.astype(np.float32)], axis=-1))
+    data = np.ascontiguousarray(
+        np.stack([ref.shade.astype(np.float32), ref.depth.astype(np.float32), ref.coverage.astype(np.float32)], axis=-1)
+    )
     spec = oiio.ImageSpec(w, h, 3, oiio.FLOAT)
     spec.channelnames = CHANNELS
     spec.attribute("compression", "zip")
@@ -77,9 +79,14 @@ def read_reference_exr(path: str | os.PathLike) -> tuple[RefImage, dict[str, str
     px = np.asarray(px, dtype=np.float32).reshape(spec.height, spec.width, 3)
     ch = {n: px[..., names.index(n)] for n in CHANNELS}
     cov = ch["coverage"]
-    if not (np.all(np.isfinite(px)) and np.all((cov == 0) | (cov == 1))
-            and ch["shade"].min() >= 0 and ch["shade"].max() <= 1
-            and ch["depth"].min() >= 0 and ch["depth"].max() <= 1):
+    if not (
+        np.all(np.isfinite(px))
+        and np.all((cov == 0) | (cov == 1))
+        and ch["shade"].min() >= 0
+        and ch["shade"].max() <= 1
+        and ch["depth"].min() >= 0
+        and ch["depth"].max() <= 1
+    ):
         raise BadCacheFile("values out of range (not a reference)")
     ref = RefImage(np.ascontiguousarray(ch["shade"]), np.ascontiguousarray(ch["depth"]), cov == 1)
     return ref, meta

@@ -3,6 +3,7 @@
 A reference holds the Lambert cosine max(n.l, 0) with c_d E_L / pi = 1, so one reference
 serves every colour a submission or the harness picks: expected colour = scale * shade.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

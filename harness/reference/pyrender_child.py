@@ -27,6 +27,7 @@ calls ``eglTerminate`` on the shared EGL display, which would kill a moderngl co
 the same process. :mod:`harness.reference.cache` does exactly that, so a warm check never imports
 pyrender.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -109,8 +110,8 @@ def window_depth(linear: np.ndarray, near: float, far: float) -> np.ndarray:
 
 
 def _program_cache_class():
-    from pyrender.shader_program import ShaderProgram, ShaderProgramCache
     import OpenGL.contextdata
+    from pyrender.shader_program import ShaderProgram, ShaderProgramCache
 
     class LambertProgram(ShaderProgram):
         """Program from source strings; only the attribute-location defines are substituted."""
@@ -133,8 +134,11 @@ def _program_cache_class():
                 raise RuntimeError(f"pyrender_ref: unexpected program request {vertex_shader}")
             if "NORMAL_LOC" not in defines:
                 raise RuntimeError("pyrender_ref: mesh without normals")
-            ours = {"NORMAL_LOC": defines["NORMAL_LOC"], "INST_M_LOC": defines["INST_M_LOC"],
-                    "ENCODING_FIXED24": int(self.fixed24)}
+            ours = {
+                "NORMAL_LOC": defines["NORMAL_LOC"],
+                "INST_M_LOC": defines["INST_M_LOC"],
+                "ENCODING_FIXED24": int(self.fixed24),
+            }
             key = (OpenGL.contextdata.getContext(), tuple(sorted(ours.items())))
             if key not in self._program_cache:
                 self._program_cache[key] = LambertProgram(_VERT, _FRAG, defines=ours)
@@ -160,8 +164,9 @@ class PyrenderReference:
             from harness.scene.solids import solid
 
             s = solid(name)
-            prim = self._pyrender.Primitive(positions=s.positions, normals=s.normals,
-                                            mode=self._pyrender.constants.GLTF.TRIANGLES)
+            prim = self._pyrender.Primitive(
+                positions=s.positions, normals=s.normals, mode=self._pyrender.constants.GLTF.TRIANGLES
+            )
             self._meshes[name] = self._pyrender.Mesh([prim], name=name)
         return self._meshes[name]
 
@@ -169,18 +174,21 @@ class PyrenderReference:
         pr = self._pyrender
         cam = case.camera
         scene = pr.Scene(bg_color=np.zeros(4), ambient_light=np.zeros(3))
-        camera = pr.PerspectiveCamera(yfov=math.radians(cam.fov_y), znear=cam.near, zfar=cam.far,
-                                      aspectRatio=case.width / case.height)
+        camera = pr.PerspectiveCamera(
+            yfov=math.radians(cam.fov_y), znear=cam.near, zfar=cam.far, aspectRatio=case.width / case.height
+        )
         scene.add(camera, pose=camera_pose(cam.eye, cam.target, cam.up))
-        nodes = [scene.add(self._mesh(inst.solid), pose=np.asarray(inst.model, dtype=np.float64))
-                 for inst in case.instances]
+        nodes = [
+            scene.add(self._mesh(inst.solid), pose=np.asarray(inst.model, dtype=np.float64)) for inst in case.instances
+        ]
         self._renderer.viewport_width, self._renderer.viewport_height = case.width, case.height
         flags = pr.RenderFlags.RGBA
         if self.msaa:
             colour, linear = self._renderer.render(scene, flags)
         else:  # SEG: pyrender disables GL_MULTISAMPLE for this pass; our program ignores `color`
-            colour, linear = self._renderer.render(scene, flags | pr.RenderFlags.SEG,
-                                                   seg_node_map={n: 255 for n in nodes})
+            colour, linear = self._renderer.render(
+                scene, flags | pr.RenderFlags.SEG, seg_node_map={n: 255 for n in nodes}
+            )
         c = colour.astype(np.uint32)
         if self.msaa:
             shade = c[..., 0] / 255.0
@@ -188,8 +196,7 @@ class PyrenderReference:
             shade = ((c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]) / FIXED24
         coverage = linear > 0
         depth = window_depth(linear, cam.near, cam.far)
-        return RefImage(np.where(coverage, shade, 0.0).astype(np.float32),
-                        depth.astype(np.float32), coverage)
+        return RefImage(np.where(coverage, shade, 0.0).astype(np.float32), depth.astype(np.float32), coverage)
 
     def close(self):
         self._renderer.delete()
@@ -201,8 +208,9 @@ def main(argv=None) -> int:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--suite", help="scene suite TOML: render all its cases")
     src.add_argument("--cases", help="JSON list of cases (as written by harness.reference.cache)")
-    p.add_argument("--out", required=True,
-                   help="folder for one EXR per case: <case id>.exr with --suite, <index>.exr with --cases")
+    p.add_argument(
+        "--out", required=True, help="folder for one EXR per case: <case id>.exr with --suite, <index>.exr with --cases"
+    )
     p.add_argument("--msaa", action="store_true", help="keep pyrender's 4x MSAA (8-bit shade)")
     args = p.parse_args(argv)
     from harness.reference.exr import exr_name, write_reference_exr

@@ -1,4 +1,5 @@
-"""Output for people and machines: terminal text, HTML reports and the class index, JUnit XML, Gradescope JSON. Knows no GL.
+"""Output for people and machines: terminal text, HTML reports and the class index, JUnit XML,
+Gradescope JSON. Knows no GL.
 
 verdict        what a status means to a reader, from harness.status's policy (every output)
 sanitize       student text made printable; format: numbers, points, durations

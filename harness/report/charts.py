@@ -3,6 +3,7 @@
 Drawn with matplotlib's Agg canvas (no pyplot, no global backend change); each written
 atomically into the index's assets folder.
 """
+
 from __future__ import annotations
 
 from pathlib import Path

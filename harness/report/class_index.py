@@ -10,6 +10,7 @@ Above the table: counts, a score histogram and the failure rate of each rubric c
 ``out_dir`` usually also holds the submissions' own report folders, so the index does not
 replace the directory: it writes its assets first and ``index.html`` last, each file atomically.
 """
+
 from __future__ import annotations
 
 import os
@@ -119,10 +120,17 @@ def _row(e: IndexEntry) -> Row:
     r = e.result
     v = verdict(r)
     frac = _fraction(r)
-    return Row(e.student, v, SORT_ORDER[v.css], frac is not None,
-               "-1" if frac is None else f"{frac:.6f}",
-               f"{fmt_points(r.score)} / {fmt_points(r.max_score)}",
-               "" if frac is None else f"{100 * frac:.0f}%", _diagnosis_text(r), safe_href(e.report))
+    return Row(
+        e.student,
+        v,
+        SORT_ORDER[v.css],
+        frac is not None,
+        "-1" if frac is None else f"{frac:.6f}",
+        f"{fmt_points(r.score)} / {fmt_points(r.max_score)}",
+        "" if frac is None else f"{100 * frac:.0f}%",
+        _diagnosis_text(r),
+        safe_href(e.report),
+    )
 
 
 def _stats(entries: list[IndexEntry]) -> list[Stat]:
@@ -132,9 +140,13 @@ def _stats(entries: list[IndexEntry]) -> list[Stat]:
     n_err = sum(1 for v in verdicts if v.harness_fault)
     fr = [f for f in (_fraction(e.result) for e in entries) if f is not None]
     median = f"{100 * statistics.median(fr):.0f}%" if fr else "—"
-    return [Stat("", str(n), "submissions"), Stat("pass", str(n_pass), "passed"),
-            Stat("fail", str(n - n_pass - n_err), "failed"), Stat("error", str(n_err), "harness errors"),
-            Stat("", median, "median score")]
+    return [
+        Stat("", str(n), "submissions"),
+        Stat("pass", str(n_pass), "passed"),
+        Stat("fail", str(n - n_pass - n_err), "failed"),
+        Stat("error", str(n_err), "harness errors"),
+        Stat("", median, "median score"),
+    ]
 
 
 def _score_counts(graded: list[CheckResult]) -> list[tuple[str, int]]:
@@ -156,13 +168,20 @@ def write_class_index(entries: list[IndexEntry], out_dir: str | Path) -> Path:
     rates = check_failure_rates(entries)
     failure_png(rates, assets / "check-failures.png")
     n_err = len(entries) - len(graded)
-    page = render("index.html.j2", title="Class results — shader-harness", csp=INDEX_CSP,
-                  script=f"{ASSETS}/sort.js", histogram=f"{ASSETS}/histogram.png",
-                  failures=f"{ASSETS}/check-failures.png", count=len(entries),
-                  stats=_stats(entries), score_counts=_score_counts(graded),
-                  rates=[(cid, t, f, n, f"{(100 * f / n if n else 0):.0f}%") for cid, t, f, n in rates],
-                  error_note=f" {n_err} harness error(s) not counted." if n_err else "",
-                  rows=[_row(e) for e in entries])
+    page = render(
+        "index.html.j2",
+        title="Class results — shader-harness",
+        csp=INDEX_CSP,
+        script=f"{ASSETS}/sort.js",
+        histogram=f"{ASSETS}/histogram.png",
+        failures=f"{ASSETS}/check-failures.png",
+        count=len(entries),
+        stats=_stats(entries),
+        score_counts=_score_counts(graded),
+        rates=[(cid, t, f, n, f"{(100 * f / n if n else 0):.0f}%") for cid, t, f, n in rates],
+        error_note=f" {n_err} harness error(s) not counted." if n_err else "",
+        rows=[_row(e) for e in entries],
+    )
     index = out_dir / "index.html"
     atomic_write(index, page.encode("utf-8"))
     return index

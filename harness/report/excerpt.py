@@ -1,4 +1,5 @@
 """Compile errors beside the student's source: which lines to show, each message under its line."""
+
 from __future__ import annotations
 
 import os

@@ -1,4 +1,5 @@
 """Numbers, points and durations as the reports print them (one spelling in every page)."""
+
 from __future__ import annotations
 
 import math

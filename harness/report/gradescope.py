@@ -11,6 +11,7 @@ student, and none carries points the student could lose (``max_score`` 0), so a 
 replaces it. A time-out is the student's: every check scores 0 of its points, and the output
 names the time limit and its usual cause. Written atomically.
 """
+
 from __future__ import annotations
 
 import json
@@ -53,8 +54,9 @@ def _total_time(r: CheckResult | None) -> float:
 def _errors_text(r: CheckResult) -> str:
     lines = []
     for e in r.errors:
-        where = f"{os.path.basename(e.file)}:{e.line}: " if e.file and e.line else (
-            f"line {e.line}: " if e.line else "")
+        where = (
+            f"{os.path.basename(e.file)}:{e.line}: " if e.file and e.line else (f"line {e.line}: " if e.line else "")
+        )
         lines.append(f"{where}{e.message}")
     return "\n".join(lines)
 
@@ -67,23 +69,50 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
     if harness_problem:
         what = "The grading process crashed" if v.status == Status.CRASHED else "The autograder failed"
         detail = error or (_errors_text(result) if result is not None else "") or "no details"
-        out = (f"{what}: {HARNESS_PROBLEM}. This is not a result for your shaders and costs you "
-               f"no points; your TA will regrade it.\n\nDetails for the TA: {detail}")
-        tests.append({"name": "Autograder problem (not your fault — tell your TA)", "score": 0,
-                      "max_score": 0, "status": "failed", "output": out, "tags": ["harness"],
-                      "visibility": "visible"})
+        out = (
+            f"{what}: {HARNESS_PROBLEM}. This is not a result for your shaders and costs you "
+            f"no points; your TA will regrade it.\n\nDetails for the TA: {detail}"
+        )
+        tests.append(
+            {
+                "name": "Autograder problem (not your fault — tell your TA)",
+                "score": 0,
+                "max_score": 0,
+                "status": "failed",
+                "output": out,
+                "tags": ["harness"],
+                "visibility": "visible",
+            }
+        )
         top = out
     elif v.status == Status.TIMEOUT:  # the student's: nothing finished, nothing scores
         detail = _errors_text(result)
         out = v.line + (f"\n\n{detail}" if detail else "")
         assessed = [c for c in result.checks if c.assessed]
         for c in assessed:
-            tests.append({"name": c.title or c.id, "score": 0, "max_score": _round(_num(c.max_points)),
-                          "status": "failed", "output": out, "tags": [c.id], "visibility": "visible"})
+            tests.append(
+                {
+                    "name": c.title or c.id,
+                    "score": 0,
+                    "max_score": _round(_num(c.max_points)),
+                    "status": "failed",
+                    "output": out,
+                    "tags": [c.id],
+                    "visibility": "visible",
+                }
+            )
         if not assessed:
-            tests.append({"name": "Shaders finish within the time limit", "score": 0,
-                          "max_score": _round(_num(result.max_score)), "status": "failed",
-                          "output": out, "tags": ["timeout"], "visibility": "visible"})
+            tests.append(
+                {
+                    "name": "Shaders finish within the time limit",
+                    "score": 0,
+                    "max_score": _round(_num(result.max_score)),
+                    "status": "failed",
+                    "output": out,
+                    "tags": ["timeout"],
+                    "visibility": "visible",
+                }
+            )
         top = detail
     elif result.checks:
         for c in result.checks:
@@ -101,30 +130,55 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
                 lines.append("Failed.")
             if c.cases:
                 lines.append("Cases: " + ", ".join(c.cases))
-            tests.append({"name": c.title or c.id, "score": _round(_num(c.points)),
-                          "max_score": _round(_num(c.max_points)),
-                          "status": "passed" if c.passed else "failed", "output": "\n".join(lines),
-                          "tags": [c.id], "visibility": "visible"})
+            tests.append(
+                {
+                    "name": c.title or c.id,
+                    "score": _round(_num(c.points)),
+                    "max_score": _round(_num(c.max_points)),
+                    "status": "passed" if c.passed else "failed",
+                    "output": "\n".join(lines),
+                    "tags": [c.id],
+                    "visibility": "visible",
+                }
+            )
         top = ""
         if result.errors:
             top = _errors_text(result)
     else:  # did not compile / link / bind: a real result for the student
         kind = result.errors[0].kind if result.errors else "check"
-        name = {"compile-error": "Shaders compile", "link-error": "Shaders link",
-                "binding": "Shader inputs found", "discovery": "Shader files found",
-                "usage": "Shader files usable"}.get(kind, "Check")
+        name = {
+            "compile-error": "Shaders compile",
+            "link-error": "Shaders link",
+            "binding": "Shader inputs found",
+            "discovery": "Shader files found",
+            "usage": "Shader files usable",
+        }.get(kind, "Check")
         text = _errors_text(result) or f"status {result.status}"
-        tests.append({"name": name, "score": _round(_num(result.score)),
-                      "max_score": _round(_num(result.max_score)),
-                      "status": "passed" if v.status == Status.PASSED else "failed", "output": text,
-                      "tags": [kind], "visibility": "visible"})
+        tests.append(
+            {
+                "name": name,
+                "score": _round(_num(result.score)),
+                "max_score": _round(_num(result.max_score)),
+                "status": "passed" if v.status == Status.PASSED else "failed",
+                "output": text,
+                "tags": [kind],
+                "visibility": "visible",
+            }
+        )
         top = text
 
     score = _round(sum(_num(t["score"]) for t in tests))
-    if (result is not None and not harness_problem and v.status != Status.TIMEOUT
-            and abs(score - _num(result.score)) > 1e-6):
-        print(f"gradescope: warning: sum of test scores {score} differs from the result's score "
-              f"{result.score}; reporting {score}", file=sys.stderr)
+    if (
+        result is not None
+        and not harness_problem
+        and v.status != Status.TIMEOUT
+        and abs(score - _num(result.score)) > 1e-6
+    ):
+        print(
+            f"gradescope: warning: sum of test scores {score} differs from the result's score "
+            f"{result.score}; reporting {score}",
+            file=sys.stderr,
+        )
     if result is not None and not harness_problem:
         said = v.line if v.status in (Status.PASSED, Status.TIMEOUT) else "Some checks fail; see below."
         head = f"Score: {score:g} / {_num(result.max_score):g}. {said}"
@@ -149,8 +203,9 @@ def write_results_json(result: CheckResult | None, path: str | Path, error: str 
     try:
         doc = build_results(result, error)
     except Exception as ex:  # a malformed result is itself a harness problem
-        doc = build_results(None, f"{error + '; ' if error else ''}could not summarize the result: "
-                                  f"{type(ex).__name__}: {ex}")
+        doc = build_results(
+            None, f"{error + '; ' if error else ''}could not summarize the result: {type(ex).__name__}: {ex}"
+        )
     path = Path(path)
     data = json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False).encode("utf-8") + b"\n"
     atomic_write(path, data)

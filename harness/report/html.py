@@ -6,6 +6,7 @@ submission is escaped by the templates' autoescape, and a Content-Security-Polic
 remote loads and scripts. The report is written into a temporary directory beside ``out_dir``
 and renamed into place, so a half-written report never sits under the final name.
 """
+
 from __future__ import annotations
 
 import os
@@ -26,10 +27,13 @@ from harness.result import CheckResult
 MAX_SOURCE_CHARS = 200_000
 
 
-def write_submission_report(result: CheckResult, out_dir: str | Path,
-                            sources: dict[str, tuple[str, str]] | None = None,
-                            title: str | None = None,
-                            limits: Mapping[str, object] | None = None) -> Path:
+def write_submission_report(
+    result: CheckResult,
+    out_dir: str | Path,
+    sources: dict[str, tuple[str, str]] | None = None,
+    title: str | None = None,
+    limits: Mapping[str, object] | None = None,
+) -> Path:
     """Write ``out_dir/index.html`` (and ``out_dir/img/*.png``); return the index path.
 
     ``sources`` maps a stage (``vertex``/``fragment``) to ``(path, text)`` of the student's
@@ -45,8 +49,7 @@ def write_submission_report(result: CheckResult, out_dir: str | Path,
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
     try:
         (tmp / "img").mkdir()
-        view = build_view(result, _load_sources(result, sources), _PictureFolder(tmp / "img"),
-                          title, limits)
+        view = build_view(result, _load_sources(result, sources), _PictureFolder(tmp / "img"), title, limits)
         page = render("report.html.j2", title=view.title, csp=CSP, r=view)
         (tmp / "index.html").write_text(page, encoding="utf-8")
         (tmp / MARKER).write_text("written by shader-harness; this directory is replaced on re-run\n")
@@ -72,8 +75,7 @@ class _PictureFolder:
         return f"img/{name}"
 
 
-def _load_sources(result: CheckResult, sources: dict[str, tuple[str, str]] | None
-                  ) -> dict[str, tuple[str, str]]:
+def _load_sources(result: CheckResult, sources: dict[str, tuple[str, str]] | None) -> dict[str, tuple[str, str]]:
     if sources is not None:
         return {str(k): (str(p), str(t)[:MAX_SOURCE_CHARS]) for k, (p, t) in sources.items()}
     out: dict[str, tuple[str, str]] = {}

@@ -4,6 +4,7 @@
 * :func:`diff_heatmap` colours the per-pixel difference of two images with OpenImageIO's
   ``inferno`` colour map on a fixed scale, so heatmaps of different cases compare directly.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,8 +27,11 @@ def resize(img: np.ndarray, width: int, height: int) -> np.ndarray:
         import cv2
 
         shrink = width <= w and height <= h
-        out = cv2.resize(np.ascontiguousarray(a), (int(width), int(height)),
-                         interpolation=cv2.INTER_AREA if shrink else cv2.INTER_NEAREST_EXACT)
+        out = cv2.resize(
+            np.ascontiguousarray(a),
+            (int(width), int(height)),
+            interpolation=cv2.INTER_AREA if shrink else cv2.INTER_NEAREST_EXACT,
+        )
         return as_hwc(out)
     src = oiio.ImageBuf(np.ascontiguousarray(a))
     roi = oiio.ROI(0, int(width), 0, int(height), 0, 1, 0, c)

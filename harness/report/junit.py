@@ -13,6 +13,7 @@ has no rubric checks (it did not compile, or grading stopped before it), the sui
 testcase per case, or a single testcase that describes the error. The counts on every
 ``testsuite`` and on ``testsuites`` agree with the children. The file is written atomically.
 """
+
 from __future__ import annotations
 
 import re
@@ -59,10 +60,17 @@ class _Suite:
         self.time = time
         self.n = self.failures = self.errors = self.skipped = 0
 
-    def case(self, name: str, classname: str, outcome: str | None = None, message: str = "",
-             detail: str = "", out: str = "", type_: str = "") -> None:
-        tc = ET.SubElement(self.el, "testcase", name=xml_text(name), classname=xml_text(classname),
-                           time="0")
+    def case(
+        self,
+        name: str,
+        classname: str,
+        outcome: str | None = None,
+        message: str = "",
+        detail: str = "",
+        out: str = "",
+        type_: str = "",
+    ) -> None:
+        tc = ET.SubElement(self.el, "testcase", name=xml_text(name), classname=xml_text(classname), time="0")
         self.n += 1
         if outcome is not None:
             child = ET.SubElement(tc, outcome, message=_short(message))
@@ -82,8 +90,12 @@ class _Suite:
     def finish(self, system_out: str = "") -> ET.Element:
         if system_out:
             ET.SubElement(self.el, "system-out").text = xml_text(system_out)
-        for k, v in (("tests", self.n), ("failures", self.failures), ("errors", self.errors),
-                     ("skipped", self.skipped)):
+        for k, v in (
+            ("tests", self.n),
+            ("failures", self.failures),
+            ("errors", self.errors),
+            ("skipped", self.skipped),
+        ):
             self.el.set(k, str(v))
         self.el.set("time", f"{self.time:.3f}")
         return self.el
@@ -114,33 +126,59 @@ def _suite_for(student: str, r: CheckResult) -> _Suite:
             elif c.passed:
                 s.case(name, student, None, out=out)
             elif v.harness_fault:
-                s.case(name, student, outcome, f"not graded: harness {v.status} (not the submission's fault)",
-                       detail=errs, out=out, type_=f"harness-{v.status}")
+                s.case(
+                    name,
+                    student,
+                    outcome,
+                    f"not graded: harness {v.status} (not the submission's fault)",
+                    detail=errs,
+                    out=out,
+                    type_=f"harness-{v.status}",
+                )
             else:
                 msg = d.message if d is not None else f"{c.title or c.id} failed ({pts})"
                 s.case(name, student, outcome, msg, detail=out, out=out, type_=d.code if d else "failed")
         if v.harness_fault and not any(not c.passed and c.assessed for c in r.checks):
-            s.case("harness", student, outcome, f"harness {v.status}: {_short(errs) or 'no message'}",
-                   detail=errs, type_=f"harness-{v.status}")
+            s.case(
+                "harness",
+                student,
+                outcome,
+                f"harness {v.status}: {_short(errs) or 'no message'}",
+                detail=errs,
+                type_=f"harness-{v.status}",
+            )
     elif v.harness_fault:
-        s.case("harness", student, outcome,
-               f"harness {v.status} (not the submission's fault): {_short(errs) or 'no message'}",
-               detail=errs, out=errs, type_=f"harness-{v.status}")
+        s.case(
+            "harness",
+            student,
+            outcome,
+            f"harness {v.status} (not the submission's fault): {_short(errs) or 'no message'}",
+            detail=errs,
+            out=errs,
+            type_=f"harness-{v.status}",
+        )
     elif timed_out:
         s.case("timeout", student, outcome, v.line, detail=errs, out=errs, type_="timeout")
     elif r.cases:
         for c in r.cases:
-            metrics = ", ".join(f"{k}={x:g}" if isinstance(x, (int, float)) else f"{k}={x}"
-                                for k, x in c.metrics.items())
+            metrics = ", ".join(
+                f"{k}={x:g}" if isinstance(x, (int, float)) else f"{k}={x}" for k, x in c.metrics.items()
+            )
             out = "\n".join([c.purpose, metrics] + list(c.failures))
             if c.passed:
                 s.case(c.id, student, None, out=out)
             else:
-                s.case(c.id, student, outcome, "; ".join(c.failures) or f"case {c.id} failed",
-                       detail=out, out=out, type_="case")
+                s.case(
+                    c.id,
+                    student,
+                    outcome,
+                    "; ".join(c.failures) or f"case {c.id} failed",
+                    detail=out,
+                    out=out,
+                    type_="case",
+                )
         if errs:
-            s.case("errors", student, outcome, _short(errs), detail=errs, out=errs,
-                   type_=r.errors[0].kind)
+            s.case("errors", student, outcome, _short(errs), detail=errs, out=errs, type_=r.errors[0].kind)
     elif r.errors:
         kind = r.errors[0].kind
         name = {"compile-error": "compile", "link-error": "link", "binding": "binding"}.get(kind, kind)
@@ -158,9 +196,16 @@ def build_junit(results: list[tuple[str, CheckResult]]) -> ET.Element:
     time = 0.0
     for student, r in results:
         s = _suite_for(student, r)
-        out = "\n".join(x for x in [f"status: {r.status}", f"score: {r.score:g}/{r.max_score:g}",
-                                    f"renderer: {r.renderer}" if r.renderer else "",
-                                    f"harness: {r.harness_version}" if r.harness_version else ""] if x)
+        out = "\n".join(
+            x
+            for x in [
+                f"status: {r.status}",
+                f"score: {r.score:g}/{r.max_score:g}",
+                f"renderer: {r.renderer}" if r.renderer else "",
+                f"harness: {r.harness_version}" if r.harness_version else "",
+            ]
+            if x
+        )
         root.append(s.finish(out))
         totals["tests"] += s.n
         totals["failures"] += s.failures

@@ -4,6 +4,7 @@ What a submission or its compiler wrote may carry terminal escapes, NULs or lone
 that would garble a page or a terminal. Escaping for HTML is not done here: Jinja2's autoescape
 does it (harness.report.templating), so this module never produces markup.
 """
+
 from __future__ import annotations
 
 import re

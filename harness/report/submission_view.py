@@ -6,6 +6,7 @@ first, the bindings, the interpretation the harness chose, and renderer, version
 Every string here is plain text (the template escapes it); pictures are saved through the
 ``save`` callback, which returns their relative URL.
 """
+
 from __future__ import annotations
 
 import os
@@ -147,8 +148,13 @@ def default_title(result: CheckResult) -> str:
     return "Shader check — " + (" + ".join(names) if names else "submission")
 
 
-def build_view(result: CheckResult, sources: dict[str, tuple[str, str]], save: Save,
-               title: str | None = None, limits: Mapping[str, object] | None = None) -> ReportView:
+def build_view(
+    result: CheckResult,
+    sources: dict[str, tuple[str, str]],
+    save: Save,
+    title: str | None = None,
+    limits: Mapping[str, object] | None = None,
+) -> ReportView:
     """The whole report of ``result``; ``limits`` marks metrics over them (metric -> limit)."""
     r = result
     v = verdict(r)
@@ -157,8 +163,7 @@ def build_view(result: CheckResult, sources: dict[str, tuple[str, str]], save: S
     order = sorted(range(len(r.cases)), key=lambda i: (r.cases[i].passed, i))  # failing first
     legend_src = save(imaging.heatmap_legend(), "legend") if r.cases else ""
     lim = metric_limits(limits if limits is not None else (r.suite or {}).get("thresholds"))
-    cases = [_case(r.cases[i], anchors[r.cases[i].id], r.images.get(r.cases[i].id), lim, save)
-             for i in order]
+    cases = [_case(r.cases[i], anchors[r.cases[i].id], r.images.get(r.cases[i].id), lim, save) for i in order]
     scale = None
     if r.fitted_scale is not None or r.expected_scale is not None:
         scale = (_vector(r.fitted_scale), _vector(r.expected_scale))
@@ -167,8 +172,9 @@ def build_view(result: CheckResult, sources: dict[str, tuple[str, str]], save: S
         files=[(str(k), str(p)) for k, p in (r.sources or {}).items()],
         suite_name=str((r.suite or {}).get("name") or ""),
         verdict=v,
-        score=("score not available" if v.harness_fault
-               else f"{fmt_points(r.score)} / {fmt_points(r.max_score)} points"),
+        score=(
+            "score not available" if v.harness_fault else f"{fmt_points(r.score)} / {fmt_points(r.max_score)} points"
+        ),
         summary=_summary(r, v),
         toc=_toc(r),
         rubric=[_rubric_row(c, anchors) for c in r.checks],
@@ -219,10 +225,15 @@ def _rubric_row(c: CheckItem, anchors: dict[str, str]) -> RubricRow:
         badge, css = Badge("pass", "PASS"), ""
     else:
         badge, css = Badge("fail", "FAIL"), "failrow"
-    row = RubricRow(c.title or c.id, c.id,
-                    "—" if not c.assessed else f"{fmt_points(c.points)} / {fmt_points(c.max_points)}",
-                    badge, css, ta_graded=not c.assessed,
-                    cases=[CaseLink(cid, f"#{anchors[cid]}" if cid in anchors else None) for cid in c.cases])
+    row = RubricRow(
+        c.title or c.id,
+        c.id,
+        "—" if not c.assessed else f"{fmt_points(c.points)} / {fmt_points(c.max_points)}",
+        badge,
+        css,
+        ta_graded=not c.assessed,
+        cases=[CaseLink(cid, f"#{anchors[cid]}" if cid in anchors else None) for cid in c.cases],
+    )
     if c.diagnosis is not None and not c.passed:
         row.message, row.hint, row.evidence = c.diagnosis.message, c.diagnosis.hint, list(c.diagnosis.evidence)
         row.ta_graded = False
@@ -242,8 +253,7 @@ def _source_for(e: ErrorInfo, sources: dict[str, tuple[str, str]]) -> tuple[str,
     return None
 
 
-def _errors(errors: list[ErrorInfo], sources: dict[str, tuple[str, str]]
-            ) -> tuple[list[SourceBlock], list[LooseError]]:
+def _errors(errors: list[ErrorInfo], sources: dict[str, tuple[str, str]]) -> tuple[list[SourceBlock], list[LooseError]]:
     """Errors with a line grouped by source (each excerpt shown once), and the others."""
     by_src: dict[str, tuple[str, str, list[ErrorInfo]]] = {}
     loose: list[LooseError] = []
@@ -257,20 +267,26 @@ def _errors(errors: list[ErrorInfo], sources: dict[str, tuple[str, str]]
     blocks = []
     for path, text, errs in by_src.values():
         stage = next((e.stage for e in errs if e.stage), None) or ""
-        blocks.append(SourceBlock(stage, path, ", ".join(sorted({e.kind for e in errs})),
-                                  source_rows(text, errs)))
+        blocks.append(SourceBlock(stage, path, ", ".join(sorted({e.kind for e in errs})), source_rows(text, errs)))
     return blocks, loose
 
 
-def _case(c: CaseResult, anchor: str, ims: CaseImages | None, limits: dict[str, float],
-          save: Save) -> CaseBlock:
+def _case(c: CaseResult, anchor: str, ims: CaseImages | None, limits: dict[str, float], save: Save) -> CaseBlock:
     metrics = []
     for k, value in c.metrics.items():
         limit = limits.get(str(k))
         bad = not c.passed and limit is not None and _over(value, limit)
         metrics.append(MetricRow(str(k), fmt_num(value), bad))
-    return CaseBlock(anchor, c.passed, c.id, c.group, c.purpose,
-                     None if ims is None else _figures(ims, save), list(c.failures), metrics)
+    return CaseBlock(
+        anchor,
+        c.passed,
+        c.id,
+        c.group,
+        c.purpose,
+        None if ims is None else _figures(ims, save),
+        list(c.failures),
+        metrics,
+    )
 
 
 def _over(value: object, limit: float) -> bool:
@@ -287,10 +303,12 @@ def _figures(ims: CaseImages, save: Save) -> list[Figure]:
             heat = imaging.diff_heatmap(ims.student, ims.analytic)
         except Exception:
             heat = None
-    return [_figure(ims.student, "student", "Your render", "no image", save),
-            _figure(ims.analytic, "analytic", "Analytic reference", "no image", save),
-            _figure(ims.pyrender, "pyrender", "pyrender reference", "not rendered", save),
-            _figure(heat, "diff", "Difference", "no image", save)]
+    return [
+        _figure(ims.student, "student", "Your render", "no image", save),
+        _figure(ims.analytic, "analytic", "Analytic reference", "no image", save),
+        _figure(ims.pyrender, "pyrender", "pyrender reference", "not rendered", save),
+        _figure(heat, "diff", "Difference", "no image", save),
+    ]
 
 
 def _figure(img: np.ndarray | None, kind: str, caption: str, missing: str, save: Save) -> Figure:
@@ -315,8 +333,9 @@ def _about(r: CheckResult) -> list[tuple[str, str]]:
         rows.append(("Suite", " ".join(str(suite.get(k, "")) for k in ("name", "hash") if suite.get(k))))
     if r.timings:
         rows.append(("Time taken", fmt_seconds(total_time(r))))
-        detail = ", ".join(f"{k} {fmt_seconds(t)}" for k, t in r.timings.items()
-                           if k != "total" and isinstance(t, (int, float)))
+        detail = ", ".join(
+            f"{k} {fmt_seconds(t)}" for k, t in r.timings.items() if k != "total" and isinstance(t, (int, float))
+        )
         if detail:
             rows.append(("Time by step", detail))
     return rows

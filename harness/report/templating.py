@@ -6,6 +6,7 @@ is escaped and free of control characters wherever a template puts it; the only 
 escaped are the package's own CSS files (:func:`asset`), which are markup by design. Undefined
 names raise (``StrictUndefined``) rather than print as nothing.
 """
+
 from __future__ import annotations
 
 from functools import cache
@@ -25,9 +26,15 @@ def _finalize(value: object) -> object:
 
 @cache
 def environment() -> Environment:
-    env = Environment(loader=PackageLoader("harness.report", "templates"), autoescape=True,
-                      undefined=StrictUndefined, finalize=_finalize, trim_blocks=True,
-                      lstrip_blocks=True, keep_trailing_newline=True)
+    env = Environment(
+        loader=PackageLoader("harness.report", "templates"),
+        autoescape=True,
+        undefined=StrictUndefined,
+        finalize=_finalize,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
     env.globals["asset"] = asset
     return env
 

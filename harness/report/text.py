@@ -1,6 +1,7 @@
 """The plain-text verdict of `harness check`: what a student reads in a terminal.
 
 The verdict line is :func:`harness.report.verdict.verdict`'s, as in every other report."""
+
 from __future__ import annotations
 
 import sys
@@ -11,8 +12,9 @@ from harness.status import Status
 from harness.submission.source import ShaderSource
 
 
-def source_context(src: ShaderSource | None, file: str | None, line: int | None,
-                   before: int = 1) -> list[tuple[int, str]]:
+def source_context(
+    src: ShaderSource | None, file: str | None, line: int | None, before: int = 1
+) -> list[tuple[int, str]]:
     """The student's lines up to the reported one (compilers often report the line after a typo)."""
     if src is None or line is None or file != src.path:
         return []
@@ -20,12 +22,20 @@ def source_context(src: ShaderSource | None, file: str | None, line: int | None,
     return [(n, lines[n - 1]) for n in range(max(1, line - before), line + 1) if n <= len(lines)]
 
 
-def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | None,
-                 fragment: ShaderSource | None, out=sys.stdout, verbose: bool = False,
-                 report: str | None = None) -> None:
+def print_result(
+    result: CheckResult,
+    notes: list[str],
+    vertex: ShaderSource | None,
+    fragment: ShaderSource | None,
+    out=sys.stdout,
+    verbose: bool = False,
+    report: str | None = None,
+) -> None:
     w = out.write
-    w(f"shader-harness {result.harness_version} | {result.renderer} | suite {result.suite.get('name', '?')}"
-      f" ({len(result.cases)} renders)\n")
+    w(
+        f"shader-harness {result.harness_version} | {result.renderer} | suite {result.suite.get('name', '?')}"
+        f" ({len(result.cases)} renders)\n"
+    )
     for k, v in result.sources.items():
         w(f"  {k:9s} {v}\n")
     for n in notes:
@@ -51,7 +61,7 @@ def print_result(result: CheckResult, notes: list[str], vertex: ShaderSource | N
     if result.cases:
         failing = [c for c in result.cases if not c.passed]
         w(f"\nCases: {len(result.cases) - len(failing)} of {len(result.cases)} pass\n")
-        for c in (result.cases if verbose else failing):
+        for c in result.cases if verbose else failing:
             w(f"  {'PASS' if c.passed else 'FAIL'} {c.id:28s} {c.purpose}\n")
             for f in c.failures:
                 w(f"       {f}\n")

@@ -5,6 +5,7 @@ so they cannot disagree: a harness error or a crashed grader is never the studen
 lost, "not your fault, tell your TA", JUnit ``<error>``); a time-out is the student's failure
 (JUnit ``<failure>``, no points), said with the time limit and what usually causes it.
 """
+
 from __future__ import annotations
 
 import re
@@ -79,8 +80,10 @@ def time_limit(errors: list[ErrorInfo]) -> str | None:
 def timeout_line(errors: list[ErrorInfo]) -> str:
     limit = time_limit(errors)
     within = f"within the time limit of {limit}" if limit else "within the time limit"
-    return (f"Your shaders did not finish {within} and were stopped. This usually means an endless "
-            "or very heavy loop; if your shader has no such loop, tell your TA.")
+    return (
+        f"Your shaders did not finish {within} and were stopped. This usually means an endless "
+        "or very heavy loop; if your shader has no such loop, tell your TA."
+    )
 
 
 def _line(st: Status, result: CheckResult | None) -> str:

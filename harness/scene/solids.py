@@ -4,10 +4,11 @@ Meshes are non-indexed triangle lists with flat per-face normals, the layout a s
 vertex shader is fed. Each solid also keeps its face planes, which the analytic reference
 intersects exactly.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -81,7 +82,7 @@ def _faces_of_hull(v: np.ndarray) -> list[tuple[int, ...]]:
     return faces
 
 
-@lru_cache(maxsize=None)
+@cache
 def solid(name: str) -> Solid:
     v = _corners(name)
     faces = _faces_of_hull(v)

@@ -4,6 +4,7 @@ A suite file holds cases (solid, instances with model transforms, camera, viewpo
 thresholds used to judge them. Animated cases expand into one render case per frame; the
 camera stays fixed across frames, so only the model matrix changes.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -80,8 +81,14 @@ class RenderCase:
     def content_hash(self) -> str:
         doc = {
             "size": [self.width, self.height],
-            "camera": [self.camera.eye, self.camera.target, self.camera.up,
-                       self.camera.fov_y, self.camera.near, self.camera.far],
+            "camera": [
+                self.camera.eye,
+                self.camera.target,
+                self.camera.up,
+                self.camera.fov_y,
+                self.camera.near,
+                self.camera.far,
+            ],
             "instances": [[i.solid, np.round(i.model, 12).tolist()] for i in self.instances],
         }
         return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
@@ -143,7 +150,7 @@ def model_matrix(ops: list[dict], frame: int = 0, where: str = "") -> np.ndarray
     for op in ops:
         if len(op) != 1:
             raise SceneError(f"{where}: each transform step has one key, got {op}")
-        (name, value), = op.items()
+        ((name, value),) = op.items()
         if name not in _OPS:
             raise SceneError(f"{where}: unknown transform {name!r}; use one of {sorted(_OPS)}")
         if _is_per_frame(name, value):
@@ -161,8 +168,14 @@ def _frames_of(ops: list[dict]) -> int:
 
 def _camera(d: dict, where: str) -> Camera:
     try:
-        cam = Camera(tuple(d["eye"]), tuple(d.get("target", (0, 0, 0))), tuple(d.get("up", (0, 1, 0))),
-                     float(d["fov"]), float(d["near"]), float(d["far"]))
+        cam = Camera(
+            tuple(d["eye"]),
+            tuple(d.get("target", (0, 0, 0))),
+            tuple(d.get("up", (0, 1, 0))),
+            float(d["fov"]),
+            float(d["near"]),
+            float(d["far"]),
+        )
     except KeyError as e:
         raise SceneError(f"{where}: camera needs {e.args[0]!r}") from None
     try:
@@ -190,11 +203,25 @@ def _expand(d: dict, defaults: dict, where: str) -> list[RenderCase]:
             if name not in SOLID_NAMES:
                 raise SceneError(f"{where}: solid {name!r} is not one of {', '.join(SOLID_NAMES)}")
             ops = inst.get("transform", [])
-            instances.append(Instance(name, model_matrix(ops, f if _frames_of(ops) > 1 else 0, where),
-                                      tuple(json.dumps(o) for o in ops)))
+            instances.append(
+                Instance(
+                    name, model_matrix(ops, f if _frames_of(ops) > 1 else 0, where), tuple(json.dumps(o) for o in ops)
+                )
+            )
         cid = d["id"] if frames == 1 else f"{d['id']}@{f}"
-        out.append(RenderCase(cid, d["purpose"], d["id"], f, int(width), int(height), camera,
-                              tuple(instances), tuple(d.get("tags", ()))))
+        out.append(
+            RenderCase(
+                cid,
+                d["purpose"],
+                d["id"],
+                f,
+                int(width),
+                int(height),
+                camera,
+                tuple(instances),
+                tuple(d.get("tags", ())),
+            )
+        )
     return out
 
 
@@ -231,19 +258,38 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
 # a case as plain data: the pyrender child process gets its cases this way
 def case_to_json(case) -> dict:
     c = case.camera
-    return {"id": case.id, "purpose": case.purpose, "group": case.group, "frame": case.frame,
-            "width": case.width, "height": case.height,
-            "camera": {"eye": list(c.eye), "target": list(c.target), "up": list(c.up),
-                       "fov_y": c.fov_y, "near": c.near, "far": c.far},
-            "instances": [{"solid": i.solid, "model": np.asarray(i.model).tolist()}
-                          for i in case.instances]}
+    return {
+        "id": case.id,
+        "purpose": case.purpose,
+        "group": case.group,
+        "frame": case.frame,
+        "width": case.width,
+        "height": case.height,
+        "camera": {
+            "eye": list(c.eye),
+            "target": list(c.target),
+            "up": list(c.up),
+            "fov_y": c.fov_y,
+            "near": c.near,
+            "far": c.far,
+        },
+        "instances": [{"solid": i.solid, "model": np.asarray(i.model).tolist()} for i in case.instances],
+    }
 
 
 def case_from_json(d: dict):
     c = d["camera"]
-    cam = Camera(tuple(c["eye"]), tuple(c["target"]), tuple(c["up"]), float(c["fov_y"]),
-                 float(c["near"]), float(c["far"]))
-    insts = tuple(Instance(i["solid"], np.array(i["model"], dtype=np.float64))
-                  for i in d["instances"])
-    return RenderCase(d["id"], d.get("purpose", ""), d.get("group", d["id"]), d.get("frame", 0),
-                      int(d["width"]), int(d["height"]), cam, insts)
+    cam = Camera(
+        tuple(c["eye"]), tuple(c["target"]), tuple(c["up"]), float(c["fov_y"]), float(c["near"]), float(c["far"])
+    )
+    insts = tuple(Instance(i["solid"], np.array(i["model"], dtype=np.float64)) for i in d["instances"])
+    return RenderCase(
+        d["id"],
+        d.get("purpose", ""),
+        d.get("group", d["id"]),
+        d.get("frame", 0),
+        int(d["width"]),
+        int(d["height"]),
+        cam,
+        insts,
+    )

@@ -4,6 +4,7 @@ All matrices are row-major numpy float64 arrays acting on column vectors (``M @ 
 exactly as written in the assignment. GL wants column-major data, so the GL layer
 uploads ``M.T`` (see :func:`gl_bytes`), or the raw rows where a uniform is ``row_major``.
 """
+
 from __future__ import annotations
 
 import math

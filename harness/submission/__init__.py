@@ -1,1 +1,2 @@
-"""A hand-in as files: safe unpacking, finding the shader pair (files, C++ literals, #include), and the source text with its line map."""
+"""A hand-in as files: safe unpacking, finding the shader pair (files, C++ literals, #include), and
+the source text with its line map."""

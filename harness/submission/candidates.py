@@ -1,9 +1,10 @@
-"""What discovery finds: shader candidates, each with its stage (told by extension, section or content), and the error that says none fits."""
+"""What discovery finds: shader candidates, each with its stage (told by extension, section or
+content), and the error that says none fits."""
+
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-
 
 VERTEX = "vertex"
 
@@ -26,8 +27,15 @@ _FRAG_OUT = re.compile(r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s+(?:(
 class DiscoveryError(Exception):
     """No usable shader pair in the submission; the message says what was found and what to do."""
 
-    def __init__(self, message: str, found: list[str] | None = None, file: str | None = None,
-                 line: int | None = None, stage: str | None = None, reason: str = "discovery"):
+    def __init__(
+        self,
+        message: str,
+        found: list[str] | None = None,
+        file: str | None = None,
+        line: int | None = None,
+        stage: str | None = None,
+        reason: str = "discovery",
+    ):
         super().__init__(message)
         self.found = found or []
         self.file, self.line, self.stage, self.reason = file, line, stage, reason

@@ -1,8 +1,9 @@
-"""A linear scanner of C++ source for its comments, raw strings and string literals, where course frameworks keep shaders."""
+"""A linear scanner of C++ source for its comments, raw strings and string literals, where course
+frameworks keep shaders."""
+
 from __future__ import annotations
 
 import re
-
 
 # where a C++ comment, raw string, string or character literal may begin
 _CPP_START = re.compile(r'//|/\*|\'|(?<![A-Za-z0-9_])(?:u8|u|U|L)?(R?)"')
@@ -25,6 +26,7 @@ _SIMPLE_ESCAPES = {"n": "\n", "t": "\t", "r": "\r", "a": "\a", "b": "\b", "f": "
 
 def unescape(body: str) -> str:
     """A C string literal's characters (escapes decoded; a backslash-newline joins lines)."""
+
     def one(m: re.Match) -> str:
         octal, hexa, u4, u8, newline, other = m.groups()
         if newline:
@@ -33,6 +35,7 @@ def unescape(body: str) -> str:
             code = int(octal, 8) if octal else int(hexa or u4 or u8, 16)
             return chr(code) if code <= 0x10FFFF else "\ufffd"
         return _SIMPLE_ESCAPES.get(other, other)
+
     return _ESCAPE.sub(one, body)
 
 
@@ -53,7 +56,7 @@ def literals(text: str):
             close = -1 if d is None or d.group(1) in unclosed else text.find(")" + d.group(1) + '"', d.end())
             if close >= 0:
                 pos = close + len(d.group(1)) + 2
-                yield "raw", start, pos, text[d.end():close], d.end()
+                yield "raw", start, pos, text[d.end() : close], d.end()
                 continue
             if d is not None:
                 unclosed.add(d.group(1))

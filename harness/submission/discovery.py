@@ -13,6 +13,7 @@ When several candidates are found, a preference decides (by default: a path cont
 configured include folders (the course framework's); the returned
 :class:`~harness.submission.source.ShaderSource` maps every line back to the file and line it came from.
 """
+
 from __future__ import annotations
 
 import bisect
@@ -23,34 +24,40 @@ import tempfile
 from pathlib import Path
 
 from harness.submission import cpp
-from harness.submission.candidates import FRAGMENT, VERTEX, Candidate, DiscoveryError, Found, classify, is_binary, strip_comments, MAIN
+from harness.submission.candidates import (
+    FRAGMENT,
+    MAIN,
+    VERTEX,
+    Candidate,
+    DiscoveryError,
+    Found,
+    classify,
+    is_binary,
+    strip_comments,
+)
 from harness.submission.includes import inline_includes, insert_define
 from harness.submission.limits import MAX_EMBEDDED, MAX_SOURCE
 from harness.submission.pairing import DEFAULT_PREFERENCE, choose_pair
 from harness.submission.source import ShaderSource, decode
 from harness.submission.unpack import DEFAULT_LIMITS, Limits, UnpackError, unpack
 
-STAGE_EXTENSIONS = {".vert": VERTEX, ".vs": VERTEX, ".vsh": VERTEX,
-                    ".frag": FRAGMENT, ".fs": FRAGMENT, ".fsh": FRAGMENT}
+STAGE_EXTENSIONS = {
+    ".vert": VERTEX,
+    ".vs": VERTEX,
+    ".vsh": VERTEX,
+    ".frag": FRAGMENT,
+    ".fs": FRAGMENT,
+    ".fsh": FRAGMENT,
+}
 GENERIC_EXTENSIONS = {".glsl", ".shader"}
 CPP_EXTENSIONS = {".cpp", ".cc", ".cxx", ".c++", ".c", ".h", ".hpp", ".hh", ".hxx", ".inl", ".ipp"}
 _SKIP_DIRS = {".git", "__MACOSX", "build", "cmake-build-debug", "cmake-build-release", "out", ".vs", ".idea"}
 
-_SECTION = re.compile(r"^[ \t]*(?:#[ \t]*(?:shader|type)[ \t]+(vertex|fragment|pixel)\b"
-                      r"|//+[ \t]*(?:-+|=+|#+)?[ \t]*(vertex|fragment)(?:[ \t]+shader)?[ \t]*(?:-+|=+|#+)?[ \t]*$)",
-                      re.I | re.M)
-
-
-
-
-
-
-
-
-
-
-
-
+_SECTION = re.compile(
+    r"^[ \t]*(?:#[ \t]*(?:shader|type)[ \t]+(vertex|fragment|pixel)\b"
+    r"|//+[ \t]*(?:-+|=+|#+)?[ \t]*(vertex|fragment)(?:[ \t]+shader)?[ \t]*(?:-+|=+|#+)?[ \t]*$)",
+    re.I | re.M,
+)
 
 
 def _sections(text: str) -> list[tuple[str, int, int]]:
@@ -70,8 +77,11 @@ def _sections(text: str) -> list[tuple[str, int, int]]:
     return out
 
 
-_IFDEF = re.compile(r"^[ \t]*#[ \t]*(?:ifdef|if[ \t]+defined[ \t]*\(?)[ \t]*(VERTEX(?:_SHADER)?|FRAGMENT(?:_SHADER)?|"
-                    r"VERT(?:EX)?_STAGE|FRAG(?:MENT)?_STAGE)\b", re.M)
+_IFDEF = re.compile(
+    r"^[ \t]*#[ \t]*(?:ifdef|if[ \t]+defined[ \t]*\(?)[ \t]*(VERTEX(?:_SHADER)?|FRAGMENT(?:_SHADER)?|"
+    r"VERT(?:EX)?_STAGE|FRAG(?:MENT)?_STAGE)\b",
+    re.M,
+)
 
 
 def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
@@ -79,7 +89,7 @@ def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
     secs = _sections(text) if ext not in STAGE_EXTENSIONS else []
     if secs:
         for stage, start, end in secs:
-            body = "\n".join(lines[start - 1:end - 1])
+            body = "\n".join(lines[start - 1 : end - 1])
             found.candidates.append(Candidate(stage, rel, body, start, "section", kind_rank=0))
         return
     if ext not in STAGE_EXTENSIONS:
@@ -116,14 +126,6 @@ def _from_cpp(rel: str, text: str, found: Found) -> None:
         found.notes.append(f"{rel} holds {len(mine)} embedded shaders; only the first {MAX_EMBEDDED} are considered")
 
 
-
-
-
-
-
-
-
-
 def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None:
     """One shader held in adjacent string literals, LearnOpenGL style; each of its lines
     mapped to the C++ line of the literal it starts in."""
@@ -135,8 +137,7 @@ def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None
         return
     offsets = [0] + [m.end() for m in re.finditer("\n", body)]
     lines = [run[bisect.bisect_right(starts, o) - 1][1] for o in offsets]
-    found.candidates.append(Candidate(stage, rel, body, lines[0], "string literals", kind_rank=2,
-                                      line_numbers=lines))
+    found.candidates.append(Candidate(stage, rel, body, lines[0], "string literals", kind_rank=2, line_numbers=lines))
 
 
 def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
@@ -157,8 +158,7 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
                 continue
             size = full.stat().st_size
             if ext in STAGE_EXTENSIONS and size > max_source:
-                found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension",
-                                                  too_large=size))
+                found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension", too_large=size))
                 continue
             with open(full, "rb") as f:
                 data = f.read(max(max_source, 4 * 2**20) + 1)
@@ -166,67 +166,70 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
                 found.seen_files.append(rel)
                 if is_binary(data):
                     if ext in STAGE_EXTENSIONS:
-                        found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension",
-                                                          binary=True))
+                        found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension", binary=True))
                     else:
                         found.notes.append(f"{rel} is not text (binary data); ignored")
                     continue
                 if len(data) > max_source:
-                    found.notes.append(f"{rel} is over {max_source // 1024} KiB; only a shader up to that "
-                                       "size is graded")
+                    found.notes.append(
+                        f"{rel} is over {max_source // 1024} KiB; only a shader up to that size is graded"
+                    )
                 _from_shader_file(rel, decode(data), ext, found)
             elif not is_binary(data):
                 _from_cpp(rel, decode(data), found)
     return found
 
 
-
-
-
-
-
-
 # ---------------------------------------------------------------- includes
 
 
-
-
-
-
-
-
-
-
-
-def to_source(c: Candidate, root: Path, include_dirs: list[Path] | None = None,
-              max_source: int = MAX_SOURCE) -> ShaderSource:
+def to_source(
+    c: Candidate, root: Path, include_dirs: list[Path] | None = None, max_source: int = MAX_SOURCE
+) -> ShaderSource:
     """The candidate as a ShaderSource with includes inlined and a line map to its origins."""
     include_dirs = [Path(d) for d in (include_dirs or [])]
     if c.too_large:
-        raise DiscoveryError(f"the {c.stage} shader {c.path} is {c.too_large // 1024} KiB, more than the "
-                             f"limit of {max_source // 1024} KiB per stage; hand in the shader source only",
-                             file=c.path, stage=c.stage, reason="source-size")
+        raise DiscoveryError(
+            f"the {c.stage} shader {c.path} is {c.too_large // 1024} KiB, more than the "
+            f"limit of {max_source // 1024} KiB per stage; hand in the shader source only",
+            file=c.path,
+            stage=c.stage,
+            reason="source-size",
+        )
     if c.binary:
-        raise DiscoveryError(f"the {c.stage} shader {c.path} is not text (binary data); hand in the GLSL "
-                             "source file", file=c.path, stage=c.stage, reason="binary")
+        raise DiscoveryError(
+            f"the {c.stage} shader {c.path} is not text (binary data); hand in the GLSL source file",
+            file=c.path,
+            stage=c.stage,
+            reason="binary",
+        )
     file = root / c.path
-    lines, origin = inline_includes(c.text, c.path, file, root, include_dirs, c.first_line, c.stage,
-                                    (Path(os.path.realpath(file)),), c.line_numbers)
+    lines, origin = inline_includes(
+        c.text, c.path, file, root, include_dirs, c.first_line, c.stage, (Path(os.path.realpath(file)),), c.line_numbers
+    )
     if c.define:
         insert_define(lines, origin, c.define)
     text = "\n".join(lines)
     size = len(text.encode("utf-8"))
     if size > max_source:
-        raise DiscoveryError(f"the {c.stage} shader {c.path} is {size // 1024} KiB with its includes, more "
-                             f"than the limit of {max_source // 1024} KiB per stage", file=c.path,
-                             stage=c.stage, reason="source-size")
+        raise DiscoveryError(
+            f"the {c.stage} shader {c.path} is {size // 1024} KiB with its includes, more "
+            f"than the limit of {max_source // 1024} KiB per stage",
+            file=c.path,
+            stage=c.stage,
+            reason="source-size",
+        )
     identity = all(o == (c.path, n + 1) for n, o in enumerate(origin))
     return ShaderSource(text, c.path, None if identity else origin)
 
 
-def discover(root: str | Path, preference=DEFAULT_PREFERENCE, include_dirs=None,
-             max_source: int = MAX_SOURCE, unpack_notes: list[str] | None = None
-             ) -> tuple[ShaderSource, ShaderSource, list[str]]:
+def discover(
+    root: str | Path,
+    preference=DEFAULT_PREFERENCE,
+    include_dirs=None,
+    max_source: int = MAX_SOURCE,
+    unpack_notes: list[str] | None = None,
+) -> tuple[ShaderSource, ShaderSource, list[str]]:
     """The shader pair in an unpacked submission folder (``unpack_notes``: what unpacking
     skipped, named in the error when no pair is found; not repeated in the returned notes)."""
     root = Path(root)
@@ -237,9 +240,14 @@ def discover(root: str | Path, preference=DEFAULT_PREFERENCE, include_dirs=None,
     return to_source(v, root, include_dirs, max_source), to_source(f, root, include_dirs, max_source), notes
 
 
-def load_submission(path: str | Path, workdir: str | Path | None = None, preference=DEFAULT_PREFERENCE,
-                    include_dirs=None, limits: Limits = DEFAULT_LIMITS, max_source: int = MAX_SOURCE
-                    ) -> tuple[ShaderSource, ShaderSource, list[str]]:
+def load_submission(
+    path: str | Path,
+    workdir: str | Path | None = None,
+    preference=DEFAULT_PREFERENCE,
+    include_dirs=None,
+    limits: Limits = DEFAULT_LIMITS,
+    max_source: int = MAX_SOURCE,
+) -> tuple[ShaderSource, ShaderSource, list[str]]:
     """Unpack a submission (ZIP, folder or single file) into ``workdir`` and find its shader pair.
 
     Raises DiscoveryError (also for archives that cannot be unpacked safely) with a message

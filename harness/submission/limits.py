@@ -1,7 +1,6 @@
 """Caps on what discovery reads, so that a hostile hand-in costs bounded work."""
+
 from __future__ import annotations
-
-
 
 MAX_SOURCE = 256 * 1024  # bytes per stage after includes are inlined
 

@@ -1,9 +1,11 @@
-"""Choosing the vertex/fragment pair among the candidates: by the TA's preference, then own shader files, one folder, the shortest path; ties are an error, not a guess."""
+"""Choosing the vertex/fragment pair among the candidates: by the TA's preference, then own shader
+files, one folder, the shortest path; ties are an error, not a guess."""
+
 from __future__ import annotations
 
 from pathlib import Path
-from harness.submission.candidates import FRAGMENT, VERTEX, Candidate, DiscoveryError, Found
 
+from harness.submission.candidates import FRAGMENT, VERTEX, Candidate, DiscoveryError, Found
 
 DEFAULT_PREFERENCE = ("task3",)
 
@@ -29,8 +31,9 @@ def _pair_key(v: Candidate, f: Candidate, preference: tuple[str, ...]) -> tuple:
     return (pref, max(v.kind_rank, f.kind_rank), together, len(v.path) + len(f.path))
 
 
-def choose_pair(found: Found, preference: tuple[str, ...] | str | None = DEFAULT_PREFERENCE
-                ) -> tuple[Candidate, Candidate, list[str]]:
+def choose_pair(
+    found: Found, preference: tuple[str, ...] | str | None = DEFAULT_PREFERENCE
+) -> tuple[Candidate, Candidate, list[str]]:
     """The vertex/fragment pair the preference picks; DiscoveryError when missing or ambiguous."""
     if preference is None:
         preference = DEFAULT_PREFERENCE
@@ -52,33 +55,49 @@ def choose_pair(found: Found, preference: tuple[str, ...] | str | None = DEFAULT
         raise DiscoveryError(
             f"no {missing} shader in the submission ({what}). Hand in the vertex and fragment shader "
             "as files ending in .vert and .frag (e.g. rtg/assets/shaders/task3/task3.vert and "
-            "task3.frag)" + (". " + "; ".join(extra) if extra else ""), listing)
-    pairs = sorted(((v, f) for v in verts for f in frags),
-                   key=lambda p: (_pair_key(p[0], p[1], preference), p[0].path, p[0].first_line,
-                                  p[1].path, p[1].first_line))
+            "task3.frag)" + (". " + "; ".join(extra) if extra else ""),
+            listing,
+        )
+    pairs = sorted(
+        ((v, f) for v in verts for f in frags),
+        key=lambda p: (_pair_key(p[0], p[1], preference), p[0].path, p[0].first_line, p[1].path, p[1].first_line),
+    )
     best = pairs[0]
     key = _pair_key(*best, preference)
-    ties = [p for p in pairs[1:] if _pair_key(*p, preference) == key
-            and {p[0].path, p[1].path} != {best[0].path, best[1].path}]
+    ties = [
+        p
+        for p in pairs[1:]
+        if _pair_key(*p, preference) == key and {p[0].path, p[1].path} != {best[0].path, best[1].path}
+    ]
     if ties:
         options = [f"{best[0].path} + {best[1].path}"] + [f"{v.path} + {f.path}" for v, f in ties[:5]]
         raise DiscoveryError(
-            "the submission holds several equally likely shader pairs: " + "; ".join(options) +
-            ". Remove the ones that are not task 3, or grade with --prefer SUBSTRING naming the folder "
-            "to use", listing, reason="ambiguous")
+            "the submission holds several equally likely shader pairs: "
+            + "; ".join(options)
+            + ". Remove the ones that are not task 3, or grade with --prefer SUBSTRING naming the folder "
+            "to use",
+            listing,
+            reason="ambiguous",
+        )
     notes = list(found.notes)
     for c in best:
         others = [x for x in (verts if c.stage == VERTEX else frags) if x is not c]
-        how = {"extension": "", "content": " (stage told by its content)", "section": " (a section of a "
-               "two-stage file)", "raw string": " (a raw string literal in C++ source)",
-               "string literals": " (string literals in C++ source)"}.get(c.how, f" ({c.how})")
+        how = {
+            "extension": "",
+            "content": " (stage told by its content)",
+            "section": " (a section of a two-stage file)",
+            "raw string": " (a raw string literal in C++ source)",
+            "string literals": " (string literals in C++ source)",
+        }.get(c.how, f" ({c.how})")
         line = f" line {c.first_line}" if c.first_line != 1 else ""
         msg = f"{c.stage} shader: {c.path}{line}{how}"
         if others:
-            msg += (f"; chosen over {len(others)} other candidate(s) (" +
-                    ", ".join(o.path + (f" line {o.first_line}" if o.first_line != 1 else "") for o in others[:4]) +
-                    (", ..." if len(others) > 4 else "") +
-                    f") by preference: path containing {' / '.join(repr(p) for p in preference)}, then "
-                    "own shader files, then one folder, then the shortest path")
+            msg += (
+                f"; chosen over {len(others)} other candidate(s) ("
+                + ", ".join(o.path + (f" line {o.first_line}" if o.first_line != 1 else "") for o in others[:4])
+                + (", ..." if len(others) > 4 else "")
+                + f") by preference: path containing {' / '.join(repr(p) for p in preference)}, then "
+                "own shader files, then one folder, then the shortest path"
+            )
         notes.append(msg)
     return best[0], best[1], notes

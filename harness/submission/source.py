@@ -3,6 +3,7 @@
 Students hand in CRLF files, byte-order marks, Latin-1 comments and ``#include`` lines;
 the text given to the compiler must still map every line back to the student's file.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -28,12 +29,12 @@ class ShaderSource:
     line_map: list[tuple[str, int]] | None = field(default=None, repr=False)
 
     @classmethod
-    def from_file(cls, path: str | Path) -> "ShaderSource":
+    def from_file(cls, path: str | Path) -> ShaderSource:
         p = Path(path)
         return cls(decode(p.read_bytes()), str(path))
 
     @classmethod
-    def from_bytes(cls, data: bytes, path: str) -> "ShaderSource":
+    def from_bytes(cls, data: bytes, path: str) -> ShaderSource:
         return cls(decode(data), path)
 
     def origin(self, line: int) -> tuple[str, int]:

@@ -8,6 +8,7 @@ links pointing anywhere. Every such case ends in :class:`UnpackError`, whose mes
 what was found and what the student should hand in instead; nothing is ever written outside
 the destination folder.
 """
+
 from __future__ import annotations
 
 import os
@@ -51,12 +52,17 @@ def safe_relpath(name: str) -> PurePosixPath:
         raise UnpackError(f"archive entry {name!r} has a NUL byte in its name", "unsafe-path")
     norm = name.replace("\\", "/")
     if norm.startswith("/") or re.match(r"^[A-Za-z]:", norm) or norm.startswith("//"):
-        raise UnpackError(f"archive entry {name!r} is an absolute path; an archive must hold "
-                          "relative paths only (zip the folder, not its full path)", "unsafe-path")
+        raise UnpackError(
+            f"archive entry {name!r} is an absolute path; an archive must hold "
+            "relative paths only (zip the folder, not its full path)",
+            "unsafe-path",
+        )
     parts = [p for p in norm.split("/") if p not in ("", ".")]
     if any(p == ".." for p in parts):
-        raise UnpackError(f"archive entry {name!r} points outside the archive ('..'); "
-                          "repack the submission without such paths", "unsafe-path")
+        raise UnpackError(
+            f"archive entry {name!r} points outside the archive ('..'); repack the submission without such paths",
+            "unsafe-path",
+        )
     if any(":" in p for p in parts):  # NTFS streams, drive letters inside paths
         raise UnpackError(f"archive entry {name!r} has ':' in its name", "unsafe-path")
     return PurePosixPath(*parts) if parts else PurePosixPath(".")
@@ -93,8 +99,9 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
     try:
         zf = zipfile.ZipFile(src)
     except zipfile.BadZipFile as e:
-        raise UnpackError(f"not a readable ZIP archive ({e}); hand in a ZIP file made with a "
-                          "standard tool", "corrupt") from None
+        raise UnpackError(
+            f"not a readable ZIP archive ({e}); hand in a ZIP file made with a standard tool", "corrupt"
+        ) from None
     except (OSError, EOFError, ValueError) as e:
         raise UnpackError(f"the ZIP archive cannot be read ({e})", "corrupt") from None
     with zf:
@@ -102,34 +109,52 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
         # declared sizes first: refuse a bomb before writing anything
         files = [i for i in infos if not i.is_dir()]
         if len(infos) > limits.max_files:
-            raise UnpackError(f"the archive holds {len(infos)} entries, more than the limit of "
-                              f"{limits.max_files}; hand in only the sources and shaders", "too-many-files")
+            raise UnpackError(
+                f"the archive holds {len(infos)} entries, more than the limit of "
+                f"{limits.max_files}; hand in only the sources and shaders",
+                "too-many-files",
+            )
         declared = sum(i.file_size for i in files)
         if declared > limits.max_total:
-            raise UnpackError(f"the archive would unpack to {_mib(declared)}, more than the limit of "
-                              f"{_mib(limits.max_total)} (a zip bomb, or build outputs included); "
-                              "hand in only the sources and shaders", "too-large")
+            raise UnpackError(
+                f"the archive would unpack to {_mib(declared)}, more than the limit of "
+                f"{_mib(limits.max_total)} (a zip bomb, or build outputs included); "
+                "hand in only the sources and shaders",
+                "too-large",
+            )
         rels: list[tuple[zipfile.ZipInfo, PurePosixPath]] = []
         for info in infos:
             rel = safe_relpath(info.filename)
             mode = info.external_attr >> 16
             if stat.S_ISLNK(mode):
-                raise UnpackError(f"archive entry {info.filename!r} is a symbolic link; links are "
-                                  "not accepted, put the real file in the archive", "symlink")
+                raise UnpackError(
+                    f"archive entry {info.filename!r} is a symbolic link; links are "
+                    "not accepted, put the real file in the archive",
+                    "symlink",
+                )
             if info.flag_bits & 0x1:
-                raise UnpackError(f"archive entry {info.filename!r} is encrypted; hand in an archive "
-                                  "without a password", "encrypted")
+                raise UnpackError(
+                    f"archive entry {info.filename!r} is encrypted; hand in an archive without a password", "encrypted"
+                )
             if mode and not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)) and stat.S_IFMT(mode):
-                raise UnpackError(f"archive entry {info.filename!r} is not a plain file or folder",
-                                  "unsafe-path")
+                raise UnpackError(f"archive entry {info.filename!r} is not a plain file or folder", "unsafe-path")
             if not info.is_dir():
                 if info.file_size > limits.max_file:
-                    raise UnpackError(f"archive entry {info.filename!r} is {_mib(info.file_size)}, "
-                                      f"more than the limit of {_mib(limits.max_file)} per file", "too-large")
-                if info.compress_size and info.file_size > 1 << 20 and \
-                        info.file_size / info.compress_size > limits.max_ratio:
-                    raise UnpackError(f"archive entry {info.filename!r} compresses "
-                                      f"{info.file_size / info.compress_size:.0f}:1 (a zip bomb?)", "too-large")
+                    raise UnpackError(
+                        f"archive entry {info.filename!r} is {_mib(info.file_size)}, "
+                        f"more than the limit of {_mib(limits.max_file)} per file",
+                        "too-large",
+                    )
+                if (
+                    info.compress_size
+                    and info.file_size > 1 << 20
+                    and info.file_size / info.compress_size > limits.max_ratio
+                ):
+                    raise UnpackError(
+                        f"archive entry {info.filename!r} compresses "
+                        f"{info.file_size / info.compress_size:.0f}:1 (a zip bomb?)",
+                        "too-large",
+                    )
             rels.append((info, rel))
 
         total = 0
@@ -142,8 +167,10 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                 target.mkdir(parents=True, exist_ok=True)
                 continue
             if _is_nested_archive(rel.name):
-                notes.append(f"nested archive {rel} was not unpacked (archives inside the "
-                             "submission are not opened; hand in one ZIP)")
+                notes.append(
+                    f"nested archive {rel} was not unpacked (archives inside the "
+                    "submission are not opened; hand in one ZIP)"
+                )
                 continue
             key = str(rel).lower()
             if key in seen:
@@ -161,22 +188,30 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                         total += len(chunk)
                         # sizes in the headers can lie: count what really comes out
                         if written > limits.max_file or written > info.file_size:
-                            raise UnpackError(f"archive entry {info.filename!r} unpacks to more than it "
-                                              "declares or than the per-file limit (a zip bomb?)", "too-large")
+                            raise UnpackError(
+                                f"archive entry {info.filename!r} unpacks to more than it "
+                                "declares or than the per-file limit (a zip bomb?)",
+                                "too-large",
+                            )
                         if total > limits.max_total:
-                            raise UnpackError(f"the archive unpacks to more than {_mib(limits.max_total)} "
-                                              "(a zip bomb?)", "too-large")
+                            raise UnpackError(
+                                f"the archive unpacks to more than {_mib(limits.max_total)} (a zip bomb?)", "too-large"
+                            )
                         fout.write(chunk)
             except FileExistsError:
                 notes.append(f"duplicate archive entry {rel} skipped")
             except RuntimeError as e:  # zipfile: "File ... is encrypted, password required"
                 raise UnpackError(f"archive entry {info.filename!r} cannot be read: {e}", "encrypted") from None
             except NotImplementedError as e:
-                raise UnpackError(f"archive entry {info.filename!r} uses an unsupported compression "
-                                  f"({e}); make the ZIP with standard (deflate) compression", "corrupt") from None
+                raise UnpackError(
+                    f"archive entry {info.filename!r} uses an unsupported compression "
+                    f"({e}); make the ZIP with standard (deflate) compression",
+                    "corrupt",
+                ) from None
             except (zipfile.BadZipFile, zlib.error, EOFError, ValueError) as e:
-                raise UnpackError(f"archive entry {info.filename!r} is corrupt ({e}); make the ZIP again",
-                                  "corrupt") from None
+                raise UnpackError(
+                    f"archive entry {info.filename!r} is corrupt ({e}); make the ZIP again", "corrupt"
+                ) from None
     return notes
 
 
@@ -197,11 +232,16 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
             rel = rel_dir / e.name if str(rel_dir) != "." else PurePosixPath(e.name)
             count += 1
             if count > limits.max_files:
-                raise UnpackError(f"the folder holds more than {limits.max_files} files; hand in only "
-                                  "the sources and shaders", "too-many-files")
+                raise UnpackError(
+                    f"the folder holds more than {limits.max_files} files; hand in only the sources and shaders",
+                    "too-many-files",
+                )
             if e.is_symlink():
-                raise UnpackError(f"{rel} is a symbolic link (to {os.readlink(e.path)!r}); links are "
-                                  "not accepted, hand in the real file", "symlink")
+                raise UnpackError(
+                    f"{rel} is a symbolic link (to {os.readlink(e.path)!r}); links are "
+                    "not accepted, hand in the real file",
+                    "symlink",
+                )
             st = e.stat(follow_symlinks=False)
             if stat.S_ISDIR(st.st_mode):
                 _inside(dest, rel).mkdir(parents=True, exist_ok=True)
@@ -213,12 +253,15 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
                 notes.append(f"nested archive {rel} was not unpacked (hand in the shaders as files)")
                 continue
             if st.st_size > limits.max_file:
-                raise UnpackError(f"{rel} is {_mib(st.st_size)}, more than the limit of "
-                                  f"{_mib(limits.max_file)} per file", "too-large")
+                raise UnpackError(
+                    f"{rel} is {_mib(st.st_size)}, more than the limit of {_mib(limits.max_file)} per file", "too-large"
+                )
             total += st.st_size
             if total > limits.max_total:
-                raise UnpackError(f"the folder holds more than {_mib(limits.max_total)}; hand in only "
-                                  "the sources and shaders", "too-large")
+                raise UnpackError(
+                    f"the folder holds more than {_mib(limits.max_total)}; hand in only the sources and shaders",
+                    "too-large",
+                )
             _copy_file(Path(e.path), _inside(dest, rel), limits)
     return notes
 
@@ -248,8 +291,7 @@ def copy_files(files: list[str | Path], dest: str | Path, limits: Limits = DEFAU
             raise UnpackError(f"{f.name} is a symbolic link; hand in the real file", "symlink")
         size = f.stat().st_size
         if size > limits.max_file:
-            raise UnpackError(f"{f.name} is {_mib(size)}, more than the limit of {_mib(limits.max_file)}",
-                              "too-large")
+            raise UnpackError(f"{f.name} is {_mib(size)}, more than the limit of {_mib(limits.max_file)}", "too-large")
         total += size
         if total > limits.max_total:
             raise UnpackError(f"the files hold more than {_mib(limits.max_total)}", "too-large")
@@ -266,8 +308,9 @@ def write_files(files: dict[str, bytes], dest: str | Path, limits: Limits = DEFA
     total = 0
     for name, data in sorted(files.items()):
         if len(data) > limits.max_file:
-            raise UnpackError(f"{name} is {_mib(len(data))}, more than the limit of {_mib(limits.max_file)}",
-                              "too-large")
+            raise UnpackError(
+                f"{name} is {_mib(len(data))}, more than the limit of {_mib(limits.max_file)}", "too-large"
+            )
         total += len(data)
         if total > limits.max_total:
             raise UnpackError(f"the files hold more than {_mib(limits.max_total)}", "too-large")
@@ -288,6 +331,5 @@ def unpack(path: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS) 
     if p.suffix.lower() == ".zip":
         return extract_zip(p, dest, limits)
     if _is_nested_archive(p.name):
-        raise UnpackError(f"{p.name}: this archive format is not accepted; hand in a ZIP archive",
-                          "unsupported")
+        raise UnpackError(f"{p.name}: this archive format is not accepted; hand in a ZIP archive", "unsupported")
     return copy_files([p], dest, limits)

@@ -8,6 +8,7 @@ Each archive holds ``rtg/src/task3/main.cpp`` (a stub: this harness grades the s
 default preference picks the ``task3`` folder). The archives are deterministic: fixed
 timestamps, permissions and entry order, so rebuilding them changes nothing in git.
 """
+
 from __future__ import annotations
 
 import sys
