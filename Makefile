@@ -1,10 +1,18 @@
 # The README's two commands: `make run` (set up, grade the bundled examples) and `make test`.
+# Both first install missing system packages (scripts/system-packages.sh: apt as root, else the
+# exact command to run).
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: setup run test bench clean
+.PHONY: system system-test setup run test quick lint bench clean
+
+system:
+	@PYTHON=$(PYTHON) scripts/system-packages.sh
+
+system-test:
+	@PYTHON=$(PYTHON) scripts/system-packages.sh --test
 
 $(BIN)/harness: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -12,14 +20,22 @@ $(BIN)/harness: pyproject.toml
 	$(BIN)/pip install -q -e '.[test]'
 	touch $@
 
-setup: $(BIN)/harness
+setup: system $(BIN)/harness
 
 # exit status 1 means some example fails its checks, which the examples are there to show
 run: setup
 	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
-test: setup
+test: system-test setup lint
 	$(BIN)/python -m pytest -q
+
+# the inner loop: everything but the slow, browser and pyrender tests
+quick: setup
+	$(BIN)/python -m pytest -q -m "not slow and not browser and not pyrender"
+
+lint: setup
+	$(BIN)/ruff check harness tests benchmarks shaders/examples
+	$(BIN)/ruff format --check harness tests benchmarks shaders/examples
 
 bench: setup
 	$(BIN)/python benchmarks/run.py
