@@ -3,7 +3,7 @@
 The subpackages are the pipeline's stages, in the order a submission meets them. A stage
 imports only from the stages it is allowed to (``tests/test_layers.py`` checks it):
 
-    base         result, status, errors, atomic, imagefile   what every stage shares
+    base         result, status, errors, atomic, imagefile, cachedir   what every stage shares
     scene        transforms, solids, suite                  pure mathematics and scene data, no GL
     submission   source, unpack, discovery, cpp, includes   files of a hand-in, no GL
     program      compile, introspect, naming, binding, render  the student's program on GL

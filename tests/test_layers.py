@@ -14,7 +14,15 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "harness"
 TESTS = Path(__file__).resolve().parent
 
-BASE = {"harness", "harness.result", "harness.status", "harness.errors", "harness.atomic", "harness.imagefile"}
+BASE = {
+    "harness",
+    "harness.result",
+    "harness.status",
+    "harness.errors",
+    "harness.atomic",
+    "harness.imagefile",
+    "harness.cachedir",
+}
 # stage -> the stages it may import (base is always allowed)
 ALLOWED = {
     "base": set(),

@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from functools import cached_property
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ from harness.result import Diagnosis
 from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
-GLSL = Path(__file__).resolve().parent / "glsl"
+GLSL = Path(str(files("harness.judge") / "glsl"))  # the hypothesis shaders, shipped in the wheel
 GEOMETRY_MODES = {
     "matrix-order": 1,
     "matrix-transposed": 2,

@@ -1,7 +1,7 @@
 """Reference images computed once per case and kept on disk as OpenEXR files.
 
 Layout: ``<cache>/<source>/<case id>.exr``, the cache being ``$HARNESS_CACHE_DIR`` or
-``.cache/references/`` in the repository root. Each file holds three float32 channels
+``references/`` in the user's cache folder (:mod:`harness.cachedir`). Each file holds three float32 channels
 ``shade``, ``depth``, ``coverage`` (0/1) and, in its header, the case id, the case's content
 hash, the source and the harness version. A file is used only if all of those match, its size
 and channels are the case's and its values are in range; anything else (a changed case, a new
@@ -34,10 +34,11 @@ from pathlib import Path
 import numpy as np
 
 from harness import __version__
+from harness.cachedir import references_dir
 from harness.reference.exr import BadCacheFile, exr_name, read_reference_exr, write_reference_exr
 from harness.reference.image import RefImage
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds `harness`
 SOURCES = ("analytic", "pyrender")
 CHILD_TIMEOUT_S = 120.0  # plus CHILD_TIMEOUT_PER_CASE_S per case; 40 cases take about 1 s
 
@@ -60,8 +61,7 @@ def total_rendered() -> int:
 def resolve_cache_dir(cache_dir: str | os.PathLike | None = None) -> Path:
     if cache_dir is not None:
         return Path(cache_dir)
-    env = os.environ.get("HARNESS_CACHE_DIR")
-    return Path(env) if env else REPO_ROOT / ".cache" / "references"
+    return references_dir()
 
 
 def cache_path(case, source: str, root: str | os.PathLike | None = None) -> Path:
@@ -109,7 +109,7 @@ def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
     spec.write_text(json.dumps([case_to_json(c) for c in cases]))
     env = dict(os.environ, PYOPENGL_PLATFORM="egl")
     env["PYTHONPATH"] = os.pathsep.join(
-        [str(REPO_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+        [str(PACKAGE_ROOT)] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
     )
     cmd = [sys.executable, "-m", "harness.reference.pyrender_child", "--cases", str(spec), "--out", str(workdir)]
     timeout = CHILD_TIMEOUT_S + CHILD_TIMEOUT_PER_CASE_S * len(cases)

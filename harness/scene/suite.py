@@ -12,6 +12,7 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,9 @@ from harness.errors import UsageError
 from harness.scene import transforms as tf
 from harness.scene.solids import SOLID_NAMES
 
-SCENES_DIR = Path(__file__).resolve().parents[2] / "reference_scenes"
+# The course edits the top-level reference_scenes/; harness/data/reference_scenes links to it in
+# a checkout and is a copy of it in the wheel, so an installed harness finds the same files.
+SCENES_DIR = Path(str(files("harness") / "data" / "reference_scenes")).resolve()
 DEFAULT_SUITE = SCENES_DIR / "task3.toml"
 
 
