@@ -57,8 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     module = importlib.import_module(f"harness.commands.{COMMANDS[args.command][0]}")
     try:
         return module.run(args)
-    except UsageError as e:
-        print(f"harness {args.command}: {e}", file=sys.stderr)
+    except UsageError as e:  # its message may name a path or a student's file: escaped, line by line
+        _error(args.command, e)
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
@@ -67,5 +67,14 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_PASS
     except Exception:  # a harness bug: never a student's failure, never a pass
         print(f"harness {args.command}: internal error (not the submission's fault); please report:", file=sys.stderr)
-        traceback.print_exc()
+        _error(args.command, traceback.format_exc())
         return EXIT_INTERNAL
+
+
+def _error(command: str, message: object) -> None:
+    """The message on stderr, every line escaped for the terminal (harness.report.sanitize) and
+    starting ``harness COMMAND:``, so a path or a file name in it cannot pass for another line."""
+    from harness.report.sanitize import terminal_lines
+
+    for line in terminal_lines(message):
+        print(f"harness {command}: {line}", file=sys.stderr)

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from harness.cli import EXIT_PASS
 from harness.errors import UsageError
+from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -58,5 +59,5 @@ def run(args) -> int:
             write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})
         except OSError as e:
             raise UsageError(str(e)) from None
-    print(f"{out}: {args.source} reference of {case.id} ({case.width}x{case.height})")
+    print(f"{t(out)}: {t(args.source)} reference of {t(case.id)} ({case.width}x{case.height})")
     return EXIT_PASS

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_PASS
 from harness.errors import UsageError
+from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -52,10 +53,12 @@ def run(args) -> int:
             ShaderSource.from_file(args.vertex), ShaderSource.from_file(args.fragment), args.case, bindings
         )
     except BuildError as e:
-        for err in e.errors:
-            where = f"{err.file}:{err.line}: " if err.file and err.line else ""
-            print(f"harness render: {where}{err.kind}: {err.message}", file=sys.stderr)
+        from harness.report.text import error_lines
+
+        for err in e.errors:  # the student's file names and the driver's messages, escaped
+            for line in error_lines(err):
+                print(f"harness render: {line}", file=sys.stderr)
         return EXIT_FAIL
     write_image(out, image, {"harness:case_id": args.case})
-    print(f"{out}: {args.case} ({image.shape[1]}x{image.shape[0]})")
+    print(f"{t(out)}: {t(args.case)} ({image.shape[1]}x{image.shape[0]})")
     return EXIT_PASS

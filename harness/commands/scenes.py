@@ -7,6 +7,7 @@ import json
 import sys
 
 from harness.cli import EXIT_PASS
+from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -35,9 +36,10 @@ def run(args) -> int:
         json.dump(rows, sys.stdout, indent=2)
         sys.stdout.write("\n")
         return EXIT_PASS
+    rows = [{k: t(v) for k, v in r.items()} for r in rows]  # a suite file's text, escaped for the terminal
     wid = max(len(r["id"]) for r in rows)
     wso = max(len(r["solids"]) for r in rows)
-    print(f"suite {suite.name} ({suite.path}): {len(rows)} renders")
+    print(f"suite {t(suite.name)} ({t(suite.path)}): {len(rows)} renders")
     print(f"{'ID':<{wid}}  {'SOLID(S)':<{wso}}  {'VIEWPORT':<8}  PURPOSE")
     for r in rows:
         print(f"{r['id']:<{wid}}  {r['solids']:<{wso}}  {r['viewport']:<8}  {r['purpose']}")

@@ -1,13 +1,18 @@
 """The plain-text verdict of `harness check`: what a student reads in a terminal.
 
-The verdict line is :func:`harness.report.verdict.verdict`'s, as in every other report."""
+The verdict line is :func:`harness.report.verdict.verdict`'s, as in every other report. Every
+value is printed through :func:`harness.report.sanitize.for_terminal` (a log or a hint of several
+lines line by line, each indented), so a file name, a source line or a compiler message cannot
+forge a line of the output or send escape sequences to the terminal."""
 
 from __future__ import annotations
 
 import sys
 
+from harness.report.sanitize import for_terminal as t
+from harness.report.sanitize import terminal_lines
 from harness.report.verdict import verdict
-from harness.result import CheckResult
+from harness.result import CheckResult, ErrorInfo
 from harness.status import Status
 from harness.submission.source import ShaderSource
 
@@ -18,8 +23,26 @@ def source_context(
     """The student's lines up to the reported one (compilers often report the line after a typo)."""
     if src is None or line is None or file != src.path:
         return []
-    lines = src.text.splitlines()
+    lines = src.text.split("\n")  # as the compiler counts (ShaderSource made every line break \n)
     return [(n, lines[n - 1]) for n in range(max(1, line - before), line + 1) if n <= len(lines)]
+
+
+# error kinds whose message may be a log of several lines (the driver's, a crashed process's)
+LOG_KINDS = frozenset({"compile-error", "link-error", "harness", "timeout", "crashed"})
+
+
+def error_lines(e: ErrorInfo) -> list[str]:
+    """``file:line: kind: message`` as terminal lines, escaped: a log (:data:`LOG_KINDS`) line by
+    line, any other message as one line, so a newline in a file name it names shows as ``\\n``."""
+    where = f"{t(e.file)}:{e.line}: " if e.file and e.line else (f"{t(e.file)}: " if e.file else "")
+    lines = terminal_lines(e.message) if e.kind in LOG_KINDS else [t(e.message)]
+    return [f"{where}{t(e.kind)}: {lines[0]}", *lines[1:]]
+
+
+def _block(first: str, text: object, indent: str) -> str:
+    """``first`` followed by ``text``, its further lines under ``indent``: terminal lines, escaped."""
+    lines = terminal_lines(text)
+    return "".join(f"{first if i == 0 else indent}{ln}\n" for i, ln in enumerate(lines))
 
 
 def print_result(
@@ -33,58 +56,59 @@ def print_result(
 ) -> None:
     w = out.write
     w(
-        f"shader-harness {result.harness_version} | {result.renderer} | suite {result.suite.get('name', '?')}"
+        f"shader-harness {t(result.harness_version)} | {t(result.renderer)} | suite {t(result.suite.get('name', '?'))}"
         f" ({len(result.cases)} renders)\n"
     )
     for k, v in result.sources.items():
-        w(f"  {k:9s} {v}\n")
+        w(f"  {t(k):9s} {t(v)}\n")
     for n in notes:
-        w(f"  note: {n}\n")
+        w(f"  note: {t(n)}\n")
     if result.errors:
         w("\nProblems\n")
         for e in result.errors:
-            where = f"{e.file}:{e.line}: " if e.file and e.line else (f"{e.file}: " if e.file else "")
-            w(f"  {where}{e.kind}: {e.message}\n")
+            first, *more = error_lines(e)
+            w(f"  {first}\n" + "".join(f"    {ln}\n" for ln in more))
             src = {"vertex": vertex, "fragment": fragment}.get(e.stage or "")
             for n, text in source_context(src, e.file, e.line):
-                w(f"      {n:4d} {'>' if n == e.line else '|'} {text.rstrip()}\n")
+                shown = t(text.rstrip(" \t"), tabsize=4)  # tabs as spaces, every control escaped
+                w(f"      {n:4d} {'>' if n == e.line else '|'} {shown}\n")
     if result.bindings:
         w("\nBindings (role <- your name)\n")
         for b in result.bindings:
-            extra = f"  {b.interpretation}" if b.interpretation else ""
-            w(f"  {b.role:18s} <- {b.name} ({b.kind} {b.gl_type}){extra}\n")
+            extra = f"  {t(b.interpretation)}" if b.interpretation else ""
+            w(f"  {t(b.role):18s} <- {t(b.name)} ({t(b.kind)} {t(b.gl_type)}){extra}\n")
     if result.fitted_scale is not None:
-        w(f"\n  brightness c_d*E_L/pi found in your images: {result.fitted_scale}")
+        w(f"\n  brightness c_d*E_L/pi found in your images: {t(result.fitted_scale)}")
         if result.expected_scale is not None:
-            w(f" (expected {result.expected_scale} for the c_d and E_L the harness set)")
+            w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)")
         w("\n")
     if result.cases:
         failing = [c for c in result.cases if not c.passed]
         w(f"\nCases: {len(result.cases) - len(failing)} of {len(result.cases)} pass\n")
         for c in result.cases if verbose else failing:
-            w(f"  {'PASS' if c.passed else 'FAIL'} {c.id:28s} {c.purpose}\n")
+            w(f"  {'PASS' if c.passed else 'FAIL'} {t(c.id):28s} {t(c.purpose)}\n")
             for f in c.failures:
-                w(f"       {f}\n")
+                w(f"       {t(f)}\n")
     if result.checks:
         w("\nRubric\n")
         for ch in result.checks:
             mark = "PASS" if ch.passed else ("n/a " if not ch.assessed else "FAIL")
-            w(f"  {mark} {ch.points:4.1f}/{ch.max_points:<4.1f} {ch.title}\n")
+            w(f"  {mark} {ch.points:4.1f}/{ch.max_points:<4.1f} {t(ch.title)}\n")
             if ch.diagnosis and not ch.passed:
                 d = ch.diagnosis
-                w(f"       [{d.code}] {d.message}\n")
+                w(_block(f"       [{t(d.code)}] ", d.message, "       "))
                 for e in d.evidence[:2]:
-                    w(f"         evidence: {e}\n")
-                w(f"       hint: {d.hint}\n")
+                    w(f"         evidence: {t(e)}\n")
+                w(_block("       hint: ", d.hint, "       "))
     for n in result.not_assessed:
-        w(f"  not assessed: {n}\n")
+        w(f"  not assessed: {t(n)}\n")
     n_pass = sum(c.passed for c in result.cases)
     v = verdict(result)
     score = f", score {result.score:g}/{result.max_score:g}" if result.max_score and not v.harness_fault else ""
-    w(f"\nVerdict: {v.label} ({n_pass}/{len(result.cases)} cases passed{score})\n")
+    w(f"\nVerdict: {t(v.label)} ({n_pass}/{len(result.cases)} cases passed{score})\n")
     if v.status not in (Status.PASSED, Status.FAILED):  # whose fault it is, and what to do
-        w(f"  {v.line}\n")
+        w(_block("  ", v.line, "  "))
     if report:
-        w(f"Report with pictures: {report}/index.html\n")
+        w(f"Report with pictures: {t(report)}/index.html\n")
     elif not result.passed and result.cases:
         w("For pictures of each case, add --report DIR and open DIR/index.html\n")
