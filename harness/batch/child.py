@@ -9,7 +9,7 @@ import sys
 import traceback
 
 from harness.batch.messages import receive, send
-from harness.batch.task import DEFAULT_MEMORY_LIMIT, get_checker, grade_task
+from harness.batch.task import DEFAULT_MEMORY_LIMIT, get_checker, grade_task, release_checkers
 
 
 def set_memory_limit(limit: int | None) -> None:
@@ -37,6 +37,15 @@ def _die_with_parent() -> None:
     expected = os.environ.get("HARNESS_PARENT_PID")
     if expected and os.getppid() != int(expected):  # the parent died before prctl
         os._exit(1)
+
+
+def _quick_exit() -> None:
+    """Release the GL contexts (Mesa finishes writing its shader cache), then end without
+    Python's teardown of numpy, OpenCV and GL modules: about 0.1 s the parent would wait for."""
+    release_checkers()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def child_main() -> int:
@@ -70,7 +79,7 @@ def child_main() -> int:
     while True:
         msg, _ = receive(in_fd)
         if msg is None or msg.get("op") == "quit":
-            return 0
+            _quick_exit()
         try:
             res = grade_task(msg["student"], msg["entry"], options)
             send(out_fd, {"op": "result", "data": res})

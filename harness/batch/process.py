@@ -45,12 +45,25 @@ class WorkerProcess:
         self.proc: subprocess.Popen | None = None
         self.starts = 0
         self._log = None
+        self._ready = False  # the running child has said "ready"
+        self._quitting = False  # ... and has been told to quit
 
     # -- lifecycle
     def start(self) -> None:
+        """A running child that has created its Checker (when options["prewarm"]) and is ready."""
+        if self.proc is None or self.proc.poll() is not None:
+            self.spawn()
+        if not self._ready:
+            self._await_ready()
+
+    def spawn(self) -> None:
+        """Start the child without waiting for it: a caller with work of its own (``harness
+        check`` reading the suite) lets the child load GL meanwhile; :meth:`start` then waits."""
         if self.proc is not None and self.proc.poll() is None:
             return
+        self.kill()
         self.starts += 1
+        self._ready = self._quitting = False
         if self._log is None:
             self._log = open(self.log_path, "ab") if self.log_path else tempfile.TemporaryFile()
         env = dict(os.environ)
@@ -58,8 +71,9 @@ class WorkerProcess:
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("PYOPENGL_PLATFORM", "egl")
         env["HARNESS_PARENT_PID"] = str(os.getpid())
-        if self.options.get("scratch"):  # Mesa's shader cache stays inside the output folder too
-            env.setdefault("MESA_SHADER_CACHE_DIR", str(Path(self.options["scratch"]) / "mesa-shader-cache"))
+        mesa = _mesa_cache(self.options)
+        if mesa:
+            env.setdefault("MESA_SHADER_CACHE_DIR", mesa)
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "harness.batch.child"],
             stdin=subprocess.PIPE,
@@ -73,11 +87,14 @@ class WorkerProcess:
             send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
         except OSError:
             pass
+
+    def _await_ready(self) -> None:
         msg, why = self._recv(time.monotonic() + self.startup_timeout)
         if msg is None or msg.get("op") != "ready":
             detail = msg.get("error") if msg else why
             self.kill()
             raise WorkerError(f"grading worker could not start: {detail}\n{self._log_tail()}")
+        self._ready = True
 
     def kill(self) -> None:
         p = self.proc
@@ -101,14 +118,26 @@ class WorkerProcess:
             except OSError:
                 pass
         self.proc = None
+        self._ready = self._quitting = False
+
+    def quit(self) -> None:
+        """Tell the child to exit, without waiting: it exits (Python's and Mesa's clean-up, about
+        0.1 s) while the caller writes its outputs; :meth:`close` then waits for it."""
+        p = self.proc
+        if p is not None and p.poll() is None and not self._quitting:
+            self._quitting = True
+            try:
+                send(p.stdin.fileno(), {"op": "quit"})
+            except OSError:
+                pass
 
     def close(self) -> None:
         p = self.proc
         if p is not None and p.poll() is None:
+            self.quit()
             try:
-                send(p.stdin.fileno(), {"op": "quit"})
                 p.wait(timeout=5)
-            except (OSError, subprocess.TimeoutExpired):
+            except subprocess.TimeoutExpired:
                 pass
         self.kill()
         if self._log is not None:
@@ -188,6 +217,22 @@ class WorkerProcess:
             return data.decode("utf-8", "replace")
         except (OSError, ValueError):
             return ""
+
+
+def _mesa_cache(options: dict[str, Any]) -> str | None:
+    """Where the child's Mesa keeps compiled shaders: options["mesa_cache"] (``check``: the
+    user's persistent cache, as llvmpipe's first draw of a program costs 40-60 ms without
+    one), else inside scratch (``grade``: the output folder); never ~/.cache/mesa_shader_cache."""
+    if options.get("mesa_cache"):
+        path = Path(options["mesa_cache"])
+        try:  # Mesa makes only the last folder of the path: without its parents it caches nothing
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            pass
+        return str(path)
+    if options.get("scratch"):
+        return str(Path(options["scratch"]) / "mesa-shader-cache")
+    return None
 
 
 _LOCAL = threading.local()

@@ -16,7 +16,10 @@ import tempfile
 import time
 import traceback
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from harness.submission.source import ShaderSource
 
 DEFAULT_MEMORY_LIMIT = 4 * 2**30  # RLIMIT_AS of a grading child; llvmpipe/LLVM need address space
 DEFAULT_CHECKER = "harness.judge.checker:Checker"
@@ -100,6 +103,18 @@ def get_checker(options: dict[str, Any]):
     return _CHECKERS[key]
 
 
+def release_checkers() -> None:
+    """Release the GL context of every Checker this process made (a stand-in may have none)."""
+    for checker in _CHECKERS.values():
+        ctx = getattr(getattr(checker, "renderer", None), "ctx", None)
+        try:
+            if ctx is not None:
+                ctx.release()
+        except Exception:  # leaving anyway: a context that will not release is the driver's to end
+            pass
+    _CHECKERS.clear()
+
+
 def suite_info(options: dict[str, Any]) -> dict[str, Any]:
     s = _suite(_suite_path(options))
     return {"name": s.name, "hash": s.content_hash(), "path": str(s.path)}
@@ -132,6 +147,37 @@ def verdict(
         errors=[ErrorInfo(kind, message, file, line, stage)],
     )
     return r.to_json()
+
+
+def _pair(entry: dict[str, Any], max_source: int) -> tuple[ShaderSource, ShaderSource]:
+    """The two files ``harness check VERT FRAG`` names, as they are (no discovery), held to the
+    limits discovery holds every stage to: size and text. Returns (vertex, fragment)."""
+    from harness.submission.candidates import DiscoveryError, is_binary
+    from harness.submission.source import ShaderSource, decode
+
+    out = []
+    for stage in ("vertex", "fragment"):
+        path = str(entry[stage])
+        with open(path, "rb") as f:
+            data = f.read(max_source + 1)
+        if len(data) > max_source:
+            size = os.path.getsize(path)
+            raise DiscoveryError(
+                f"the {stage} shader {path} is {size // 1024} KiB ({size} bytes), more than the "
+                f"limit of {max_source // 1024} KiB per stage; hand in the shader source only",
+                file=path,
+                stage=stage,
+                reason="source-size",
+            )
+        if is_binary(data):
+            raise DiscoveryError(
+                f"the {stage} shader {path} is not text (binary data); hand in the GLSL source file",
+                file=path,
+                stage=stage,
+                reason="binary",
+            )
+        out.append(ShaderSource(decode(data), path))
+    return out[0], out[1]
 
 
 def _materialize(entry: dict[str, Any], dest: Path, limits) -> tuple[Path, list[str]]:
@@ -174,9 +220,13 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
 
     ``entry`` is ``{"kind": "path", "path": ...}`` (ZIP, folder or file), ``{"kind": "files",
     "paths": [...]}``, ``{"kind": "zip-bytes", "data": b"..."}``, ``{"kind": "file-bytes",
-    "files": {name: bytes}}`` or ``{"kind": "refused", "message": ...}``. Options: suite,
-    include_dirs, preference, max_source, limits (dict of unpack.Limits), reports, checker.
-    A submission's own failure is in the result; a harness failure gives status "error".
+    "files": {name: bytes}}``, ``{"kind": "pair", "vertex": path, "fragment": path}`` (exactly
+    these two files, no discovery: ``harness check VERT FRAG``) or ``{"kind": "refused",
+    "message": ...}``. Options: suite, include_dirs, preference, max_source, limits (dict of
+    unpack.Limits), reports, checker, bindings (name -> role, as a bindings file gives them).
+    The dict also carries ``sources``: stage -> (path, text) of the student's own files, for
+    error excerpts in the terminal. A submission's own failure is in the result; a harness
+    failure gives status "error".
     """
     from harness.result import CheckResult
     from harness.submission import discovery
@@ -196,26 +246,31 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         shown = None
         stands_for: dict[str, str] = {}
         try:
-            include_dirs, stands_for = _include_dirs(options)
-            root, notes = _materialize(entry, tmp / "sub", limits)
-            vs, fs, more = discovery.discover(
-                root,
-                options.get("preference") or DEFAULT_PREFERENCE,
-                include_dirs,
-                options.get("max_source", MAX_SOURCE),
-                notes,
-            )
-            for src in (vs, fs):  # messages name the include folder the user gave, not a copy
-                if stands_for and src.line_map:
-                    src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
-            notes += more
-            sources = {"vertex": vs, "fragment": fs}
-            shown = {}  # the student's own files, whose lines the errors name
-            for stage, src in sources.items():
-                try:
-                    shown[stage] = (src.path, decode((root / src.path).read_bytes()[:400_000]))
-                except OSError:
-                    shown[stage] = (src.path, src.text)
+            if entry["kind"] == "pair":
+                vs, fs = _pair(entry, options.get("max_source", MAX_SOURCE))
+                sources = {"vertex": vs, "fragment": fs}
+                shown = {stage: (src.path, src.text) for stage, src in sources.items()}
+            else:
+                include_dirs, stands_for = _include_dirs(options)
+                root, notes = _materialize(entry, tmp / "sub", limits)
+                vs, fs, more = discovery.discover(
+                    root,
+                    options.get("preference") or DEFAULT_PREFERENCE,
+                    include_dirs,
+                    options.get("max_source", MAX_SOURCE),
+                    notes,
+                )
+                for src in (vs, fs):  # messages name the include folder the user gave, not a copy
+                    if stands_for and src.line_map:
+                        src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
+                notes += more
+                sources = {"vertex": vs, "fragment": fs}
+                shown = {}  # the student's own files, whose lines the errors name
+                for stage, src in sources.items():
+                    try:
+                        shown[stage] = (src.path, decode((root / src.path).read_bytes()[:400_000]))
+                    except OSError:
+                        shown[stage] = (src.path, src.text)
         except UnpackError as e:
             result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
         except discovery.DiscoveryError as e:
@@ -244,7 +299,10 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             try:
                 checker = get_checker(options)
                 result = checker.check(
-                    sources["vertex"], sources["fragment"], None, keep_images=bool(options.get("reports", True))
+                    sources["vertex"],
+                    sources["fragment"],
+                    options.get("bindings"),
+                    keep_images=bool(options.get("reports", True)),
                 )
                 for n in notes:
                     if n.startswith(("vertex shader:", "fragment shader:")):
@@ -295,6 +353,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     return {
         "student": student,
         "result": result_doc,
+        "sources": shown,
         "notes": notes,
         "report_files": report_files,
         "report_dir": report_dir,
@@ -311,6 +370,3 @@ def _maxrss_kb() -> int | None:
         return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
     except (ImportError, OSError):
         return None
-
-
-# ---------------------------------------------------------------- for dask workers

@@ -1,18 +1,42 @@
-"""`harness check VERT FRAG` (or `harness check SUBMISSION`): one verdict, in about a second."""
+"""`harness check VERT FRAG` (or `harness check SUBMISSION`): one verdict, in about two seconds.
+
+The check runs in the isolated grading child `harness grade` uses (:mod:`harness.batch.process`),
+with the same limits: a wall-clock ``--timeout`` (a shader that runs past it is the student's
+time-out, exit 1), a ``--memory-limit``, and a child that dies (a compiler crash, out of memory)
+is the verdict ``crashed`` (exit 3) with every requested output still written. This process
+reads the options and writes every output (text, JSON, HTML report, JUnit, Gradescope) from
+the result document the child sends back; it loads no GL. Ctrl-C and SIGTERM stop it at once:
+the child's process group is killed, the temporary folder removed, a ``--gradescope`` file
+written that says grading was interrupted, and the exit status is 130 or 143.
+
+For tests only: ``HARNESS_CHECKER=module:factory`` replaces the Checker in the child by a
+stand-in (one that crashes or hangs on cue, as tests/test_batch.py's).
+"""
 
 from __future__ import annotations
 
 import argparse
+import errno
 import json
+import os
+import shutil
+import signal
 import sys
 import tempfile
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
+from harness.atomic import MARKER, replace_dir
+from harness.batch.options import add_limit_arguments, parse_limits, task_options
 from harness.errors import UsageError
-from harness.result import FAILED, CheckResult, ErrorInfo
-from harness.submission.source import ShaderSource
 
-MAX_SHADER_BYTES = 1 << 20
+if TYPE_CHECKING:
+    from harness.result import CheckResult
+
+CHECKER_ENV = "HARNESS_CHECKER"  # tests only: "module:factory" of a stand-in Checker
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,98 +61,220 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="where `#include` files are found besides the submission (the course framework's)",
     )
+    add_limit_arguments(p, "for the check")
 
 
-class _NotFound(Exception):
-    """The submission holds no usable pair: the student's failure, with what was found."""
+class _Interrupted(BaseException):
+    """SIGINT or SIGTERM. Raised by the handler, so that the parent's select() in
+    :func:`harness.batch.messages.receive` stops at once (PEP 475 retries it only when a handler
+    returns); a BaseException, so that no ``except Exception`` on the way swallows it."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 
 
-def _sources(args, workdir: Path) -> tuple[ShaderSource, ShaderSource, list[str]]:
-    paths = [Path(p) for p in args.paths]
-    for p in paths:
-        if not p.exists():
-            raise UsageError(f"{p}: no such file or folder")
-    if len(paths) == 2 and all(p.is_file() for p in paths):
-        for p in paths:
-            if p.stat().st_size > MAX_SHADER_BYTES:
-                raise UsageError(f"{p}: larger than 1 MiB; give the shader source file")
-        return ShaderSource.from_file(paths[0]), ShaderSource.from_file(paths[1]), []
-    if len(paths) == 1:
-        from harness.submission.discovery import DiscoveryError, load_submission
+@contextmanager
+def _stop_on_signals() -> Iterator[None]:
+    """SIGINT and SIGTERM raise :class:`_Interrupted` once; a second signal while cleaning up is ignored."""
+    if threading.current_thread() is not threading.main_thread():  # signals reach only the main thread
+        yield
+        return
+    fired: list[int] = []
 
-        try:
-            return load_submission(paths[0], workdir, preference=(args.prefer,), include_dirs=args.include_dir or None)
-        except DiscoveryError as e:
-            raise _NotFound(str(e)) from None
-    raise UsageError("give a vertex and a fragment shader (VERT FRAG), or one submission (a ZIP or a folder)")
+    def handler(signum: int, frame: object) -> None:
+        if fired:
+            return
+        fired.append(signum)
+        raise _Interrupted(signum)
 
-
-def run(args) -> int:
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return _run(args)
-    except UsageError as e:
-        _gradescope_on_failure(args, None, f"harness check could not start: {e}")
-        raise
-    except Exception as e:
-        _gradescope_on_failure(args, None, f"internal harness error: {type(e).__name__}: {e}")
-        raise
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
-def _gradescope_on_failure(args, result, error: str) -> None:
+def run(args: argparse.Namespace) -> int:
+    with _stop_on_signals():
+        try:
+            return _run(args)
+        except _Interrupted as e:
+            name = signal.Signals(e.signum).name
+            print(f"harness check: stopped by {name}; nothing was graded", file=sys.stderr)
+            _gradescope_on_failure(args, None, f"grading was interrupted ({name}) before it finished")
+            return 128 + e.signum  # 130 for SIGINT, 143 for SIGTERM, as a shell reports them
+        except UsageError as e:
+            _gradescope_on_failure(args, None, f"harness check could not start: {e}")
+            raise
+        except Exception as e:
+            _gradescope_on_failure(args, None, f"internal harness error: {type(e).__name__}: {e}")
+            raise
+
+
+def _gradescope_on_failure(args: argparse.Namespace, result: CheckResult | None, error: str) -> None:
     if getattr(args, "gradescope", None):
         from harness.report.gradescope import write_results_json
 
         write_results_json(result, args.gradescope, error=error)
 
 
-def _run(args) -> int:
-    from harness.judge.rubric import load_rubric
-    from harness.scene.suite import DEFAULT_SUITE, load_suite
+def _entry(paths: list[str]) -> dict[str, Any]:
+    """The task's submission: exactly the two files given, or one submission found as grade finds it."""
+    for p in map(Path, paths):
+        if not p.exists():
+            raise UsageError(f"{p}: no such file or folder")
+    if len(paths) == 2 and all(Path(p).is_file() for p in paths):
+        for p in paths:
+            if not os.access(p, os.R_OK):
+                raise UsageError(f"{p}: cannot be read (permission denied)")
+        return {"kind": "pair", "vertex": paths[0], "fragment": paths[1]}
+    if len(paths) == 1:
+        return {"kind": "path", "path": paths[0]}
+    raise UsageError("give a vertex and a fragment shader (VERT FRAG), or one submission (a ZIP or a folder)")
 
-    suite = load_suite(args.suite or DEFAULT_SUITE)
-    load_rubric(suite)  # a bad rubric is a usage error (exit 2) before anything is rendered
+
+def _check_report_target(path: str) -> None:
+    """An existing folder that is not a report is refused before grading, not replaced after."""
+    p = Path(path)
+    if p.is_symlink() or (p.exists() and not p.is_dir()):
+        raise UsageError(f"{p} exists and is not a report directory; choose an empty or new folder for --report")
+    if p.is_dir() and any(p.iterdir()) and not (p / MARKER).exists():
+        raise UsageError(
+            f"{p} is not empty and was not written by shader-harness; choose an empty or new folder for --report"
+        )
+
+
+def _run(args: argparse.Namespace) -> int:
+    from harness.batch.process import WorkerError, WorkerProcess
+    from harness.batch.task import verdict
+    from harness.cachedir import mesa_cache_dir
+
+    timeout, memory = parse_limits(args)
+    entry = _entry(args.paths)
+    student = Path(args.paths[0]).stem
     bindings = None
     if args.bindings:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
-    notes: list[str] = []
-    vertex = fragment = None
-    with tempfile.TemporaryDirectory(prefix="harness-check-") as tmp:
-        try:
-            vertex, fragment, notes = _sources(args, Path(tmp))
-        except _NotFound as e:
-            result = CheckResult(passed=False, status=FAILED, sources={"submission": args.paths[0]})
-            result.errors.append(ErrorInfo("discovery", str(e), args.paths[0]))
-        else:
-            from harness.judge.checker import Checker
-
-            result = Checker(suite).check(vertex, fragment, bindings, keep_images=bool(args.report))
-    _write_outputs(args, result, vertex, fragment)
-    if args.json:
-        doc = result.to_json()
-        doc["notes"] = notes
-        json.dump(doc, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
-        from harness.report.text import print_result
-
-        print_result(result, notes, vertex, fragment, verbose=args.verbose, report=args.report)
-    from harness.report.verdict import verdict
-
-    return verdict(result).policy.exit_code  # EXIT_PASS, EXIT_FAIL or EXIT_INTERNAL, as status.py says
-
-
-def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:
-    student = Path(args.paths[0]).stem
     if args.report:
-        from harness.report.html import write_submission_report
-
-        sources = {s: (src.path, src.text) for s, src in (("vertex", vertex), ("fragment", fragment)) if src}
+        _check_report_target(args.report)
+    with tempfile.TemporaryDirectory(prefix="harness-check-") as scratch:
+        options = task_options(
+            suite=str(Path(args.suite).resolve()) if args.suite else None,  # None: the child's default
+            include_dirs=list(args.include_dir),
+            preference=[args.prefer],
+            reports=bool(args.report),
+            memory_limit=memory,
+            scratch=scratch,
+            checker=os.environ.get(CHECKER_ENV) or None,
+            bindings=bindings,
+            mesa_cache=str(mesa_cache_dir()),
+        )
+        wp = WorkerProcess(options, name="check")
+        done = False
         try:
-            write_submission_report(result, args.report, sources=sources, title=student)
-        except FileExistsError as e:
-            raise UsageError(f"{args.report}: {e}; choose an empty or new folder for --report") from None
+            wp.spawn()  # the child loads GL and the Checker while this process reads the suite
+            _validate_suite(args)
+            try:
+                res = wp.run(student, entry, timeout)
+                wp.quit()  # it exits while this process writes the outputs
+            except WorkerError as e:  # no child could start: the harness's failure, every output written
+                res = {"result": verdict("error", "harness", str(e), options), "notes": [], "sources": None}
+            from harness.result import CheckResult  # numpy came with the suite, while the child started
+
+            result = CheckResult.from_json(res["result"])
+            if not result.sources:  # a time-out or a crash names no files: the ones given
+                result.sources = (
+                    {"vertex": entry["vertex"], "fragment": entry["fragment"]}
+                    if entry["kind"] == "pair"
+                    else {"submission": args.paths[0]}
+                )
+            report = _place_report(args, res, result, student)
+            notes = _notes(res.get("notes") or [])
+            _write_outputs(args, result, student)
+            _print(args, result, notes, res.get("sources") or {}, report)
+            done = True
+        finally:
+            if done:
+                try:
+                    wp.close()  # a clean exit: Mesa finishes writing its shader cache
+                except _Interrupted:
+                    pass  # every output is written: a signal now only hurries the child (killed below)
+                finally:
+                    wp.kill()
+            else:
+                wp.kill()  # interrupted or failed: the child's whole process group, at once
+                wp.close()
+    from harness.report.verdict import verdict as verdict_of
+
+    return verdict_of(result).policy.exit_code  # 0 pass, 1 the student's failure, 3 a harness problem
+
+
+def _validate_suite(args: argparse.Namespace) -> None:
+    """A bad suite or rubric is a usage error (exit 2) before anything is graded."""
+    from harness.judge.rubric import load_rubric
+    from harness.scene.suite import DEFAULT_SUITE, load_suite
+
+    load_rubric(load_suite(args.suite or DEFAULT_SUITE))
+
+
+def _notes(notes: list[str]) -> list[str]:
+    """The task's notes for the student; a harness traceback goes to stderr instead."""
+    from harness.report.sanitize import terminal_lines
+
+    kept = []
+    for n in notes:
+        if n.startswith("Traceback (most recent call last)"):
+            for line in terminal_lines(n):
+                print(f"harness check: {line}", file=sys.stderr)
+        else:
+            kept.append(n)
+    return kept
+
+
+def _place_report(args: argparse.Namespace, res: dict[str, Any], result: CheckResult, student: str) -> str | None:
+    """Move the report the child wrote into ``--report DIR``; without one (a time-out, a crash),
+    write it here from the verdict."""
+    if not args.report:
+        return None
+    target = Path(args.report)
+    handed = res.get("report_dir")
+    try:
+        if handed and Path(handed).is_dir():
+            _move_dir(Path(handed), target)
+        else:
+            from harness.report.html import write_submission_report
+
+            write_submission_report(result, target, title=student)
+    except FileExistsError as e:
+        raise UsageError(f"{args.report}: {e}; choose an empty or new folder for --report") from None
+    return args.report
+
+
+def _move_dir(src: Path, target: Path) -> None:
+    """replace_dir, also across file systems (the scratch folder is in $TMPDIR): a copy beside
+    the target first, so that the report still appears whole or not at all."""
+    try:
+        replace_dir(src, target)
+        return
+    except OSError as e:
+        if isinstance(e, FileExistsError) or e.errno != errno.EXDEV:
+            raise
+    target.absolute().parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.absolute().parent))
+    try:
+        shutil.copytree(src, tmp, dirs_exist_ok=True)
+        os.chmod(tmp, 0o755)
+        replace_dir(tmp, target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _write_outputs(args: argparse.Namespace, result: CheckResult, student: str) -> None:
     if args.junit:
         from harness.report.junit import write_junit
 
@@ -137,3 +283,23 @@ def _write_outputs(args, result: CheckResult, vertex, fragment) -> None:
         from harness.report.gradescope import write_results_json
 
         write_results_json(result, args.gradescope)
+
+
+def _print(
+    args: argparse.Namespace,
+    result: CheckResult,
+    notes: list[str],
+    sources: dict[str, tuple[str, str]],
+    report: str | None,
+) -> None:
+    if args.json:
+        doc = result.to_json()
+        doc["notes"] = notes
+        json.dump(doc, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return
+    from harness.report.text import print_result
+    from harness.submission.source import ShaderSource
+
+    shown = {stage: ShaderSource(text, path) for stage, (path, text) in sources.items()}
+    print_result(result, notes, shown.get("vertex"), shown.get("fragment"), verbose=args.verbose, report=report)

@@ -19,12 +19,14 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import re
 import sys
 import time
 from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
 from harness.errors import UsageError
+from harness.report.sanitize import for_terminal, terminal_lines
 from harness.result import CheckResult
 from harness.status import Status
 
@@ -35,9 +37,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("submissions", metavar="SUBMISSIONS", help="folder with one entry per student")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (reports, results.csv, ...)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
-    p.add_argument(
-        "--timeout", type=float, default=60.0, metavar="SECONDS", help="wall-clock limit per submission (default 60)"
-    )
     p.add_argument(
         "--resume",
         action="store_true",
@@ -68,22 +67,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(repeatable, in order; default: task3)",
     )
     p.add_argument("--no-reports", action="store_true", help="skip the HTML reports")
-    p.add_argument(
-        "--memory-limit",
-        type=float,
-        default=4.0,
-        metavar="GIB",
-        help="address-space limit per grading process in GiB (default 4)",
-    )
+    from harness.batch.options import add_limit_arguments
+
+    add_limit_arguments(p, "per submission")  # --timeout, --memory-limit: as `harness check` takes them
 
 
 def _summary_line(text: str | None, n: int = 60) -> str:
-    text = " ".join((text or "").split())
+    """One cell of the summary: runs of spaces, tabs and line breaks as one space, every other control escaped."""
+    text = for_terminal(re.sub(r"[ \t\r\n]+", " ", text or "").strip())
     return text if len(text) <= n else text[: n - 1] + "…"
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.batch.options import BatchError, BatchOptions
+    from harness.batch.options import BatchError, BatchOptions, parse_limits
     from harness.batch.run import grade_batch
     from harness.batch.submissions import find_submissions
     from harness.scene.suite import load_suite
@@ -94,8 +90,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"{root} is not a folder; give the folder that holds the submissions")
     if args.jobs < 1:
         raise UsageError("--jobs must be at least 1")
-    if args.timeout <= 0:
-        raise UsageError("--timeout must be positive")
+    timeout, memory_limit = parse_limits(args)
     for d in args.include_dir:
         if not Path(d).is_dir():
             raise UsageError(f"--include-dir {d}: not a folder")
@@ -119,14 +114,14 @@ def run(args: argparse.Namespace) -> int:
     opts = BatchOptions(
         out_dir=out,
         jobs=args.jobs,
-        timeout=args.timeout,
+        timeout=timeout,
         resume=args.resume,
         dask=args.dask,
         suite=args.suite,
         include_dirs=list(args.include_dir),
         preference=tuple(args.prefer) or DEFAULT_PREFERENCE,
         reports=not args.no_reports,
-        memory_limit=int(args.memory_limit * 2**30),
+        memory_limit=memory_limit,
     )
     bar = None
     try:
@@ -139,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
     def done(o) -> None:
         if bar is not None:
             bar.update(1)
-            bar.set_postfix_str(f"{o.student}: {o.row.status}", refresh=False)
+            bar.set_postfix_str(f"{for_terminal(o.student)}: {for_terminal(o.row.status)}", refresh=False)
 
     t0 = time.monotonic()
     try:
@@ -147,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
     except BatchError as e:
         if bar is not None:
             bar.close()
-        print(f"harness grade: {e}", file=sys.stderr)
+        for line in terminal_lines(e):  # a worker's log tail may follow: each line escaped and marked
+            print(f"harness grade: {line}", file=sys.stderr)
         return EXIT_INTERNAL
     finally:
         if bar is not None:
@@ -243,21 +239,26 @@ def write_outputs(out: Path, outcomes, results, reports: bool = True) -> None:
 
 
 def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
+    """The table on the terminal: every student id and message escaped (harness.report.sanitize)."""
+    t = for_terminal
     file = file or sys.stdout
     rows = sorted(outcomes, key=lambda o: o.student)
-    w_student = max([7] + [len(o.student) for o in rows])
+    w_student = max([7] + [len(t(o.student)) for o in rows])
     print(f"{'student':<{w_student}}  {'verdict':<8}  {'score':>11}  main diagnosis", file=file)
     for o in rows:
         r = o.row
         score = f"{r.score:g}/{r.max_score:g}"
         mark = " (kept)" if o.reused else ""
-        print(f"{o.student:<{w_student}}  {r.status:<8}  {score:>11}  {_summary_line(_message(o))}{mark}", file=file)
+        print(
+            f"{t(o.student):<{w_student}}  {t(r.status):<8}  {score:>11}  {_summary_line(_message(o))}{mark}",
+            file=file,
+        )
     counts: dict[str, int] = {}
     for o in rows:
         counts[o.row.status] = counts.get(o.row.status, 0) + 1
     order = list(Status)
     parts = [f"{counts[k]} {k}" for k in order if counts.get(k)]
-    parts += [f"{v} {k}" for k, v in sorted(counts.items()) if k not in order]
+    parts += [f"{v} {t(k)}" for k, v in sorted(counts.items()) if k not in order]
     kept = sum(1 for o in rows if o.reused)
     print(
         f"{len(rows)} submissions: "
@@ -268,4 +269,4 @@ def print_summary(outcomes, elapsed: float, out: Path, file=None) -> None:
     )
     if any(Status.of(s).harness_fault for s in counts):
         print("harness errors or crashed graders: these are not the students' fault; see their reports", file=file)
-    print(f"reports: {out / 'index.html'}  results: {out / 'results.csv'}", file=file)
+    print(f"reports: {t(out / 'index.html')}  results: {t(out / 'results.csv')}", file=file)

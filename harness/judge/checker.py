@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 
 from harness import __version__
-from harness.judge.calibration import calibrate
+from harness.judge.calibration import calibrate, uncalibrated_note
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.binding import Binding, assign_roles, describe
 from harness.program.compile import BuildError, build_program
@@ -183,6 +183,9 @@ class Checker:
                 b.role = interp.replace("/", ":")
             if len(role.interpretations) > 1:
                 result.interpretation[b.name] = interp
+        note = uncalibrated_note(result.bindings)  # calibration is bounded: say what it left out
+        if note:
+            result.interpretation["calibration"] = note
         result.timings["calibration"] = time.perf_counter() - t
         t = time.perf_counter()
         images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}

@@ -103,6 +103,7 @@ class Role:
     role: str  # e.g. "model", "normal_matrix", "light_position", "zero"
     interpretations: tuple[str, ...] = ("",)  # candidates; the first is the default
     note: str = ""  # how the role was found
+    uncalibrated: bool = False  # ambiguous, but left at its default: over the calibration limit
 
 
 @dataclass
@@ -478,4 +479,9 @@ def describe(role: Role, interp: str) -> str:
         text = DESCRIPTIONS.get((base, space)) or f"taken as the {interp} matrix"
     if len(role.interpretations) > 1:
         text += " (chosen by calibration)"
+    if role.uncalibrated:
+        text = (text or role.note) + UNCALIBRATED
     return text or role.note
+
+
+UNCALIBRATED = " (its neutral value, not calibrated: too many unnamed inputs)"
