@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import threading
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 from helpers import zip_bytes
 
+from harness.submission.candidates import strip_comments
 from harness.submission.discovery import DiscoveryError, classify, discover, find_candidates, load_submission
 
 VERT = """#version 330 core
@@ -322,3 +327,120 @@ def test_candidates_skip_build_dirs(tmp_path):
     write(tmp_path, {"build/task3.vert": VERT, "build/task3.frag": FRAG, "src/a.vert": VERT, "src/a.frag": FRAG})
     found = find_candidates(tmp_path)
     assert {c.path for c in found.candidates} == {"src/a.vert", "src/a.frag"}
+
+
+# ---------------------------------------------------------------- hostile inputs: linear work
+
+
+def test_unterminated_comment_runs_to_the_end():
+    assert classify("/* an unclosed comment\n" + FRAG) is None  # as in C: all of it is comment
+    assert classify(FRAG + "/* trailing, never closed") == "fragment"
+    assert strip_comments("a /* b\nc */ d // e\nf /* g\nh") == "a \n d \nf \n"
+
+
+def test_many_unterminated_comments_are_linear():
+    """192 KB of unterminated ``/*`` after a shader: a lazy ``/\\*.*?\\*/`` searched the rest of
+    the text from each (82 s; 23 KB: 2 s)."""
+    text = FRAG + "/*x" * 64_000
+    t0 = time.perf_counter()
+    stage = classify(text)
+    dt = time.perf_counter() - t0
+    print(f"classify, 64,000 unterminated comments (192 KB): {dt:.2f} s")
+    assert stage == "fragment"
+
+
+def test_long_lines_of_spaces_are_linear(tmp_path):
+    """Lines that almost match a section marker or an #ifdef, with long runs of spaces: each
+    split of a run was tried (10,000 spaces: 2 to 4.5 s; these 80,000 would be minutes each)."""
+    spaces = " " * 80_000
+    text = VERT + "//" + spaces + "x\n// vertex" + spaces + "x\n#if defined" + spaces + "x\n"
+    write(tmp_path, {"shaders/a.glsl": text, "shaders/a.frag": FRAG})
+    t0 = time.perf_counter()
+    v, f, _ = discover(tmp_path)
+    dt = time.perf_counter() - t0
+    print(f"discover, 3 lines of 80,000 spaces: {dt:.2f} s")
+    assert v.path == "shaders/a.glsl" and f.path == "shaders/a.frag"
+
+
+def test_many_section_markers_are_linear_and_capped(tmp_path):
+    """100,000 marker lines in one file (1 MiB): each marker's line was counted from the start of
+    the file (66 s). Only the first sections are candidates, and a note says so."""
+    from harness.submission.limits import MAX_EMBEDDED
+
+    text = "// vertex\n" + VERT + "// fragment\n" + FRAG + "// vertex\n// fragment\n" * 50_000
+    write(tmp_path, {"res/Basic.shader": text})
+    t0 = time.perf_counter()
+    found = find_candidates(tmp_path)
+    v, f, _ = discover(tmp_path)
+    dt = time.perf_counter() - t0
+    print(f"find_candidates + discover, 100,000 section markers: {dt:.2f} s")
+    assert len(found.candidates) == MAX_EMBEDDED
+    assert any(f"holds {100_002} shader sections; only the first {MAX_EMBEDDED}" in n for n in found.notes)
+    assert "gl_Position" in v.text and v.origin(1) == ("res/Basic.shader", 2)
+    assert "color = vec4" in f.text
+
+
+def test_many_cpp_files_with_embedded_shaders(tmp_path):
+    """400 C++ files with 16 shaders each, one of them in a task3 folder: found and chosen (every
+    vertex x fragment pair was sorted: 100 files took 21 s)."""
+    body = "".join(f'const char* v{i} = R"({VERT})"; const char* f{i} = R"({FRAG})";\n' for i in range(8))
+    write(tmp_path, {f"src/f{i:03d}.cpp": body for i in range(399)} | {"src/task3/main.cpp": body})
+    t0 = time.perf_counter()
+    v, f, notes = discover(tmp_path)
+    dt = time.perf_counter() - t0
+    print(f"discover, 400 C++ files with 16 shaders each: {dt:.2f} s")
+    assert v.path == f.path == "src/task3/main.cpp"
+    assert v.origin(1) == ("src/task3/main.cpp", 1) and "chosen over 3199 other candidate(s)" in " ".join(notes)
+
+
+# ---------------------------------------------------------------- special files
+
+
+@contextmanager
+def fifo(path: Path):
+    """A FIFO at ``path``; a reader stuck opening it (the bug tested for) is let go after a few
+    seconds with an end of file, so that a failing test fails instead of hanging the run."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    os.mkfifo(path)
+    done = threading.Event()
+
+    def unblock():
+        while not done.wait(3):
+            try:
+                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))
+            except OSError:
+                pass  # no reader waiting
+
+    t = threading.Thread(target=unblock, daemon=True)
+    t.start()
+    try:
+        yield path
+    finally:
+        done.set()
+        t.join()
+
+
+def test_fifo_in_the_walk_is_skipped_with_a_note(tmp_path):
+    write(tmp_path, {"shaders/task3.vert": VERT, "shaders/task3.frag": FRAG})
+    with fifo(tmp_path / "shaders/x.vert"), fifo(tmp_path / "src/y.cpp"):
+        t0 = time.perf_counter()
+        v, f, notes = discover(tmp_path)
+        dt = time.perf_counter() - t0
+    print(f"discover past two FIFOs: {dt:.2f} s")
+    assert v.path == "shaders/task3.vert" and f.path == "shaders/task3.frag"
+    assert "shaders/x.vert is not a regular file (a FIFO); skipped" in notes
+    assert "src/y.cpp is not a regular file (a FIFO); skipped" in notes
+
+
+def test_only_fifos_named_in_the_error(tmp_path):
+    with fifo(tmp_path / "task3.vert"), fifo(tmp_path / "task3.frag"):
+        with pytest.raises(DiscoveryError) as e:
+            discover(tmp_path)
+    assert "task3.vert is not a regular file (a FIFO)" in str(e.value)
+
+
+def test_fifo_zip_submission_is_not_opened(tmp_path):
+    with fifo(tmp_path / "alice.zip"):
+        with pytest.raises(DiscoveryError) as e:
+            load_submission(tmp_path / "alice.zip", tmp_path / "work")
+    assert "alice.zip is not a regular file (a FIFO); skipped" in str(e.value)

@@ -5,12 +5,23 @@ from __future__ import annotations
 import io
 import os
 import struct
+import threading
+import time
 import zipfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 
-from harness.submission.unpack import Limits, UnpackError, copy_tree, extract_zip, safe_relpath, unpack
+from harness.submission.unpack import (
+    Limits,
+    UnpackError,
+    copy_files,
+    copy_tree,
+    extract_zip,
+    safe_relpath,
+    unpack,
+)
 
 
 def make_zip(
@@ -166,8 +177,17 @@ def test_duplicate_entries(tmp_path):
         warnings.simplefilter("ignore")
         data = make_zip([("a.txt", b"first"), ("a.txt", b"second")])
     notes = extract_zip(data, tmp_path / "d")
-    assert (tmp_path / "d/a.txt").read_bytes() == b"first"
-    assert any("duplicate" in n for n in notes)
+    # the last copy, as unzip and Python's zipfile keep (an archive added to holds the old one first)
+    assert (tmp_path / "d/a.txt").read_bytes() == b"second"
+    assert notes == ["archive entry a.txt is in the archive 2 times; the last copy is used (as unzip does)"]
+
+
+def test_duplicate_entries_differing_in_case(tmp_path):
+    data = make_zip([("s/Task3.frag", b"old"), ("s/b.vert", b"v"), ("S/task3.FRAG", b"new")])
+    notes = extract_zip(data, tmp_path / "d")
+    assert tree(tmp_path / "d") == {"s", "s/b.vert", "S", "S/task3.FRAG"}
+    assert (tmp_path / "d/S/task3.FRAG").read_bytes() == b"new"
+    assert any("2 times; the last copy is used" in n for n in notes)
 
 
 def test_folder_with_symlink_refused(tmp_path):
@@ -210,3 +230,114 @@ def test_folder_copy(tmp_path):
     (src / "top.vert").write_text("y")
     copy_tree(src, tmp_path / "d")
     assert tree(tmp_path / "d") == {"a", "a/b", "a/b/task3.frag", "top.vert"}
+
+
+# ---------------------------------------------------------------- malformed archives
+
+
+@pytest.mark.parametrize(
+    "entries",
+    [
+        [("x", b"file"), ("x/y/", b"")],  # a file, then a folder under it
+        [("x", b"file"), ("x/y", b"file under a file")],
+        [("x/", b""), ("x", b"a file where a folder is")],
+        [("x/y/z.txt", b"z"), ("x/y", b"a file where a folder is")],
+        [("Shaders", b"file"), ("shaders/task3.vert", b"v")],  # the same on Windows and macOS
+    ],
+    ids=["file-then-dir", "file-then-file-under-it", "dir-then-file", "implied-dir-then-file", "case"],
+)
+def test_file_and_folder_of_one_name_refused(tmp_path, entries):
+    with pytest.raises(UnpackError) as e:
+        extract_zip(make_zip([("ok.txt", b"ok")] + entries), tmp_path / "d")
+    assert e.value.reason == "corrupt" and "both a file and a folder" in str(e.value)
+    assert not (tmp_path / "d" / "ok.txt").exists()  # refused before anything was written
+
+
+def test_entry_name_longer_than_a_file_name_refused(tmp_path):
+    with pytest.raises(UnpackError) as e:
+        extract_zip(make_zip([("ok.txt", b"ok"), ("s/" + "a" * 300 + ".vert", b"v")]), tmp_path / "d")
+    assert e.value.reason == "unsafe-path" and "305 bytes" in str(e.value) and "255" in str(e.value)
+    assert len(str(e.value)) < 400  # the name is shortened in the message
+    assert not (tmp_path / "d" / "ok.txt").exists()
+
+
+def test_entry_path_too_long_refused(tmp_path):
+    with pytest.raises(UnpackError) as e:
+        extract_zip(make_zip([("/".join(["abcdefgh"] * 200) + "/x.vert", b"v")]), tmp_path / "d")
+    assert e.value.reason == "unsafe-path" and "longer than 1024 bytes" in str(e.value)
+
+
+def test_long_but_valid_names_unpack(tmp_path):
+    name = "s/" + "a" * 250 + ".vert"
+    extract_zip(make_zip([(name, b"v")]), tmp_path / "d")
+    assert (tmp_path / "d" / name).read_bytes() == b"v"
+
+
+# ---------------------------------------------------------------- special files
+
+
+@contextmanager
+def fifo(path: Path):
+    """A FIFO at ``path``; a reader stuck opening it (the bug tested for) is let go after a few
+    seconds with an end of file, so that a failing test fails instead of hanging the run."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    os.mkfifo(path)
+    done = threading.Event()
+
+    def unblock():
+        while not done.wait(3):
+            try:
+                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))
+            except OSError:
+                pass  # no reader waiting
+
+    t = threading.Thread(target=unblock, daemon=True)
+    t.start()
+    try:
+        yield path
+    finally:
+        done.set()
+        t.join()
+
+
+def test_fifo_named_zip_is_not_opened(tmp_path):
+    with fifo(tmp_path / "alice.zip") as p:
+        t0 = time.perf_counter()
+        notes = unpack(p, tmp_path / "d")
+        notes2 = extract_zip(p, tmp_path / "d2")
+        dt = time.perf_counter() - t0
+    print(f"unpack of a FIFO named alice.zip: {dt:.2f} s")
+    assert notes == notes2 == ["alice.zip is not a regular file (a FIFO); skipped"]
+    assert tree(tmp_path / "d") == set()
+
+
+def test_fifo_in_a_folder_is_skipped(tmp_path):
+    src = tmp_path / "bob"
+    (src / "shaders").mkdir(parents=True)
+    (src / "shaders" / "task3.frag").write_text("f")
+    with fifo(src / "shaders" / "task3.vert"):
+        notes = copy_tree(src, tmp_path / "d")
+    assert notes == ["shaders/task3.vert is not a regular file (a FIFO); skipped"]
+    assert tree(tmp_path / "d") == {"shaders", "shaders/task3.frag"}
+
+
+def test_fifo_among_loose_files_is_skipped(tmp_path):
+    (tmp_path / "s.frag").write_text("f")
+    with fifo(tmp_path / "s.vert") as p:
+        notes = copy_files([p, tmp_path / "s.frag"], tmp_path / "d")
+        notes2 = unpack(p, tmp_path / "d2")
+    assert notes == notes2 == ["s.vert is not a regular file (a FIFO); skipped"]
+    assert tree(tmp_path / "d") == {"s.frag"}
+
+
+def test_socket_in_a_folder_is_skipped(tmp_path):
+    import socket
+
+    src = tmp_path / "s"
+    src.mkdir()
+    (src / "a.vert").write_text("v")
+    with socket.socket(socket.AF_UNIX) as sock:
+        sock.bind(str(src / "b.frag"))
+        notes = copy_tree(src, tmp_path / "d")
+    assert notes == ["b.frag is not a regular file (a socket); skipped"]
+    assert tree(tmp_path / "d") == {"a.vert"}

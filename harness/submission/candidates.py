@@ -12,16 +12,20 @@ VERTEX = "vertex"
 FRAGMENT = "fragment"
 
 
-_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+_COMMENT_START = re.compile(r"/[/*]")
 
 
-MAIN = re.compile(r"\bvoid\s+main\s*\(")
+# possessive quantifiers (``++``, ``*+``): a failed match gives nothing back, so a long run of
+# spaces costs one pass, never one pass per split of the run
+MAIN = re.compile(r"\bvoid\s++main\s*+\(")
 
 
 _GL_POSITION = re.compile(r"\bgl_Position\b")
 
 
-_FRAG_OUT = re.compile(r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s+(?:(?:highp|mediump|lowp)\s+)?vec4\b", re.M)
+_FRAG_OUT = re.compile(
+    r"\bgl_FragColor\b|\bgl_FragData\b|(?:^|[;\s)])out\s++(?:(?:highp|mediump|lowp)\s++)?vec4\b", re.M
+)
 
 
 class DiscoveryError(Exception):
@@ -67,7 +71,25 @@ class Found:
 
 
 def strip_comments(text: str) -> str:
-    return _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    """``text`` with each comment replaced by its newlines (lines keep their numbers). One pass:
+    each comment's end is searched for once, and an unterminated ``/*`` runs to the end of the
+    text, as in C (a regex with a lazy ``.*?`` searched the rest of the text again from every
+    ``/*``: quadratic)."""
+    out: list[str] = []
+    pos = 0
+    while (m := _COMMENT_START.search(text, pos)) is not None:
+        start = m.start()
+        if text[start + 1] == "/":
+            end = text.find("\n", start + 2)
+            end = len(text) if end < 0 else end
+        else:
+            end = text.find("*/", start + 2)
+            end = len(text) if end < 0 else end + 2
+        out.append(text[pos:start])
+        out.append("\n" * text.count("\n", start, end))
+        pos = end
+    out.append(text[pos:])
+    return "".join(out)
 
 
 def classify(text: str) -> str | None:

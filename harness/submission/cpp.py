@@ -3,6 +3,7 @@ frameworks keep shaders."""
 
 from __future__ import annotations
 
+import bisect
 import re
 
 # where a C++ comment, raw string, string or character literal may begin
@@ -12,10 +13,16 @@ _CPP_START = re.compile(r'//|/\*|\'|(?<![A-Za-z0-9_])(?:u8|u|U|L)?(R?)"')
 _RAW_OPEN = re.compile(r'([^\s()\\"]{0,16})\(')
 
 
-_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*)"', re.DOTALL)
+# every place a raw string could close, ``)delimiter"``: a delimiter holds no ')', so the ')' before
+# a '"' is the only one that can start a closing there, and closings never overlap
+_RAW_CLOSE = re.compile(r'\)([^\s()\\"]{0,16})"')
 
 
-_CHAR = re.compile(r"'(?:[^'\\\n]|\\.)*'")
+# possessive: an unterminated literal fails in one pass over its line
+_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*+)"', re.DOTALL)
+
+
+_CHAR = re.compile(r"'(?:[^'\\\n]|\\.)*+'")
 
 
 _ESCAPE = re.compile(r"\\(?:([0-7]{1,3})|x([0-9A-Fa-f]+)|u([0-9A-Fa-f]{4})|U([0-9A-Fa-f]{8})|(\n)|(.))", re.DOTALL)
@@ -39,11 +46,31 @@ def unescape(body: str) -> str:
     return _ESCAPE.sub(one, body)
 
 
+class _RawClosings:
+    """Where each delimiter's ``)delimiter"`` closings are, found in one pass over the text the
+    first time a raw string opens (searching the rest of the text from each unclosed opener,
+    each with its own delimiter, was quadratic)."""
+
+    def __init__(self, text: str):
+        self.at: dict[str, list[int]] = {}
+        for m in _RAW_CLOSE.finditer(text):
+            self.at.setdefault(m.group(1), []).append(m.start())
+
+    def find(self, delimiter: str, start: int) -> int:
+        """The first closing of ``delimiter`` at or after ``start``, or -1."""
+        where = self.at.get(delimiter)
+        if not where:
+            return -1
+        i = bisect.bisect_left(where, start)
+        return where[i] if i < len(where) else -1
+
+
 def literals(text: str):
     """The comments, raw strings and ordinary string literals of C++ source: (kind, start, end,
-    body, where the body starts). Linear in the text: each closing delimiter is searched for once, and
-    an unterminated literal (ill-formed C++) ends at its line's end."""
-    pos, unclosed = 0, set()
+    body, where the body starts). Linear in the text (up to a logarithm): a comment's end is
+    searched for once, every raw-string closing is indexed in one pass, and an unterminated
+    literal (ill-formed C++) ends at its line's end."""
+    pos, closings = 0, None
     while (m := _CPP_START.search(text, pos)) is not None:
         tok, start = m.group(0), m.start()
         if tok in ("//", "/*"):
@@ -53,13 +80,13 @@ def literals(text: str):
             continue
         if m.group(1):  # R"delimiter( ... )delimiter"
             d = _RAW_OPEN.match(text, m.end())
-            close = -1 if d is None or d.group(1) in unclosed else text.find(")" + d.group(1) + '"', d.end())
-            if close >= 0:
-                pos = close + len(d.group(1)) + 2
-                yield "raw", start, pos, text[d.end() : close], d.end()
-                continue
             if d is not None:
-                unclosed.add(d.group(1))
+                closings = closings or _RawClosings(text)
+                close = closings.find(d.group(1), d.end())
+                if close >= 0:
+                    pos = close + len(d.group(1)) + 2
+                    yield "raw", start, pos, text[d.end() : close], d.end()
+                    continue
             pos = m.end()
             continue
         lit = (_CHAR if tok == "'" else _STRING).match(text, m.end() - 1)

@@ -20,6 +20,7 @@ import bisect
 import itertools
 import os
 import re
+import stat
 import tempfile
 from pathlib import Path
 
@@ -39,7 +40,7 @@ from harness.submission.includes import inline_includes, insert_define
 from harness.submission.limits import MAX_EMBEDDED, MAX_SOURCE
 from harness.submission.pairing import DEFAULT_PREFERENCE, choose_pair
 from harness.submission.source import ShaderSource, decode
-from harness.submission.unpack import DEFAULT_LIMITS, Limits, UnpackError, unpack
+from harness.submission.unpack import DEFAULT_LIMITS, Limits, UnpackError, open_regular, special_file_note, unpack
 
 STAGE_EXTENSIONS = {
     ".vert": VERTEX,
@@ -53,9 +54,11 @@ GENERIC_EXTENSIONS = {".glsl", ".shader"}
 CPP_EXTENSIONS = {".cpp", ".cc", ".cxx", ".c++", ".c", ".h", ".hpp", ".hh", ".hxx", ".inl", ".ipp"}
 _SKIP_DIRS = {".git", "__MACOSX", "build", "cmake-build-debug", "cmake-build-release", "out", ".vs", ".idea"}
 
+# Possessive quantifiers (``*+``, ``++``) and no two space runs side by side: a line that almost
+# matches fails in one pass (``//[ \t]*(?:-+)?[ \t]*`` tried every split of a run of spaces).
 _SECTION = re.compile(
-    r"^[ \t]*(?:#[ \t]*(?:shader|type)[ \t]+(vertex|fragment|pixel)\b"
-    r"|//+[ \t]*(?:-+|=+|#+)?[ \t]*(vertex|fragment)(?:[ \t]+shader)?[ \t]*(?:-+|=+|#+)?[ \t]*$)",
+    r"^[ \t]*+(?:#[ \t]*+(?:shader|type)[ \t]++(vertex|fragment|pixel)\b"
+    r"|//++[ \t]*+(?:(?:-++|=++|#++)[ \t]*+)?(vertex|fragment)(?:[ \t]++shader)?[ \t]*+(?:(?:-++|=++|#++)[ \t]*+)?$)",
     re.I | re.M,
 )
 
@@ -63,10 +66,11 @@ _SECTION = re.compile(
 def _sections(text: str) -> list[tuple[str, int, int]]:
     """``#shader vertex`` style sections: (stage, first line of body, end line exclusive)."""
     marks = []
+    line_of = cpp.LineCounter(text)  # counted on from the last mark: a count from the start each time was quadratic
     for m in _SECTION.finditer(text):
         stage = (m.group(1) or m.group(2)).lower()
         stage = FRAGMENT if stage == "pixel" else stage
-        marks.append((stage, text.count("\n", 0, m.start()) + 1))
+        marks.append((stage, line_of(m.start())))
     if {s for s, _ in marks} != {VERTEX, FRAGMENT}:
         return []
     total = text.count("\n") + 1
@@ -78,7 +82,7 @@ def _sections(text: str) -> list[tuple[str, int, int]]:
 
 
 _IFDEF = re.compile(
-    r"^[ \t]*#[ \t]*(?:ifdef|if[ \t]+defined[ \t]*\(?)[ \t]*(VERTEX(?:_SHADER)?|FRAGMENT(?:_SHADER)?|"
+    r"^[ \t]*+#[ \t]*+(?:ifdef|if[ \t]++defined[ \t]*+\(?)[ \t]*+(VERTEX(?:_SHADER)?|FRAGMENT(?:_SHADER)?|"
     r"VERT(?:EX)?_STAGE|FRAG(?:MENT)?_STAGE)\b",
     re.M,
 )
@@ -88,7 +92,9 @@ def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
     lines = text.split("\n")
     secs = _sections(text) if ext not in STAGE_EXTENSIONS else []
     if secs:
-        for stage, start, end in secs:
+        if len(secs) > MAX_EMBEDDED:
+            found.notes.append(f"{rel} holds {len(secs)} shader sections; only the first {MAX_EMBEDDED} are considered")
+        for stage, start, end in secs[:MAX_EMBEDDED]:
             body = "\n".join(lines[start - 1 : end - 1])
             found.candidates.append(Candidate(stage, rel, body, start, "section", kind_rank=0))
         return
@@ -111,6 +117,7 @@ def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
 def _from_cpp(rel: str, text: str, found: Found) -> None:
     if '"' not in text:
         return
+    before = len(found.candidates)
     literals = list(cpp.literals(text))
     line_of = cpp.LineCounter(text)
     for kind, _, _, body, at in literals:
@@ -119,11 +126,10 @@ def _from_cpp(rel: str, text: str, found: Found) -> None:
             found.candidates.append(Candidate(stage, rel, body, line_of(at), "raw string", kind_rank=2))
     for run in cpp.string_runs(text, literals):
         _from_string_run(rel, run, found)
-    mine = [c for c in found.candidates if c.path == rel]
-    if len(mine) > MAX_EMBEDDED:
-        drop = {id(c) for c in mine[MAX_EMBEDDED:]}
-        found.candidates = [c for c in found.candidates if id(c) not in drop]
-        found.notes.append(f"{rel} holds {len(mine)} embedded shaders; only the first {MAX_EMBEDDED} are considered")
+    mine = len(found.candidates) - before  # this file's (looking through all candidates for each file was quadratic)
+    if mine > MAX_EMBEDDED:
+        del found.candidates[before + MAX_EMBEDDED :]
+        found.notes.append(f"{rel} holds {mine} embedded shaders; only the first {MAX_EMBEDDED} are considered")
 
 
 def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None:
@@ -141,7 +147,8 @@ def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None
 
 
 def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
-    """Every vertex and fragment shader candidate under ``root`` (sorted walk, no symlinks)."""
+    """Every vertex and fragment shader candidate under ``root`` (sorted walk, no symlinks; a FIFO,
+    socket or device is skipped with a note and never opened)."""
     root = Path(root)
     found = Found()
     for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
@@ -150,18 +157,29 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
             if name.startswith("._") or name == ".DS_Store":
                 continue
             full = Path(dirpath) / name
-            if full.is_symlink():
+            try:
+                st = os.lstat(full)
+            except OSError:
+                continue  # gone since the walk listed it
+            if stat.S_ISLNK(st.st_mode):
                 continue
             rel = full.relative_to(root).as_posix()
+            if (note := special_file_note(rel, st.st_mode)) is not None:
+                found.notes.append(note)  # opening a FIFO would wait for a writer forever
+                continue
             ext = full.suffix.lower()
             if ext not in STAGE_EXTENSIONS and ext not in GENERIC_EXTENSIONS and ext not in CPP_EXTENSIONS:
                 continue
-            size = full.stat().st_size
+            size = st.st_size
             if ext in STAGE_EXTENSIONS and size > max_source:
                 found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension", too_large=size))
                 continue
-            with open(full, "rb") as f:
-                data = f.read(max(max_source, 4 * 2**20) + 1)
+            try:
+                with open_regular(full) as f:
+                    data = f.read(max(max_source, 4 * 2**20) + 1)
+            except OSError as e:  # swapped for something else since the lstat
+                found.notes.append(f"{rel} cannot be read ({e.strerror or e}); skipped")
+                continue
             if ext in STAGE_EXTENSIONS or ext in GENERIC_EXTENSIONS:
                 found.seen_files.append(rel)
                 if is_binary(data):
@@ -205,7 +223,16 @@ def to_source(
         )
     file = root / c.path
     lines, origin = inline_includes(
-        c.text, c.path, file, root, include_dirs, c.first_line, c.stage, (Path(os.path.realpath(file)),), c.line_numbers
+        c.text,
+        c.path,
+        file,
+        root,
+        include_dirs,
+        c.first_line,
+        c.stage,
+        (Path(os.path.realpath(file)),),
+        c.line_numbers,
+        max_source=max_source,
     )
     if c.define:
         insert_define(lines, origin, c.define)

@@ -8,4 +8,4 @@ MAX_SOURCE = 256 * 1024  # bytes per stage after includes are inlined
 MAX_INCLUDE_DEPTH = 32
 
 
-MAX_EMBEDDED = 16  # shaders taken from one C++ file (a pair is chosen among all pairs: keep it small)
+MAX_EMBEDDED = 16  # shaders taken from one C++ file, or sections from one shader file

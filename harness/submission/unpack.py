@@ -11,6 +11,8 @@ the destination folder.
 
 from __future__ import annotations
 
+import bisect
+import errno
 import os
 import re
 import stat
@@ -21,6 +23,8 @@ from pathlib import Path, PurePosixPath
 
 ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".jar")
 _CHUNK = 64 * 1024
+_NAME_MAX = 255  # bytes in one file name (Linux, macOS, Windows alike)
+_PATH_MAX = 1024  # bytes in an archive entry's whole path (the work folder's path comes on top)
 
 
 class UnpackError(Exception):
@@ -40,6 +44,42 @@ class Limits:
 
 
 DEFAULT_LIMITS = Limits()
+
+
+def special_file_note(name: str, mode: int) -> str | None:
+    """The note for something that is neither a regular file, a folder nor a symbolic link (a
+    FIFO, a socket, a device), which is skipped and never opened: opening a FIFO waits for a writer
+    forever. None for the others."""
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode) or stat.S_ISLNK(mode):
+        return None
+    kind = (
+        "a FIFO"
+        if stat.S_ISFIFO(mode)
+        else "a socket"
+        if stat.S_ISSOCK(mode)
+        else "a character device"
+        if stat.S_ISCHR(mode)
+        else "a block device"
+        if stat.S_ISBLK(mode)
+        else "a special file"
+    )
+    return f"{name} is not a regular file ({kind}); skipped"
+
+
+def open_regular(path: str | Path):
+    """A regular file opened for reading (binary), never through a symbolic link. The caller has
+    checked with lstat that it is one; this is the fallback for a file swapped for a FIFO or a
+    device since: O_NONBLOCK so that opening cannot wait, then fstat. OSError otherwise."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+    fd = os.open(path, flags)
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise OSError(errno.EINVAL, "not a regular file", str(path))
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
 
 
 def _mib(n: int) -> str:
@@ -65,7 +105,24 @@ def safe_relpath(name: str) -> PurePosixPath:
         )
     if any(":" in p for p in parts):  # NTFS streams, drive letters inside paths
         raise UnpackError(f"archive entry {name!r} has ':' in its name", "unsafe-path")
+    longest = max((len(p.encode("utf-8", "surrogatepass")) for p in parts), default=0)
+    if longest > _NAME_MAX:
+        raise UnpackError(
+            f"archive entry {_short(name)!r} has a name of {longest} bytes, longer than a file name may be "
+            f"({_NAME_MAX}); repack the submission with shorter names",
+            "unsafe-path",
+        )
+    if len(norm.encode("utf-8", "surrogatepass")) > _PATH_MAX:
+        raise UnpackError(
+            f"archive entry {_short(name)!r} has a path longer than {_PATH_MAX} bytes; repack the submission "
+            "with shorter paths",
+            "unsafe-path",
+        )
     return PurePosixPath(*parts) if parts else PurePosixPath(".")
+
+
+def _short(name: str, n: int = 60) -> str:
+    return name if len(name) <= n else name[:n] + "..."
 
 
 def _inside(dest: Path, rel: PurePosixPath) -> Path:
@@ -92,10 +149,29 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
     """Extract a ZIP archive (path or bytes) into ``dest``; returns notes (what was skipped)."""
     import io
 
-    dest = Path(dest)
+    if isinstance(archive, (bytes, bytearray)):
+        return _extract_zip(io.BytesIO(archive), Path(dest), limits)
+    name = Path(archive).name
+    try:
+        st = os.lstat(archive)
+    except OSError as e:
+        raise UnpackError(f"{name} cannot be read ({e.strerror})", "missing") from None
+    if stat.S_ISLNK(st.st_mode):
+        raise UnpackError(f"{name} is a symbolic link; hand in the real file", "symlink")
+    if (note := special_file_note(name, st.st_mode)) is not None:
+        Path(dest).mkdir(parents=True, exist_ok=True)
+        return [note]  # never opened: a FIFO would wait for a writer forever
+    try:
+        f = open_regular(archive)
+    except OSError as e:
+        raise UnpackError(f"{name} cannot be read ({e.strerror})", "corrupt") from None
+    with f:
+        return _extract_zip(f, Path(dest), limits)
+
+
+def _extract_zip(src, dest: Path, limits: Limits) -> list[str]:
     dest.mkdir(parents=True, exist_ok=True)
     notes: list[str] = []
-    src = io.BytesIO(archive) if isinstance(archive, (bytes, bytearray)) else archive
     try:
         zf = zipfile.ZipFile(src)
     except zipfile.BadZipFile as e:
@@ -156,15 +232,15 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                         "too-large",
                     )
             rels.append((info, rel))
+        last, copies = _one_thing_per_name(rels)
 
         total = 0
-        seen: set[str] = set()
-        for info, rel in rels:
+        for n, (info, rel) in enumerate(rels):
             if str(rel) == ".":
                 continue
             target = _inside(dest, rel)
             if info.is_dir():
-                target.mkdir(parents=True, exist_ok=True)
+                _mkdir_entry(target, info)
                 continue
             if _is_nested_archive(rel.name):
                 notes.append(
@@ -173,10 +249,12 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                 )
                 continue
             key = str(rel).lower()
-            if key in seen:
-                notes.append(f"duplicate archive entry {rel} skipped")
-                continue
-            seen.add(key)
+            if last[key] != n:
+                continue  # an older copy of a name the archive holds again later
+            if copies[key] > 1:
+                notes.append(
+                    f"archive entry {rel} is in the archive {copies[key]} times; the last copy is used (as unzip does)"
+                )
             written = 0
             try:
                 with zf.open(info) as fin, _open_new(target) as fout:
@@ -200,6 +278,17 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                         fout.write(chunk)
             except FileExistsError:
                 notes.append(f"duplicate archive entry {rel} skipped")
+            except (NotADirectoryError, IsADirectoryError) as e:  # checked above; the fallback
+                raise UnpackError(
+                    f"archive entry {info.filename!r} cannot be written ({e.strerror}); make the ZIP again", "corrupt"
+                ) from None
+            except OSError as e:
+                if e.errno not in (errno.ENAMETOOLONG, errno.EILSEQ, errno.EINVAL):
+                    raise
+                raise UnpackError(
+                    f"archive entry {_short(info.filename)!r} cannot be written ({e.strerror}); make the ZIP again",
+                    "unsafe-path",
+                ) from None
             except RuntimeError as e:  # zipfile: "File ... is encrypted, password required"
                 raise UnpackError(f"archive entry {info.filename!r} cannot be read: {e}", "encrypted") from None
             except NotImplementedError as e:
@@ -213,6 +302,51 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
                     f"archive entry {info.filename!r} is corrupt ({e}); make the ZIP again", "corrupt"
                 ) from None
     return notes
+
+
+def _one_thing_per_name(rels: list[tuple[zipfile.ZipInfo, PurePosixPath]]) -> tuple[dict[str, int], dict[str, int]]:
+    """For each file name (lower case), the index in ``rels`` of its last entry and how many
+    entries give it; UnpackError when a name is both a file and a folder (``x``, then ``x/y/``).
+
+    Of a name given more than once the last copy is kept, as unzip and Python's zipfile do (an
+    archive added to keeps the older copy first; the student saw the last one when unpacking).
+    Names compare ignoring case, as on the file systems of Windows and macOS, where a submission
+    with ``Task3.frag`` and ``task3.frag`` unpacks to one file.
+    """
+    last: dict[str, int] = {}
+    copies: dict[str, int] = {}
+    folders: set[str] = set()
+    for n, (info, rel) in enumerate(rels):
+        if str(rel) == ".":
+            continue
+        key = str(rel).lower()
+        if info.is_dir():
+            folders.add(key)
+        else:
+            last[key] = n
+            copies[key] = copies.get(key, 0) + 1
+    # a file x is a folder too where it is named as one or where a name starts with x/ (every
+    # such name sorts from x/ up to the first name starting x0, '0' being the character after '/')
+    names = sorted(folders | last.keys())
+    for key, n in last.items():
+        i = bisect.bisect_left(names, key + "/")
+        if key in folders or (i < len(names) and names[i].startswith(key + "/")):
+            raise UnpackError(
+                f"archive entry {_short(rels[n][0].filename)!r} is both a file and a folder in the archive "
+                "(a corrupt or hand-made ZIP); make the ZIP again with a standard tool",
+                "corrupt",
+            )
+    return last, copies
+
+
+def _mkdir_entry(target: Path, info: zipfile.ZipInfo) -> None:
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+    except OSError as e:  # a file in the way: refused above already, this is the fallback
+        raise UnpackError(
+            f"archive entry {_short(info.filename)!r} cannot be made a folder ({e.strerror}); make the ZIP again",
+            "corrupt",
+        ) from None
 
 
 def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
@@ -247,8 +381,9 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
                 _inside(dest, rel).mkdir(parents=True, exist_ok=True)
                 stack.append(rel)
                 continue
-            if not stat.S_ISREG(st.st_mode):
-                raise UnpackError(f"{rel} is not a plain file (a device, socket or pipe)", "unsafe-path")
+            if (note := special_file_note(str(rel), st.st_mode)) is not None:
+                notes.append(note)  # never opened: a FIFO would wait for a writer forever
+                continue
             if _is_nested_archive(e.name):
                 notes.append(f"nested archive {rel} was not unpacked (hand in the shaders as files)")
                 continue
@@ -267,13 +402,12 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
 
 
 def _copy_file(src: Path, target: Path, limits: Limits) -> None:
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
     try:
-        fd = os.open(src, flags)
+        fin = open_regular(src)
     except OSError as e:
         raise UnpackError(f"{src.name} cannot be read ({e.strerror})", "unsafe-path") from None
     written = 0
-    with os.fdopen(fd, "rb") as fin, _open_new(target) as fout:
+    with fin, _open_new(target) as fout:
         while chunk := fin.read(_CHUNK):
             written += len(chunk)
             if written > limits.max_file:  # the file grew while being copied
@@ -285,18 +419,28 @@ def copy_files(files: list[str | Path], dest: str | Path, limits: Limits = DEFAU
     """Copy loose files (e.g. a ``student.vert``/``student.frag`` pair) into ``dest``."""
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
+    notes: list[str] = []
     total = 0
     for f in sorted(Path(x) for x in files):
-        if f.is_symlink():
+        try:
+            st = os.lstat(f)
+        except OSError as e:
+            raise UnpackError(f"{f.name} cannot be read ({e.strerror})", "missing") from None
+        if stat.S_ISLNK(st.st_mode):
             raise UnpackError(f"{f.name} is a symbolic link; hand in the real file", "symlink")
-        size = f.stat().st_size
+        if stat.S_ISDIR(st.st_mode):
+            raise UnpackError(f"{f.name} is a folder, not a file", "unsafe-path")
+        if (note := special_file_note(f.name, st.st_mode)) is not None:
+            notes.append(note)  # never opened: a FIFO would wait for a writer forever
+            continue
+        size = st.st_size
         if size > limits.max_file:
             raise UnpackError(f"{f.name} is {_mib(size)}, more than the limit of {_mib(limits.max_file)}", "too-large")
         total += size
         if total > limits.max_total:
             raise UnpackError(f"the files hold more than {_mib(limits.max_total)}", "too-large")
         _copy_file(f, _inside(dest, safe_relpath(f.name)), limits)
-    return []
+    return notes
 
 
 def write_files(files: dict[str, bytes], dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
@@ -322,12 +466,17 @@ def write_files(files: dict[str, bytes], dest: str | Path, limits: Limits = DEFA
 def unpack(path: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS) -> list[str]:
     """A submission given as a path: ZIP archive, folder or single file."""
     p = Path(path)
-    if p.is_symlink():
+    try:
+        st = os.lstat(p)
+    except OSError:
+        raise UnpackError(f"{p} does not exist", "missing") from None
+    if stat.S_ISLNK(st.st_mode):
         raise UnpackError(f"{p.name} is a symbolic link; hand in the real file or folder", "symlink")
-    if p.is_dir():
+    if stat.S_ISDIR(st.st_mode):
         return copy_tree(p, dest, limits)
-    if not p.exists():
-        raise UnpackError(f"{p} does not exist", "missing")
+    if (note := special_file_note(p.name, st.st_mode)) is not None:
+        Path(dest).mkdir(parents=True, exist_ok=True)
+        return [note]  # never opened: a FIFO named x.zip would wait for a writer forever
     if p.suffix.lower() == ".zip":
         return extract_zip(p, dest, limits)
     if _is_nested_archive(p.name):
