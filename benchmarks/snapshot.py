@@ -113,7 +113,11 @@ def main() -> int:
     args.output.write_text(json.dumps(now, indent=1, sort_keys=True))
     print(f"{len(now)} pairs -> {args.output}")
     if args.compare:
-        diffs = differences(json.loads(args.compare.read_text()), now)
+        before = json.loads(args.compare.read_text())
+        new = sorted(set(now) - set(before))  # pairs added since (new fixtures) are not differences
+        if new:
+            print(f"{len(new)} pairs new since {args.compare}, not compared: {', '.join(new)}")
+        diffs = differences(before, {k: v for k, v in now.items() if k in before})
         print("\n".join(diffs[:200]) or "identical")
         return 1 if diffs else 0
     return 0

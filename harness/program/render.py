@@ -7,6 +7,8 @@ multisampling. Coverage comes from the depth buffer (students set alpha freely).
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,7 +135,6 @@ class Renderer:
         extra: dict[str, int] | None = None,
     ) -> Image:
         ctx = self.ctx
-        chosen = {**binding.chosen, **(chosen or {})}
         W, H = case.width, case.height
         fbo = self._fbo(W, H)
         fbo.use()
@@ -142,6 +143,35 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        with self.instances(prog, binding, case, chosen, extra) as each:
+            for _, vao, n in each:
+                vao.render(vertices=n)
+            # RGB only: GL drops alpha (3x faster than dropping it here); rows flipped to top-down
+            colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
+            depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32)
+            depth = depth.reshape(H, W)[::-1].copy()
+        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
+            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
+        return Image(colour, depth, depth < 1.0)
+
+    @contextmanager
+    def instances(
+        self,
+        prog: moderngl.Program,
+        binding: Binding,
+        case: RenderCase,
+        chosen: dict[str, str] | None = None,
+        extra: dict[str, int] | None = None,
+    ) -> Iterator[Iterator[tuple[int, moderngl.VertexArray, int]]]:
+        """Every instance of ``case`` with its uniforms, blocks and attributes set as a render
+        sets them: yields (index, vertex array, vertex count) to draw, one instance at a time.
+
+        :meth:`render` draws them; transform feedback (``capture``) records them, so that the
+        vertex stage is judged on exactly the inputs the image was made from. The buffers live
+        until the ``with`` block ends."""
+        ctx = self.ctx
+        chosen = {**binding.chosen, **(chosen or {})}
+        W, H = case.width, case.height
         blocks = block_sizes(prog)
         block_bufs = {}
         for k, (bname, size) in enumerate(sorted(blocks.items())):
@@ -153,47 +183,49 @@ class Renderer:
             if name in prog:
                 prog[name].value = value
         keep: list = []
-        V, P = case.view, case.projection
-        for inst in case.instances:
-            frame = Frame(
-                inst.model,
-                V,
-                P,
-                np.asarray(case.camera.eye, float),
-                np.asarray(case.camera.target, float),
-                W,
-                H,
-                case.camera.near,
-                case.camera.far,
-            )
-            staged = {b: bytearray(s) for b, s in blocks.items()}
-            for inp in binding.inputs:
-                if inp.kind == "attribute":
-                    continue
-                if inp.name in extra:
-                    continue
-                role = binding.roles[inp.name]
-                value = role_value(role.role, chosen.get(inp.name, role.interpretations[0]), frame)
-                if value is None:
+
+        def each() -> Iterator[tuple[int, moderngl.VertexArray, int]]:
+            V, P = case.view, case.projection
+            for index, inst in enumerate(case.instances):
+                frame = Frame(
+                    inst.model,
+                    V,
+                    P,
+                    np.asarray(case.camera.eye, float),
+                    np.asarray(case.camera.target, float),
+                    W,
+                    H,
+                    case.camera.near,
+                    case.camera.far,
+                )
+                staged = {b: bytearray(s) for b, s in blocks.items()}
+                for inp in binding.inputs:
+                    if inp.kind == "attribute":
+                        continue
+                    if inp.name in extra:
+                        continue
+                    role = binding.roles[inp.name]
+                    value = role_value(role.role, chosen.get(inp.name, role.interpretations[0]), frame)
+                    if value is None:
+                        if inp.kind == "block-member":
+                            continue  # block buffers start from zero bytes every draw
+                        # a program keeps its uniforms: an earlier render's value must go
+                        value = np.zeros((4, 4) if inp.matrix_shape else 4)
+                    value = _fit(value, inp)
                     if inp.kind == "block-member":
-                        continue  # block buffers start from zero bytes every draw
-                    # a program keeps its uniforms: an earlier render's value must go
-                    value = np.zeros((4, 4) if inp.matrix_shape else 4)
-                value = _fit(value, inp)
-                if inp.kind == "block-member":
-                    _write_block_member(staged[inp.block], value, inp)
-                else:
-                    prog[inp.name].write(_default_block_bytes(value, inp))
-            for b, data in staged.items():
-                block_bufs[b].write(bytes(data))
-            vao, n = self._vao(prog, binding, inst.solid, keep)
-            vao.render(vertices=n)
-            vao.release()
-        # RGB only: GL drops alpha (3x faster than dropping it here); rows flipped to top-down
-        colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
-        depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(H, W)[::-1].copy()
-        for buf in list(block_bufs.values()) + keep:
-            buf.release()
-        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
-            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
-        return Image(colour, depth, depth < 1.0)
+                        _write_block_member(staged[inp.block], value, inp)
+                    else:
+                        prog[inp.name].write(_default_block_bytes(value, inp))
+                for b, data in staged.items():
+                    block_bufs[b].write(bytes(data))
+                vao, n = self._vao(prog, binding, inst.solid, keep)
+                try:
+                    yield index, vao, n
+                finally:
+                    vao.release()
+
+        try:
+            yield each()
+        finally:
+            for buf in list(block_bufs.values()) + keep:
+                buf.release()

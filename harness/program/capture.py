@@ -1,0 +1,425 @@
+"""Transform feedback: what the student's vertex shader hands on, vertex by vertex.
+
+The image of the whole pipeline cannot tell a wrong normal from a wrong light; the vertex
+shader's own outputs can. The vertex shader is linked alone with transform feedback of
+``gl_Position`` and every output (interface-block members as ``Block.member``), fed exactly the
+inputs a render feeds (:meth:`~harness.program.render.Renderer.instances`), and each solid's
+vertices are drawn as points. Facts this relies on (measured on llvmpipe, ``ANCHORS.md``): a
+program without a fragment shader discards rasterization; without a bound framebuffer a
+surfaceless EGL context fails the draw with ``GL_INVALID_FRAMEBUFFER_OPERATION`` and the buffer
+silently stays as it was, so a framebuffer is bound and ``ctx.error`` checked.
+
+Which outputs exist is asked of a *separable* link of the same shader: an ordinary vertex-only
+link drops every output but ``gl_Position`` (nothing reads them), a separable one keeps them.
+moderngl cannot ask, so a few GL functions are called through ctypes (:class:`_GL`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import re
+import time
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cache
+
+import moderngl
+import numpy as np
+
+from harness.program.binding import Binding, assign_roles
+from harness.program.compile import prepare
+from harness.program.introspect import GL_TYPES, Input, inputs_of
+from harness.program.render import Renderer
+from harness.scene.solids import solid
+from harness.scene.suite import RenderCase
+from harness.submission.source import ShaderSource
+
+# what transform feedback writes for each scalar type; anything else is skipped with a note
+_DTYPES = {"float": "f4", "vec": "f4", "mat": "f4", "int": "i4", "ivec": "i4", "uint": "u4", "uvec": "u4"}
+_SENTINEL = 0xFFFFFFFF  # a NaN pattern the buffer is filled with: rows still holding it were never written
+# one 1x1 framebuffer per renderer, never released: moderngl rebinds the framebuffer bound
+# before, and a released one left bound makes the next framebuffer's creation GL_INVALID_OPERATION
+_FRAMEBUFFERS: weakref.WeakKeyDictionary[Renderer, moderngl.Framebuffer] = weakref.WeakKeyDictionary()
+
+
+class CaptureError(Exception):
+    """The vertex shader's outputs cannot be captured; the message says why, in words."""
+
+
+@dataclass(frozen=True)
+class Output:
+    """One captured vertex output."""
+
+    name: str  # as transform feedback names it: "worldNormal", "VS_OUT.normal", "gl_Position"
+    gl_type: str  # GLSL type: "vec3", "mat3", "int", ...
+    components: int  # values per vertex; a matrix flattened column by column, as GL stores it
+    interpolation: str = "smooth"  # "flat" or "noperspective" where the source says so
+
+    @property
+    def flat(self) -> bool:
+        return self.interpolation == "flat"
+
+
+@dataclass
+class InstanceCapture:
+    """One instance of a case: what was fed and what came out, per vertex."""
+
+    solid: str
+    model: np.ndarray  # (4, 4) M of this instance, float64
+    positions: np.ndarray  # (N, 3) float64: the object-space positions fed (float32 values)
+    normals: np.ndarray  # (N, 3) float64: the object-space normals fed (w = 0 for a vec4 attribute)
+    outputs: dict[str, np.ndarray]  # output name -> (N, components) float64
+
+
+@dataclass
+class CaseCapture:
+    case: RenderCase
+    instances: list[InstanceCapture]
+
+
+@dataclass
+class Capture:
+    """Every case's capture, or the reason there is none (never an exception into the checker)."""
+
+    outputs: dict[str, Output] = field(default_factory=dict)  # gl_Position first, then source order
+    cases: dict[str, CaseCapture] | None = None  # by case id; None where nothing could be captured
+    reason: str = ""  # why cases is None
+    notes: list[str] = field(default_factory=list)  # outputs skipped, inputs fed by a fresh role
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.cases is not None
+
+
+# ------------------------------------------------------------------ which outputs there are
+def _strip_comments(text: str) -> str:
+    return re.sub(r"/\*.*?\*/|//[^\n]*", " ", text, flags=re.S)
+
+
+def _interpolation(text: str, name: str) -> str:
+    """``flat``/``noperspective`` of an output, from the declaration in the source (GL cannot say)."""
+    qualifiers = r"\b(flat|noperspective|smooth)\b"
+    block, _, member = name.rpartition(".")
+    if block and not block.startswith("gl_"):
+        m = re.search(r"((?:\w+\s+)*)\b(?:out|varying)\s+" + re.escape(block) + r"\s*\{([^}]*)\}", text)
+        if m:
+            found = re.search(qualifiers, m.group(1))  # on the whole block
+            decl = re.search(r"([^;]*\b" + re.escape(member) + r"\b[^;]*);", m.group(2))
+            inner = re.search(qualifiers, decl.group(1)) if decl else None
+            hit = inner or found
+            return hit.group(1) if hit and hit.group(1) != "smooth" else "smooth"
+        return "smooth"
+    for decl in re.finditer(r"([^;{}]*)\b(?:out|varying)\b([^;{}]*);", text):
+        if re.search(r"\b" + re.escape(name) + r"\b", decl.group(2)):
+            hit = re.search(qualifiers, decl.group(1))
+            return hit.group(1) if hit and hit.group(1) != "smooth" else "smooth"
+    return "smooth"
+
+
+# GL enums of the output query (GL 4.3 program interface query; llvmpipe has GL 4.5)
+_VERTEX_SHADER, _COMPILE_STATUS, _LINK_STATUS, _INFO_LOG_LENGTH = 0x8B31, 0x8B81, 0x8B82, 0x8B84
+_PROGRAM_SEPARABLE, _PROGRAM_OUTPUT, _ACTIVE_RESOURCES = 0x8258, 0x92E4, 0x92F5
+_TYPE, _ARRAY_SIZE, _NAME_LENGTH = 0x92FA, 0x92FB, 0x92F9
+_MAX_INTERLEAVED_COMPONENTS = 0x8C8A
+
+
+class _GL:
+    """The dozen GL entry points the output query needs, through ``eglGetProcAddress`` on the
+    current (moderngl's EGL) context. PyOpenGL would do, but costs about a second per process
+    (import and first call), several times a whole check."""
+
+    def __init__(self):
+        try:
+            egl = ctypes.CDLL("libEGL.so.1")  # the library moderngl's EGL backend loads
+        except OSError:
+            egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so")
+        gpa = egl.eglGetProcAddress
+        gpa.restype, gpa.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
+        u, i, p_i, s = ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int), ctypes.c_char_p
+
+        def fn(gl_name: str, restype, *argtypes):
+            address = gpa(gl_name.encode())
+            if not address:
+                raise CaptureError(f"{gl_name} is not available: cannot ask which outputs the vertex shader has")
+            return ctypes.CFUNCTYPE(restype, *argtypes)(address)
+
+        self.CreateShader = fn("glCreateShader", u, u)
+        self.ShaderSource = fn("glShaderSource", None, u, i, ctypes.POINTER(s), p_i)
+        self.CompileShader = fn("glCompileShader", None, u)
+        self.GetShaderiv = fn("glGetShaderiv", None, u, u, p_i)
+        self.GetShaderInfoLog = fn("glGetShaderInfoLog", None, u, i, p_i, s)
+        self.CreateProgram = fn("glCreateProgram", u)
+        self.ProgramParameteri = fn("glProgramParameteri", None, u, u, i)
+        self.AttachShader = fn("glAttachShader", None, u, u)
+        self.LinkProgram = fn("glLinkProgram", None, u)
+        self.GetProgramiv = fn("glGetProgramiv", None, u, u, p_i)
+        self.GetProgramInfoLog = fn("glGetProgramInfoLog", None, u, i, p_i, s)
+        self.GetProgramInterfaceiv = fn("glGetProgramInterfaceiv", None, u, u, u, p_i)
+        self.GetProgramResourceiv = fn("glGetProgramResourceiv", None, u, u, u, i, ctypes.POINTER(u), i, p_i, p_i)
+        self.GetProgramResourceName = fn("glGetProgramResourceName", None, u, u, u, i, p_i, s)
+        self.GetIntegerv = fn("glGetIntegerv", None, u, p_i)
+        self.DeleteProgram = fn("glDeleteProgram", None, u)
+        self.DeleteShader = fn("glDeleteShader", None, u)
+
+    def integer(self, pname: int) -> int:
+        v = ctypes.c_int(0)
+        self.GetIntegerv(pname, ctypes.byref(v))
+        return v.value
+
+    def log(self, getiv, getlog, obj: int) -> str:
+        n = ctypes.c_int(0)
+        getiv(obj, _INFO_LOG_LENGTH, ctypes.byref(n))
+        buf = ctypes.create_string_buffer(max(1, n.value))
+        getlog(obj, len(buf), None, buf)
+        return _text(buf.value)
+
+
+@cache
+def _gl() -> _GL:
+    return _GL()
+
+
+def _program_outputs(text: str) -> list[tuple[str, str, int]]:
+    """(name, GLSL type, array size) of every output of the vertex shader ``text``.
+
+    A separable link keeps outputs no later stage reads (GL 4.1 program interface query)."""
+    gl = _gl()
+    sh = gl.CreateShader(_VERTEX_SHADER)
+    glo = gl.CreateProgram()
+    ok = ctypes.c_int(0)
+    try:
+        src = ctypes.c_char_p(text.encode("utf-8"))
+        gl.ShaderSource(sh, 1, ctypes.byref(src), None)
+        gl.CompileShader(sh)
+        gl.GetShaderiv(sh, _COMPILE_STATUS, ctypes.byref(ok))
+        if not ok.value:
+            log = gl.log(gl.GetShaderiv, gl.GetShaderInfoLog, sh)
+            raise CaptureError(f"the vertex shader does not compile on its own: {log}")
+        gl.ProgramParameteri(glo, _PROGRAM_SEPARABLE, 1)
+        gl.AttachShader(glo, sh)
+        gl.LinkProgram(glo)
+        gl.GetProgramiv(glo, _LINK_STATUS, ctypes.byref(ok))
+        if not ok.value:
+            log = gl.log(gl.GetProgramiv, gl.GetProgramInfoLog, glo)
+            raise CaptureError(f"the vertex shader does not link on its own: {log}")
+        n = ctypes.c_int(0)
+        gl.GetProgramInterfaceiv(glo, _PROGRAM_OUTPUT, _ACTIVE_RESOURCES, ctypes.byref(n))
+        props = (ctypes.c_uint * 3)(_TYPE, _ARRAY_SIZE, _NAME_LENGTH)
+        found = []
+        for k in range(n.value):
+            vals = (ctypes.c_int * 3)()
+            gl.GetProgramResourceiv(glo, _PROGRAM_OUTPUT, k, 3, props, 3, None, vals)
+            buf = ctypes.create_string_buffer(max(1, vals[2]))
+            gl.GetProgramResourceName(glo, _PROGRAM_OUTPUT, k, len(buf), None, buf)
+            name = buf.value.decode("ascii", "replace")
+            found.append((name, GL_TYPES.get(vals[0], hex(vals[0])), vals[1]))
+        return found
+    finally:
+        gl.DeleteProgram(glo)
+        gl.DeleteShader(sh)
+
+
+def _text(log) -> str:
+    s = log.decode("utf-8", "replace") if isinstance(log, bytes) else str(log)
+    return " ".join(s.split())[:500] or "no message from the driver"
+
+
+def _dtype(gl_type: str) -> str | None:
+    base = re.sub(r"\d.*$", "", gl_type)
+    return _DTYPES.get(base)
+
+
+def _plan(text: str, notes: list[str]) -> list[Output]:
+    """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note."""
+    outputs: list[Output] = []
+    for name, gl_type, size in _program_outputs(text):
+        if size > 1 or name.endswith("]") or "[" in name:
+            notes.append(f"{name.removesuffix('[0]')}: an array output ({size} elements), not captured")
+            continue
+        if _dtype(gl_type) is None:
+            notes.append(f"{name}: a {gl_type} output, not captured")
+            continue
+        comps = Input(name, "output", gl_type).components
+        interp = "smooth" if name.startswith("gl_") else _interpolation(_strip_comments(text), name)
+        outputs.append(Output(name, gl_type, comps, interp))
+    outputs.sort(key=lambda o: o.name != "gl_Position")  # stable: the rest keep GL's order
+    if not outputs or outputs[0].name != "gl_Position":
+        raise CaptureError("the vertex shader does not write gl_Position")
+    return outputs
+
+
+def _groups(outputs: list[Output], limit: int) -> list[list[Output]]:
+    """Outputs split so that each program captures at most ``limit`` interleaved components."""
+    groups: list[list[Output]] = [[]]
+    used = 0
+    for o in outputs:
+        if o.components > limit:
+            raise CaptureError(f"{o.name} ({o.gl_type}) has more components than transform feedback captures")
+        if used + o.components > limit:
+            groups.append([])
+            used = 0
+        groups[-1].append(o)
+        used += o.components
+    return groups
+
+
+# ------------------------------------------------------------------ the capture program
+@cache
+def _fed(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """A solid's positions and normals as the render feeds them (float32), in float64; read-only,
+    shared by every capture."""
+    s = solid(name)
+    p, n = s.positions.astype(np.float64), s.normals.astype(np.float64)
+    p.flags.writeable = n.flags.writeable = False
+    return p, n
+
+
+def _capture_binding(prog: moderngl.Program, binding: Binding, notes: list[str]) -> Binding:
+    """The render's binding for the inputs of ``prog``, with its roles and chosen interpretations.
+
+    A vertex-only link can keep inputs the full program dropped (an output no fragment shader
+    reads); those get the role their name gives them, and a note."""
+    inputs = inputs_of(prog)
+    fresh = None
+    roles = {}
+    for inp in inputs:
+        if inp.name in binding.roles:
+            roles[inp.name] = binding.roles[inp.name]
+            continue
+        if fresh is None:
+            fresh = assign_roles(inputs)
+        roles[inp.name] = fresh.roles[inp.name]
+        note = f"{inp.name}: read only for outputs the fragment shader ignores; fed as {fresh.roles[inp.name].role}"
+        if note not in notes:
+            notes.append(note)
+    return Binding(inputs, roles, [], dict(binding.chosen))
+
+
+@dataclass
+class _Part:
+    prog: moderngl.Program
+    binding: Binding
+    outputs: list[Output]
+    offsets: list[int]  # byte offset of each output in a captured vertex
+    stride: int  # bytes per captured vertex
+
+
+class CaptureProgram:
+    """The student's vertex shader linked alone, capturing all its outputs (one program, or a
+    few where the outputs exceed what one transform feedback captures)."""
+
+    def __init__(self, renderer: Renderer, vertex: ShaderSource, binding: Binding):
+        self.renderer = renderer
+        ctx = renderer.ctx
+        self.notes: list[str] = []
+        text = prepare(vertex).text
+        outputs = _plan(text, self.notes)
+        limit = _gl().integer(_MAX_INTERLEAVED_COMPONENTS)
+        self.outputs = {o.name: o for o in outputs}
+        self._parts: list[_Part] = []
+        if renderer not in _FRAMEBUFFERS:  # the trap: no framebuffer bound, nothing captured
+            _FRAMEBUFFERS[renderer] = ctx.simple_framebuffer((1, 1))
+        self._fbo = _FRAMEBUFFERS[renderer]
+        self._buffers: dict[int, moderngl.Buffer] = {}
+        try:
+            for group in _groups(outputs, limit):
+                try:
+                    prog = ctx.program(vertex_shader=text, varyings=[o.name for o in group])
+                except moderngl.Error as e:
+                    raise CaptureError(
+                        f"cannot link the vertex shader for transform feedback: {_text(str(e))}"
+                    ) from None
+                sizes = [o.components * 4 for o in group]
+                offsets = [int(x) for x in np.cumsum([0] + sizes[:-1])]
+                self._parts.append(_Part(prog, _capture_binding(prog, binding, self.notes), group, offsets, sum(sizes)))
+        except BaseException:
+            self.release()
+            raise
+
+    def _buffer(self, part: int, size: int) -> moderngl.Buffer:
+        buf = self._buffers.get(part)
+        if buf is None or buf.size < size:
+            if buf is not None:
+                buf.release()
+            buf = self._buffers[part] = self.renderer.ctx.buffer(reserve=max(size, 1024))
+        return buf
+
+    def capture(self, case: RenderCase, chosen: dict[str, str] | None = None) -> CaseCapture:
+        """Every instance of ``case`` through the vertex shader, with the render's inputs."""
+        ctx = self.renderer.ctx
+        fed = [_fed(inst.solid) for inst in case.instances]
+        counts = [len(p) for p, _ in fed]
+        rows = np.cumsum([0] + counts)
+        values: list[dict[str, np.ndarray]] = [{} for _ in fed]
+        _ = ctx.error  # an error left by earlier work is not this capture's
+        self._fbo.use()
+        for k, part in enumerate(self._parts):
+            total = int(rows[-1]) * part.stride
+            buf = self._buffer(k, total)
+            buf.write(b"\xff" * total)
+            with self.renderer.instances(part.prog, part.binding, case, chosen) as each:
+                for i, vao, n in each:
+                    vao.transform(buf, mode=moderngl.POINTS, vertices=n, buffer_offset=int(rows[i]) * part.stride)
+                raw = buf.read(size=total)
+            error = ctx.error
+            if error != "GL_NO_ERROR":
+                raise CaptureError(f"transform feedback failed in case {case.id}: {error}")
+            words = np.frombuffer(raw, np.uint32).reshape(int(rows[-1]), part.stride // 4)
+            as_float = words.view(np.float32).astype(np.float64)  # the usual case: one conversion
+            for o, off in zip(part.outputs, part.offsets):
+                cols = slice(off // 4, off // 4 + o.components)
+                if o.name == "gl_Position":
+                    written = np.any(words[:, cols] != _SENTINEL, axis=1)
+                    unwritten = [i for i in range(len(fed)) if not written[rows[i] : rows[i + 1]].any()]
+                    if unwritten:
+                        raise CaptureError(f"transform feedback wrote nothing in case {case.id}")
+                kind = _dtype(o.gl_type)
+                block = as_float[:, cols] if kind == "f4" else words[:, cols].view(kind).astype(np.float64)
+                for i in range(len(fed)):
+                    values[i][o.name] = block[rows[i] : rows[i + 1]]
+        instances = [
+            InstanceCapture(inst.solid, np.asarray(inst.model, np.float64), p, nrm, values[i])
+            for i, (inst, (p, nrm)) in enumerate(zip(case.instances, fed))
+        ]
+        return CaseCapture(case, instances)
+
+    def release(self) -> None:
+        for part in self._parts:
+            part.prog.release()
+        for buf in self._buffers.values():
+            buf.release()
+        self._parts, self._buffers = [], {}
+
+
+def capture(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    cases: Sequence[RenderCase],
+    chosen: dict[str, str] | None = None,
+) -> Capture:
+    """What the vertex shader outputs for every instance of ``cases``, fed as a render feeds it
+    (``binding`` and its calibrated choices). Never raises: a shader whose outputs cannot be
+    captured gives ``cases=None`` and the reason, and the checker falls back to the images."""
+    t0 = time.perf_counter()
+    result = Capture()
+    ctx = renderer.ctx
+    _ = ctx.error  # an error left by earlier work is not this capture's
+    program = None
+    try:
+        program = CaptureProgram(renderer, vertex, binding)
+        result.outputs, result.notes = program.outputs, program.notes
+        result.cases = {c.id: program.capture(c, chosen) for c in cases}
+    except CaptureError as e:
+        result.cases, result.reason = None, str(e)
+    except Exception as e:  # a driver or binding surprise must not take the check down
+        result.cases, result.reason = None, f"capture failed: {type(e).__name__}: {_text(str(e))}"
+    finally:
+        if program is not None:
+            program.release()
+        _ = ctx.error
+    result.seconds = time.perf_counter() - t0
+    return result

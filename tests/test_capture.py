@@ -1,0 +1,264 @@
+"""Transform feedback capture of the student's vertex shader (harness/program/capture.py), on
+real GL: the values are what the shader computes for the render's own inputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from helpers import SHADERS, pair
+
+from harness.program.binding import assign_roles
+from harness.program.capture import CaptureProgram, capture
+from harness.program.compile import build_program
+from harness.program.introspect import inputs_of
+from harness.submission.source import ShaderSource
+
+CASES = ["seed-example", "nonuniform-scale-cube", "offaxis-camera", "two-cubes-occlusion", "landscape-320x240"]
+PLAIN_FS = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+
+
+def _bound(renderer, vertex: ShaderSource, fragment: ShaderSource):
+    prog = build_program(renderer.ctx, vertex, fragment)
+    return prog, assign_roles(inputs_of(prog))
+
+
+def _captured(renderer, suite, folder, cases=CASES):
+    vertex, fragment = pair(folder)
+    prog, binding = _bound(renderer, vertex, fragment)
+    try:
+        return capture(renderer, vertex, binding, [suite.case(c) for c in cases])
+    finally:
+        prog.release()
+
+
+def _vs_only(renderer, suite, text: str, cases=CASES):
+    """A synthetic vertex shader, bound through a fragment shader that reads none of its outputs
+    (so every other input reaches the capture through a fresh role)."""
+    vertex = ShaderSource(text, "synthetic.vert")
+    prog, binding = _bound(renderer, vertex, ShaderSource(PLAIN_FS, "plain.frag"))
+    try:
+        return capture(renderer, vertex, binding, [suite.case(c) for c in cases])
+    finally:
+        prog.release()
+
+
+def _expected(cc, inst):
+    M, V, P = inst.model, cc.case.view, cc.case.projection
+    ph = np.c_[inst.positions, np.ones(len(inst.positions))]
+    return M, V, P, ph
+
+
+def _close(a, b, rel=1e-5):
+    scale = max(1.0, float(np.max(np.abs(b))))
+    assert np.max(np.abs(a - b)) <= rel * scale, float(np.max(np.abs(a - b)))
+
+
+def test_reference_outputs_are_the_float64_quantities(renderer, suite):
+    cap = _captured(renderer, suite, SHADERS / "reference")
+    assert cap.ok, cap.reason
+    assert list(cap.outputs) == ["gl_Position", "worldNormal", "worldPosition"]
+    assert {n: (o.gl_type, o.components, o.interpolation) for n, o in cap.outputs.items()} == {
+        "gl_Position": ("vec4", 4, "smooth"),
+        "worldNormal": ("vec3", 3, "smooth"),
+        "worldPosition": ("vec3", 3, "smooth"),
+    }
+    assert list(cap.cases) == CASES
+    for cc in cap.cases.values():
+        assert len(cc.instances) == len(cc.case.instances)
+        for inst, spec in zip(cc.instances, cc.case.instances):
+            assert inst.solid == spec.solid and np.array_equal(inst.model, spec.model)
+            M, V, P, ph = _expected(cc, inst)
+            out = inst.outputs
+            assert all(v.dtype == np.float64 and v.shape[0] == len(inst.positions) for v in out.values())
+            _close(out["gl_Position"], ph @ (P @ V @ M).T)
+            _close(out["worldPosition"], (ph @ M.T)[:, :3])
+            _close(out["worldNormal"], inst.normals @ np.linalg.inv(M[:3, :3]))  # (M^-T n)^T = n^T M^-1
+
+
+def test_fed_positions_and_normals_are_the_solids(renderer, suite):
+    from harness.scene.solids import solid
+
+    cap = _captured(renderer, suite, SHADERS / "reference", ["mixed-instances"])
+    for inst in cap.cases["mixed-instances"].instances:
+        s = solid(inst.solid)
+        assert np.array_equal(inst.positions, s.positions.astype(np.float64))
+        assert np.array_equal(inst.normals, s.normals.astype(np.float64))
+    first, second = cap.cases["mixed-instances"].instances[:2]
+    assert first.solid != second.solid  # each instance its own mesh and its own M
+
+
+@pytest.mark.parametrize(
+    "folder",
+    [
+        "variants/std140-row-major-structs",
+        "variants/instance-blocks-mat4x3",
+        "variants/ubo-instance-camera-inverse-view",
+    ],
+)
+def test_uniform_blocks_are_fed_as_the_render_feeds_them(renderer, suite, folder):
+    """Row-major std140 members, mat4x3, block instances: gl_Position is P V M p only if every
+    member was written where the render writes it."""
+    cap = _captured(renderer, suite, SHADERS / folder)
+    assert cap.ok, cap.reason
+    for cc in cap.cases.values():
+        for inst in cc.instances:
+            M, V, P, ph = _expected(cc, inst)
+            _close(inst.outputs["gl_Position"], ph @ (P @ V @ M).T)
+
+
+def test_interface_block_members_by_block_name(renderer, suite):
+    cap = _captured(renderer, suite, SHADERS / "variants" / "model-to-world-naming")
+    assert cap.ok, cap.reason
+    assert set(cap.outputs) == {"gl_Position", "VS_OUT.normal", "VS_OUT.vertex"}
+    cc = cap.cases["seed-example"]
+    inst = cc.instances[0]
+    M, _, _, ph = _expected(cc, inst)
+    _close(inst.outputs["VS_OUT.vertex"], (ph @ M.T)[:, :3])
+
+
+def test_vec4_normal_attribute_is_fed_w_zero(renderer, suite):
+    text = """#version 330 core
+in vec3 position; in vec4 normal;
+uniform mat4 model, view, projection;
+out vec4 rawNormal;
+void main() { rawNormal = normal; gl_Position = projection * view * model * vec4(position, 1.0); }
+"""
+    cap = _vs_only(renderer, suite, text, ["seed-example"])
+    assert cap.ok, cap.reason
+    inst = cap.cases["seed-example"].instances[0]
+    _close(inst.outputs["rawNormal"], np.c_[inst.normals, np.zeros(len(inst.normals))])
+
+
+def test_types_flat_matrices_and_arrays(renderer, suite):
+    text = """#version 330 core
+in vec3 position;
+uniform mat4 model, view, projection;
+flat out int faceId;
+out float height;
+out vec2 xy;
+out mat3 linear;
+noperspective out vec3 screen;
+out float weights[2];
+struct Pair { vec3 a; float b; };
+out Pair pair;
+out Extra { flat vec4 q; } extra;
+void main() {
+    faceId = 7;
+    height = position.y;
+    xy = position.xy;
+    linear = mat3(model);
+    screen = position;
+    weights[0] = 1.0; weights[1] = 2.0;
+    pair.a = position; pair.b = 3.0;
+    extra.q = vec4(1.0, 2.0, 3.0, 4.0);
+    gl_Position = projection * view * model * vec4(position, 1.0);
+}
+"""
+    cap = _vs_only(renderer, suite, text, ["seed-example", "trs-composition"])
+    assert cap.ok, cap.reason
+    o = cap.outputs
+    assert list(o)[0] == "gl_Position"
+    assert (o["faceId"].gl_type, o["faceId"].flat) == ("int", True)
+    assert (o["height"].gl_type, o["height"].components) == ("float", 1)
+    assert (o["xy"].gl_type, o["xy"].components) == ("vec2", 2)
+    assert (o["linear"].gl_type, o["linear"].components) == ("mat3", 9)
+    assert o["screen"].interpolation == "noperspective"
+    assert o["Extra.q"].flat and not o["pair.a"].flat
+    assert "weights" not in o and any(n.startswith("weights: an array output") for n in cap.notes)
+    for cc in cap.cases.values():
+        inst = cc.instances[0]
+        out = inst.outputs
+        assert np.all(out["faceId"] == 7.0)
+        _close(out["height"][:, 0], inst.positions[:, 1])
+        _close(out["xy"], inst.positions[:, :2])
+        _close(out["linear"], np.tile(inst.model[:3, :3].T.ravel(), (len(inst.positions), 1)))  # column by column
+        _close(out["pair.a"], inst.positions)
+        assert np.all(out["pair.b"] == 3.0) and np.all(out["Extra.q"] == [1, 2, 3, 4])
+
+
+def test_inputs_only_the_vertex_stage_reads_get_a_role_and_a_note(renderer, suite):
+    text = """#version 330 core
+in vec3 position; in vec3 normal;
+uniform mat4 model, view, projection;
+uniform vec3 lightColor;
+out vec3 tinted;
+void main() { tinted = lightColor * normal; gl_Position = projection * view * model * vec4(position, 1.0); }
+"""
+    cap = _vs_only(renderer, suite, text, ["seed-example"])
+    assert cap.ok, cap.reason
+    assert any(n.startswith("lightColor: read only for outputs") for n in cap.notes)
+    inst = cap.cases["seed-example"].instances[0]
+    from harness.program.binding import IRRADIANCE
+
+    _close(inst.outputs["tinted"], inst.normals * IRRADIANCE)
+
+
+def test_more_outputs_than_one_transform_feedback_takes(renderer, suite):
+    """64 interleaved components on llvmpipe: 20 vec4 outputs are captured by two programs."""
+    decl = "\n".join(f"out vec4 o{i};" for i in range(20))
+    body = "\n".join(f"    o{i} = vec4(position, {i}.0);" for i in range(20))
+    text = f"""#version 330 core
+in vec3 position;
+uniform mat4 model, view, projection;
+{decl}
+void main() {{
+{body}
+    gl_Position = projection * view * model * vec4(position, 1.0);
+}}
+"""
+    cap = _vs_only(renderer, suite, text, ["seed-example"])
+    assert cap.ok, cap.reason
+    assert len(cap.outputs) == 21
+    inst = cap.cases["seed-example"].instances[0]
+    for i in range(20):
+        _close(inst.outputs[f"o{i}"], np.c_[inst.positions, np.full(len(inst.positions), float(i))])
+
+
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("#version 330 core\nin vec3 position;\nout vec3 p;\nvoid main() { p = position; }\n", "gl_Position"),
+        ("#version 330 core\nin vec3 position;\nvoid main() { gl_Position = vec4(position, 1.0) }\n", "compile"),
+    ],
+)
+def test_failure_is_a_reason_not_an_exception(renderer, suite, text, reason):
+    binding = assign_roles([])
+    cap = capture(renderer, ShaderSource(text, "broken.vert"), binding, [suite.case("cube-basic")])
+    assert not cap.ok and cap.cases is None
+    assert reason in cap.reason
+    assert renderer.ctx.error == "GL_NO_ERROR"
+
+
+def test_captures_and_renders_follow_each_other(renderer, suite):
+    """The trap of ANCHORS.md and its cousin: a capture needs a bound framebuffer, and one it
+    released while bound made the next framebuffer's creation fail. Renders and captures in
+    any order keep working and keep the context free of errors."""
+    vertex, fragment = pair(SHADERS / "reference")
+    prog, binding = _bound(renderer, vertex, fragment)
+    case = suite.case("seed-example")
+    try:
+        before = renderer.render(prog, binding, case).colour
+        caps = [capture(renderer, vertex, binding, [case]) for _ in range(3)]
+        assert all(c.ok for c in caps), [c.reason for c in caps]
+        after = renderer.render(prog, binding, case).colour
+        assert np.array_equal(before, after)
+        assert renderer.ctx.error == "GL_NO_ERROR"
+        a, b = (c.cases[case.id].instances[0].outputs["gl_Position"] for c in caps[:2])
+        assert np.array_equal(a, b)
+    finally:
+        prog.release()
+
+
+def test_capture_program_is_reused_across_cases(renderer, suite):
+    vertex, fragment = pair(SHADERS / "reference")
+    prog, binding = _bound(renderer, vertex, fragment)
+    program = CaptureProgram(renderer, vertex, binding)
+    try:
+        one = program.capture(suite.case("pulse@0"))
+        two = program.capture(suite.case("pulse@2"))  # the same solid scaled 0.6 and 1.4
+        p0 = one.instances[0].outputs["worldPosition"]
+        p2 = two.instances[0].outputs["worldPosition"]
+        _close(p2, p0 * (1.4 / 0.6), rel=1e-5)
+    finally:
+        program.release()
+        prog.release()
