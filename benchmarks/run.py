@@ -277,7 +277,7 @@ def grade(batch: Path, out: Path, jobs: int, env: dict) -> dict:
             t = json.loads(timings)
             if t.get("maxrss_kb"):
                 worker_rss.append(int(t["maxrss_kb"]))
-    reports = sum(1 for _ in out.glob("*/index.html"))
+    reports = sum(1 for _ in out.glob("students/*/index.html"))
     return {
         "jobs": jobs,
         "wall_s": wall,

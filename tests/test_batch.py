@@ -380,9 +380,9 @@ def test_hostile_batch(tmp_path):
     pictures = 0
     for s in expected:
         assert (out / "gradescope" / s / "results.json").is_file()
-        assert (out / s / "index.html").is_file(), s
-        shown = set(re.findall(r'src="(img/[^"]+)"', (out / s / "index.html").read_text()))
-        assert all((out / s / name).is_file() for name in shown), s  # handed over whole
+        assert (out / "students" / s / "index.html").is_file(), s
+        shown = set(re.findall(r'src="(img/[^"]+)"', (out / "students" / s / "index.html").read_text()))
+        assert all((out / "students" / s / name).is_file() for name in shown), s  # handed over whole
         pictures += len(shown)
     assert pictures, "no report shows a picture"
     assert (out / "index.html").is_file() and (out / "junit.xml").is_file()
@@ -531,4 +531,4 @@ def test_dask_local_cluster_same_results(small_batch, tmp_path):
         s: comparable(r["result"]) for s, r in baseline.items()
     }
     assert {s: r["hash"] for s, r in got.items()} == {s: r["hash"] for s, r in baseline.items()}
-    assert (tmp_path / "dask" / "s1-ref" / "index.html").is_file()  # reports come back from the workers
+    assert (tmp_path / "dask" / "students" / "s1-ref" / "index.html").is_file()  # reports come back from the workers

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import os
+
 import pytest
 
 from harness.batch.store import Store
@@ -42,3 +45,21 @@ def test_a_changed_key_is_always_regraded(tmp_path):
 def test_an_unknown_stored_status_is_a_harness_problem_not_a_pass():
     assert Status.of("weird") == Status.ERROR and Status.of("weird").harness_fault
     assert Status.of("passed") == Status.PASSED and not Status.PASSED.harness_fault
+
+
+def test_a_name_that_is_not_utf8_is_stored_escaped(tmp_path):
+    """A folder named b"\\xff\\xfe" reaches the store as lone surrogates (surrogateescape); the
+    row keeps a readable escaped form instead of raising UnicodeEncodeError."""
+    source = str(tmp_path) + "/" + os.fsdecode(b"\xff\xfe")
+    doc = {
+        "status": "failed",
+        "passed": False,
+        "errors": [{"kind": "discovery", "message": os.fsdecode(b"the shader \xfe.frag is not text")}],
+        "sources": {os.fsdecode(b"\xff"): os.fsdecode(b"a\xff.frag")},
+    }
+    with Store(tmp_path) as store:
+        row = store.put("xff_xfe", source, *KEY, doc, [os.fsdecode(b"note \xff")], {}, None)
+        assert row.source == str(tmp_path) + "/\\xff\\xfe"
+        assert row.result["errors"][0]["message"] == "the shader \\xfe.frag is not text"
+        assert row.result["sources"] == {"\\xff": "a\\xff.frag"} and row.notes == ["note \\xff"]
+        json.dumps(row.result, ensure_ascii=False).encode("utf-8")  # every output can write it

@@ -20,7 +20,13 @@ def run_dask(todo, opts: BatchOptions, task_opts, record) -> None:
     try:
         futures = {}
         for sub, h in todo:
-            entry = entry_for(sub, True, opts.limits)
+            try:
+                entry = entry_for(sub, True, opts.limits)
+            except Exception as e:  # a harness bug with this one submission: its row, not the batch
+                msg = f"the submission could not be prepared for the cluster: {type(e).__name__}: {e}"
+                res = {"student": sub.student, "notes": [], "report_files": None, "timings": {}}
+                record(sub, h, {**res, "result": verdict("error", "harness", msg, task_opts)})
+                continue
             f = client.submit(
                 run_isolated_task,
                 sub.student,

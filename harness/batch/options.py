@@ -108,6 +108,8 @@ class BatchOptions:
     max_source: int = MAX_SOURCE
     limits: Limits = DEFAULT_LIMITS
     checker: str | None = None  # "module:factory" for the Checker (tests use stand-ins)
+    bindings: dict[str, str] | None = None  # input name -> role for the whole class (--bindings)
+    wait: bool = False  # another run holds the output folder: wait for it (--wait) instead of refusing
     progress: bool | None = None  # None: when stderr is a terminal
 
     def task_options(self, scratch: str | None) -> dict[str, Any]:
@@ -125,6 +127,7 @@ class BatchOptions:
             max_source=self.max_source,
             limits=self.limits,
             checker=self.checker,
+            bindings=dict(self.bindings) if self.bindings else None,
         )
         opts["suite_text"] = Path(suite).read_text(encoding="utf-8") if self.dask else None
         opts["include_files"] = [_include_files(d) for d in include] if self.dask else None

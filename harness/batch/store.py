@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from harness.batch.names import readable, readable_name
 from harness.status import Status
 
 SCHEMA_VERSION = 1
@@ -105,7 +106,14 @@ class Store:
         timings: dict[str, Any],
         report_path: str | None,
     ) -> Row:
-        """Write (or overwrite) one submission's row in its own transaction."""
+        """Write (or overwrite) one submission's row in its own transaction.
+
+        Every text is stored as UTF-8: a name that was not (a folder named ``b"\\xff"``) in
+        its escaped form (:func:`harness.batch.names.readable_name`), so one student's file
+        names can never stop the batch."""
+        student, source = readable_name(student), readable_name(source)
+        report_path = report_path and readable_name(report_path)
+        result, notes, timings = readable(result), readable(notes), readable(timings)
         diag = main_diagnosis_code(result)
         now = time.time()
         with self.db:  # BEGIN ... COMMIT

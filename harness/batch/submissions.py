@@ -12,7 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from harness.atomic import MARKER
+from harness.batch.names import readable_name
+from harness.errors import UsageError
 from harness.submission.discovery import (
+    CPP_EXTENSIONS,
     GENERIC_EXTENSIONS,
     STAGE_EXTENSIONS,
 )
@@ -21,7 +25,9 @@ from harness.submission.unpack import (
     DEFAULT_LIMITS,
     Limits,
     UnpackError,
+    open_regular,
     safe_relpath,
+    special_file_note,
 )
 
 
@@ -34,11 +40,12 @@ class Submission:
 
     @property
     def source(self) -> str:
-        return ", ".join(str(p) for p in self.paths)
+        """The paths as a person reads them: bytes that are not UTF-8 escaped (``\\xff``)."""
+        return ", ".join(readable_name(str(p)) for p in self.paths)
 
 
 def safe_student_id(name: str) -> str:
-    s = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "student"
+    s = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "student"  # undecodable bytes too
     return s[:100]
 
 
@@ -46,16 +53,38 @@ def _stem(name: str) -> str:
     return name.split(".", 1)[0] if not name.startswith(".") else name
 
 
-def find_submissions(root: str | Path, skipped: list[str] | None = None) -> list[Submission]:
+OUTPUT_FILES = ("results.sqlite",)  # what marks an output folder of `harness grade` (with MARKER)
+
+
+def is_output_folder(p: Path) -> bool:
+    """Whether a folder is one the harness wrote: a `grade` output folder (it holds the store)
+    or a report (`check --report`, marked): never a student's submission."""
+    return any(os.path.lexists(p / n) for n in (*OUTPUT_FILES, MARKER))
+
+
+def find_submissions(
+    root: str | Path,
+    skipped: list[str] | None = None,
+    notes: list[str] | None = None,
+    out: str | Path | None = None,
+) -> list[Submission]:
     """The submissions folder's entries, one per student, sorted by student id.
 
-    Other files (a README, a script) are not submissions; their names go to ``skipped``.
+    Other entries get no row: their names go to ``skipped`` and a line saying why to ``notes``
+    ("skipped README.txt: not a submission ..."), so that every entry is accounted for. An
+    output folder (``out``, or any folder holding a store or a report marker) is never a
+    student. ``out`` inside a student's entry is a UsageError: its files would be graded as
+    the student's, or the student dropped. Paths are kept as found (to open them); what is
+    shown of them (``source``, notes, messages) is :func:`readable_name`'s escaped form, and
+    the student id is [A-Za-z0-9._-] (:func:`safe_student_id`).
     """
     root = Path(root)
     if not root.is_dir():
         raise FileNotFoundError(f"{root} is not a folder of submissions")
+    out_abs = Path(out).resolve() if out is not None else None
     subs: dict[str, Submission] = {}
     loose: dict[str, list[Path]] = {}
+    cpp: dict[str, list[Path]] = {}
 
     def add(sid: str, sub: Submission) -> None:
         base, n = sid, 2
@@ -65,60 +94,142 @@ def find_submissions(root: str | Path, skipped: list[str] | None = None) -> list
         sub.student = sid
         subs[sid] = sub
 
+    def skip(name: str, why: str) -> None:
+        if skipped is not None:
+            skipped.append(name)
+        if notes is not None:
+            notes.append(f"skipped {readable_name(name)}: {why}")
+
+    if out_abs is not None and out_abs == root.resolve():
+        raise UsageError(
+            f"--out {readable_name(str(out))} is the submissions folder itself; give an output folder outside it"
+        )
     for p in sorted(root.iterdir(), key=lambda x: x.name):
         name = p.name
-        if name.startswith(".") or name in ("__MACOSX", "Thumbs.db", "desktop.ini"):
+        shown = readable_name(name)
+        try:
+            st = p.lstat()
+        except OSError as e:
+            skip(name, f"cannot be read: {e.strerror}")
             continue
-        if p.is_symlink():
+        if out_abs is not None and stat.S_ISDIR(st.st_mode):
+            here = p.resolve()
+            if here == out_abs:
+                skip(name, "the output folder (--out)")
+                continue
+            if here in out_abs.parents:
+                raise UsageError(
+                    f"--out {readable_name(str(out))} is inside the submission {shown} of "
+                    f"{readable_name(str(root))}: its reports would be graded as that student's. "
+                    "Give an output folder outside the students' entries"
+                )
+        if name.startswith(".") or name in ("__MACOSX", "Thumbs.db", "desktop.ini"):
+            skip(name, "a hidden or system file, not a submission")
+            continue
+        if stat.S_ISLNK(st.st_mode):
             add(
                 safe_student_id(_stem(name)),
-                Submission("", "refused", [p], f"{name} is a symbolic link; hand in the real file or folder"),
+                Submission("", "refused", [p], f"{shown} is a symbolic link; hand in the real file or folder"),
             )
-        elif p.is_dir():
+        elif stat.S_ISDIR(st.st_mode):
+            if is_output_folder(p):
+                skip(name, "an output folder of shader-harness (it holds results.sqlite or a report), not a student")
+                continue
             add(safe_student_id(name), Submission("", "dir", [p]))
+        elif (note := special_file_note(shown, st.st_mode)) is not None:
+            add(
+                safe_student_id(_stem(name)),
+                Submission("", "refused", [p], f"{note.removesuffix('; skipped')}; hand in a ZIP archive or a folder"),
+            )
         elif name.lower().endswith(".zip"):
             add(safe_student_id(name[:-4]), Submission("", "zip", [p]))
         elif p.suffix.lower() in STAGE_EXTENSIONS or p.suffix.lower() in GENERIC_EXTENSIONS:
             loose.setdefault(safe_student_id(_stem(name)), []).append(p)
+        elif p.suffix.lower() in CPP_EXTENSIONS:
+            cpp.setdefault(safe_student_id(_stem(name)), []).append(p)
         elif name.lower().endswith(ARCHIVE_SUFFIXES):
             add(
                 safe_student_id(_stem(name)),
-                Submission("", "refused", [p], f"{name}: this archive format is not accepted; hand in a ZIP archive"),
+                Submission("", "refused", [p], f"{shown}: this archive format is not accepted; hand in a ZIP archive"),
             )
-        elif skipped is not None:
-            skipped.append(name)
+        else:
+            skip(name, "not a submission (a ZIP archive, a folder or shader files)")
+    for sid, files in cpp.items():  # alice.cpp beside alice.vert is alice's; main.cpp alone is no one's
+        if sid in loose:
+            loose[sid] += files
+        else:
+            for p in files:
+                skip(p.name, "a C++ file on its own is not a submission; put it in the student's folder or ZIP")
     for sid, files in sorted(loose.items()):
         add(sid, Submission("", "files", sorted(files)))
     return [subs[k] for k in sorted(subs)]
 
 
+class UnreadableSubmission(Exception):
+    """A file of the submission cannot be read (permissions, a file that vanished): the
+    student's to fix, never a reason to stop the batch. ``file``: the file, as shown."""
+
+    def __init__(self, message: str, file: str):
+        super().__init__(message)
+        self.file = file
+
+
 def content_hash(sub: Submission, limits: Limits = DEFAULT_LIMITS) -> str:
-    """A hash of what the submission holds (names and bytes; links by their target)."""
+    """A hash of what the submission holds (names and bytes; links by their target).
+
+    Raises :class:`UnreadableSubmission` naming the file (relative to the submissions folder)
+    when one cannot be read. Only regular files are opened (O_NONBLOCK: a FIFO never blocks)."""
     h = hashlib.sha256(sub.kind.encode())
     budget = [limits.max_total * 4]
 
+    def shown(p: Path) -> str:
+        base = sub.paths[0].parent if sub.paths else p.parent
+        try:
+            return readable_name(p.relative_to(base).as_posix())
+        except ValueError:
+            return readable_name(p.name)
+
+    def unreadable(p: Path, e: OSError) -> UnreadableSubmission:
+        why = e.strerror or type(e).__name__
+        return UnreadableSubmission(
+            f"{shown(p)} cannot be read: {why}; hand in files that can be read (check their permissions)", shown(p)
+        )
+
     def file(p: Path, rel: str) -> None:
         h.update(b"\0F" + rel.encode("utf-8", "surrogateescape") + b"\0")
-        with open(p, "rb") as f:
-            while chunk := f.read(1 << 20):
-                h.update(chunk)
-                budget[0] -= len(chunk)
-                if budget[0] < 0:  # hashing a giant folder is pointless: its size will refuse it
-                    h.update(str(p.stat().st_size).encode())
-                    return
+        try:
+            with open_regular(p) as f:
+                while chunk := f.read(1 << 20):
+                    h.update(chunk)
+                    budget[0] -= len(chunk)
+                    if budget[0] < 0:  # hashing a giant folder is pointless: its size will refuse it
+                        h.update(str(os.fstat(f.fileno()).st_size).encode())
+                        return
+        except OSError as e:
+            raise unreadable(p, e) from None
+
+    def walk_error(e: OSError) -> None:
+        raise unreadable(Path(e.filename) if e.filename else sub.paths[0], e)
 
     for p in sub.paths:
-        if p.is_symlink():
+        try:
+            st = p.lstat()
+        except OSError as e:
+            raise unreadable(p, e) from None
+        if stat.S_ISLNK(st.st_mode):
             h.update(
                 b"\0L" + p.name.encode("utf-8", "surrogateescape") + os.readlink(p).encode("utf-8", "surrogateescape")
             )
-        elif p.is_dir():
-            for dirpath, dirnames, filenames in os.walk(p, followlinks=False):
+        elif stat.S_ISDIR(st.st_mode):
+            for dirpath, dirnames, filenames in os.walk(p, onerror=walk_error, followlinks=False):
                 dirnames.sort()
                 for n in sorted(filenames + [d for d in dirnames if os.path.islink(os.path.join(dirpath, d))]):
                     q = Path(dirpath) / n
                     rel = q.relative_to(p).as_posix()
-                    st = q.lstat()
+                    try:
+                        st = q.lstat()
+                    except OSError as e:
+                        raise unreadable(q, e) from None
                     if stat.S_ISLNK(st.st_mode):
                         h.update(
                             b"\0L"
@@ -129,9 +240,16 @@ def content_hash(sub: Submission, limits: Limits = DEFAULT_LIMITS) -> str:
                         file(q, rel)
                     else:
                         h.update(b"\0S" + rel.encode("utf-8", "surrogateescape"))
-        elif p.is_file():
+        elif stat.S_ISREG(st.st_mode):
             file(p, p.name)
+        else:
+            h.update(b"\0S" + p.name.encode("utf-8", "surrogateescape"))
     return h.hexdigest()[:32]
+
+
+def refused(sub: Submission, problem: str) -> Submission:
+    """The submission, refused before grading with ``problem`` (the student's to fix)."""
+    return Submission(sub.student, "refused", sub.paths, problem)
 
 
 def entry_for(sub: Submission, for_network: bool = False, limits: Limits = DEFAULT_LIMITS) -> dict[str, Any]:
@@ -163,6 +281,9 @@ def entry_for(sub: Submission, for_network: bool = False, limits: Limits = DEFAU
         return {"kind": "file-bytes", "files": files}
     except UnpackError as e:
         return {"kind": "refused", "message": str(e), "reason": e.reason}
+    except OSError as e:  # unreadable since it was hashed: the student's, as in content_hash
+        name = readable_name(Path(e.filename).name) if e.filename else sub.student
+        return {"kind": "refused", "message": f"{name} cannot be read: {e.strerror}", "reason": "missing"}
 
 
 def _walk(base: Path, limits: Limits) -> Iterable[tuple[Path, str]]:

@@ -7,8 +7,10 @@ Above the table: counts, a score histogram and the failure rate of each rubric c
 (:mod:`harness.report.charts`), each also given as a table. The markup is
 ``templates/index.html.j2``; this module prepares plain view data for it.
 
-``out_dir`` usually also holds the submissions' own report folders, so the index does not
-replace the directory: it writes its assets first and ``index.html`` last, each file atomically.
+``out_dir`` also holds the submissions' own report folders (``students/<student>/``, where no
+student id can take a name the index uses), so the index does not replace the directory: it
+writes its assets first and ``index.html`` last, each file atomically. Each entry's ``report``
+link is relative to ``out_dir`` (``students/alice/index.html``).
 """
 
 from __future__ import annotations
