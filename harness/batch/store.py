@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.batch.names import readable, readable_name
+from harness.errors import UsageError
 from harness.status import Status
 
 SCHEMA_VERSION = 1
@@ -79,10 +80,17 @@ class Store:
         self.path = Path(out_dir) / DB_NAME
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.db = sqlite3.connect(self.path, timeout=30, isolation_level=None)
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute("PRAGMA synchronous=NORMAL")
-        self.db.executescript(_SCHEMA)
-        self.db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+        try:
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=NORMAL")
+            self.db.executescript(_SCHEMA)
+            self.db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
+        except sqlite3.DatabaseError as e:  # another file, or damaged: the TA's to move, never guessed at
+            self.db.close()
+            raise UsageError(
+                f"{self.path}: not a readable results store ({e}); move it away to start afresh, "
+                "or choose another --out"
+            ) from None
 
     def close(self) -> None:
         self.db.close()
