@@ -48,8 +48,15 @@ MUTANT_LABELS: dict[str, dict[str, str | None]] = {
     "link-error": "gate",
     "binding": "gate",
     # debug output abs(n): not Lambert, and no light at all; the vertex stage is right
-    "unexplained": {"builds": "pass", "transform": "pass", "normals": "pass", "lambert": "fail",
-                    "point-light": None, "model-matrix": None, "radiometry": None},
+    "unexplained": {
+        "builds": "pass",
+        "transform": "pass",
+        "normals": "pass",
+        "lambert": "fail",
+        "point-light": None,
+        "model-matrix": None,
+        "radiometry": None,
+    },
     # flat u_color: no light, so there is no light position to judge and no c_d E_L / pi product
     "unlit": {"point-light": None, "radiometry": None},
     # c_d or E_L hard-coded in the fragment (or vertex) shader: radiometry is not assessed
@@ -104,15 +111,29 @@ def find_pairs(args, ids, owner) -> list[dict]:
                 labels = compound_labels(meta, ids)
             else:
                 labels = mutant_labels(d.name, meta, ids, owner)
-            pairs.append({"kind": kind, "name": d.name, "dir": d, "labels": labels,
-                          "mistakes": meta.get("mistakes", [meta["code"]] if "code" in meta else [])})
+            pairs.append(
+                {
+                    "kind": kind,
+                    "name": d.name,
+                    "dir": d,
+                    "labels": labels,
+                    "mistakes": meta.get("mistakes", [meta["code"]] if "code" in meta else []),
+                }
+            )
     return pairs
 
 
 def run_check(pair: dict) -> dict:
     d = pair["dir"]
-    cmd = [sys.executable, "-m", "harness", "check",
-           str((d / "task3.vert").relative_to(ROOT)), str((d / "task3.frag").relative_to(ROOT)), "--json"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness",
+        "check",
+        str((d / "task3.vert").relative_to(ROOT)),
+        str((d / "task3.frag").relative_to(ROOT)),
+        "--json",
+    ]
     env = {**os.environ, "PYOPENGL_PLATFORM": "egl"}
     t0 = time.perf_counter()
     try:
@@ -147,8 +168,17 @@ def compare(pair: dict, outcome: dict) -> list[dict]:
         else:
             got = got_of(c)
             diag = (c.get("diagnosis") or {}).get("code") or ""
-        rows.append({"kind": pair["kind"], "pair": pair["name"], "check": check, "expected": expected,
-                     "got": got, "agree": got == expected, "diagnosis": diag})
+        rows.append(
+            {
+                "kind": pair["kind"],
+                "pair": pair["name"],
+                "check": check,
+                "expected": expected,
+                "got": got,
+                "agree": got == expected,
+                "diagnosis": diag,
+            }
+        )
     return rows
 
 
@@ -181,8 +211,10 @@ def main() -> int:
         shown = [r for r in pr if not (args.failing and r["agree"])]
         for r in shown:
             name = r["pair"] if r["kind"] == "compound" else f"mutant/{r['pair']}"
-            print(f"{name:<{w_pair}}{r['check']:<14}{r['expected']:<14}{r['got']:<14}"
-                  f"{'yes' if r['agree'] else 'NO':<7}{r['diagnosis']}")
+            print(
+                f"{name:<{w_pair}}{r['check']:<14}{r['expected']:<14}{r['got']:<14}"
+                f"{'yes' if r['agree'] else 'NO':<7}{r['diagnosis']}"
+            )
         if shown:
             print()
 
@@ -200,16 +232,22 @@ def main() -> int:
         names = {r["pair"] for r in sel}
         whole = {n for n in names if all(r["agree"] for r in sel if r["pair"] == n)}
         print(f"  {kind + ' labels':<22}{figure(sel)}   pairs judged entirely as labelled: {len(whole)}/{len(names)}")
-        summary[kind] = {"labels": len(sel), "agree": sum(r["agree"] for r in sel),
-                         "pairs": len(names), "pairs_all_agree": len(whole)}
+        summary[kind] = {
+            "labels": len(sel),
+            "agree": sum(r["agree"] for r in sel),
+            "pairs": len(names),
+            "pairs_all_agree": len(whole),
+        }
     print("  by check (all pairs):")
     for check in ids:
         sel = [r for r in rows if r["check"] == check]
         if sel:
             exp_fail = [r for r in sel if r["expected"] == "fail"]
             exp_pass = [r for r in sel if r["expected"] == "pass"]
-            print(f"    {check:<14}{figure(sel):<20}  expected fail judged fail {figure(exp_fail):<18}"
-                  f"expected pass judged pass {figure(exp_pass)}")
+            print(
+                f"    {check:<14}{figure(sel):<20}  expected fail judged fail {figure(exp_fail):<18}"
+                f"expected pass judged pass {figure(exp_pass)}"
+            )
     errors = sorted({r["pair"] for r in rows if r["got"] == "error"})
     if errors:
         print(f"  harness gave no result for: {', '.join(errors)}")

@@ -42,6 +42,7 @@ class Diagnosis:
     hint: str
     evidence: list[str] = field(default_factory=list)
     score: float | None = None  # how well the hypothesis explains the images (lower is better)
+    scale: list[float] | None = None  # c_d E_L / pi per channel the explaining lighting hypothesis fitted
 
 
 @dataclass
@@ -99,6 +100,10 @@ class CheckResult:
     max_score: float = 0.0
     errors: list[ErrorInfo] = field(default_factory=list)
     not_assessed: list[str] = field(default_factory=list)
+    # what each pipeline stage was found to compute, by stage: "vertex" holds ``position`` (the
+    # gl_Position verdict), ``outputs`` (each with name, type, meaning, correct, evidence),
+    # ``notes``, ``decides`` (the checks it decided) and ``fallback`` (why the images decided)
+    stages: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     images: dict[str, CaseImages] = field(default_factory=dict, repr=False)
 
@@ -121,6 +126,7 @@ class CheckResult:
         d["cases"] = [CaseResult(**c) for c in d.get("cases") or []]
         d["errors"] = [ErrorInfo(**e) for e in d.get("errors") or []]
         d["bindings"] = [BindingInfo(**b) for b in d.get("bindings") or []]
+        d["stages"] = dict(d.get("stages") or {})
         return cls(**d)
 
     def to_json(self) -> dict[str, Any]:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
-from harness.program.binding import Frame, assign_roles, role_value
+from harness.errors import UsageError
+from harness.program.binding import BindingsError, Frame, assign_roles, load_bindings_file, role_value
 from harness.program.introspect import Input
 from harness.program.naming import tokens
 
@@ -130,9 +133,150 @@ def test_vector_names(name, t, role):
     assert assign_roles([a("aPos"), u("MVP"), u(name, t)]).roles[name].role == role
 
 
-def test_unrecognised_matrices_are_a_binding_problem_with_advice():
-    b = assign_roles([a("aPos"), u("a"), u("b"), u("c")])
-    assert b.problems and "a (mat4), b (mat4), c (mat4)" in b.problems[0] and "bindings file" in b.problems[0]
+def test_three_unrecognised_matrices_are_calibrated_together():
+    """matA/matB/matC: not the student's failure; the six orders of model, view and projection
+    (and MVP with model and view) are what calibration tries."""
+    b = assign_roles([a("aPos"), u("matA"), u("matB"), u("matC")])
+    assert not b.problems and not b.needs_bindings
+    (group,) = b.joint
+    assert group.names == ("matA", "matB", "matC")
+    assert set(itertools.permutations(("model", "view", "projection"))) <= set(group.options)
+    assert group.options[0] == ("model", "view", "projection") and len(group.options) == 12
+    assert {b.roles[n].role for n in group.names} == {"matrix"}
+    assert set(b.ambiguous()) == {"matA", "matB", "matC"}
+
+
+def test_unrecognised_matrices_beside_named_ones_complete_the_set():
+    b = assign_roles([a("aPos"), u("projection"), u("x"), u("y")])
+    assert b.joint[0].options == (("model", "view"), ("view", "model"))
+    two = assign_roles([a("aPos"), u("x"), u("y")])  # P*V*M in two: modelview and projection, ...
+    assert ("modelview", "projection") in two.joint[0].options and ("mvp", "model") in two.joint[0].options
+
+
+def test_too_many_unrecognised_matrices_need_a_bindings_file_not_a_failure():
+    b = assign_roles([a("aPos"), u("a"), u("b"), u("c"), u("d")])
+    assert not b.problems and not b.joint  # not the student's failure: nothing to calibrate
+    (msg,) = b.needs_bindings
+    assert "a (mat4), b (mat4), c (mat4), d (mat4)" in msg and "needs a bindings file" in msg
+
+
+@pytest.mark.parametrize(
+    "name, role",
+    [
+        ("uModell", "model"),
+        ("modellMatrix", "model"),
+        ("u_welt", "model"),
+        ("ansicht", "view"),
+        ("uAnsichtsMatrix", "view"),
+        ("projektion", "projection"),
+        ("uProjektionsmatrix", "projection"),
+        ("modellAnsicht", "modelview"),
+        ("modellansichtprojektion", "mvp"),
+        ("matrizModelo", "model"),
+        ("u_vista", "view"),
+        ("proyeccion", "projection"),
+        ("modeloVistaProyeccion", "mvp"),
+    ],
+)
+def test_german_and_spanish_matrix_names(name, role):
+    assert assign_roles([a("aPos"), u(name)]).roles[name].role == role
+
+
+def test_german_light_and_colour_names():
+    b = assign_roles(
+        [a("position"), u("uModell"), u("lichtPosition", "vec3"), u("lichtFarbe", "vec3"), u("diffusFarbe", "vec3")]
+    )
+    assert b.roles["lichtPosition"].role == "light_position"
+    assert b.roles["lichtFarbe"].role == "light_colour" and b.roles["diffusFarbe"].role == "diffuse_colour"
+
+
+def test_compound_splitting_backs_off_and_stays_linear():
+    import time
+
+    assert tokens("modellansichtprojektion") == ["modell", "ansicht", "projektion"]
+    assert tokens("modelviewprojection") == ["model", "view", "projection"]
+    t = time.perf_counter()
+    tokens("to" * 20000)
+    assert time.perf_counter() - t < 2
+
+
+# ------------------------------------------------------------------ bindings files
+INPUTS = [
+    a("position", location=0),
+    a("normal", location=1),
+    u("model"),
+    u("view"),
+    u("projection"),
+    u("lightPosition", "vec3"),
+]
+
+
+def test_a_bindings_file_naming_an_input_the_program_lacks_is_a_configuration_error():
+    with pytest.raises(BindingsError) as e:
+        assign_roles(INPUTS, {"noSuchUniform": "model"}, missing="error")
+    msg = str(e.value)
+    assert isinstance(e.value, UsageError)  # exit 2 in check; "error", not the student's failure, in a batch
+    assert "'noSuchUniform', which the program does not have" in msg
+    assert "its inputs are position (vec3 attribute), normal (vec3 attribute), model (mat4 uniform)" in msg
+
+
+def test_a_class_wide_bindings_file_skips_names_a_program_lacks():
+    b = assign_roles(INPUTS, {"noSuchUniform": "model", "lightPosition": "light_position:view"})
+    assert b.roles["lightPosition"].interpretations == ("view",)
+    assert b.notes == ["bindings file: noSuchUniform not in this program, skipped"]
+
+
+@pytest.mark.parametrize(
+    "name, spec, fragment",
+    [
+        ("model", "light_position", "'light_position' is not a matrix, and model is a mat4"),
+        ("lightPosition", "model", "'model' is a matrix (mat4 or mat3), and lightPosition is a vec3"),
+        ("lightPosition", "position", "'position' is a vertex attribute"),
+        ("position", "model", "an attribute takes one of"),
+        ("lightPosition", "pi", "'pi' is a float"),
+    ],
+)
+def test_a_bindings_role_of_the_wrong_shape_is_refused(name, spec, fragment):
+    with pytest.raises(BindingsError) as e:
+        assign_roles(INPUTS, {name: spec})
+    msg = str(e.value)
+    assert f"maps {name!r}" in msg and repr(spec) in msg and fragment in msg and "a role of its shape" in msg
+
+
+def _bindings(tmp_path, data: bytes):
+    p = tmp_path / "b.toml"
+    p.write_bytes(data)
+    return p
+
+
+@pytest.mark.parametrize(
+    "data, fragment",
+    [
+        (b'[bindings]\nmodel = "\xff\xfe"\n', "not UTF-8 text"),
+        (b"[bindings]\nlightPosition = 'light_position:mars'\n", "'mars' is not an interpretation of 'light_position'"),
+        (b"[bindings]\nmodel = 'model:world'\n", "the role 'model' takes no interpretation"),
+        (b"[bindings]\nmodel = 'teapot'\n", "unknown role 'teapot'"),
+        (b"[bindings]\nmodel = 3\n", "the role must be a string"),
+        (b"[bindings\n", "not valid TOML"),
+        (b"model = 'model'\n", "needs a [bindings] table"),
+        (b"[bindings]\nmodel = 'model'\n[extra]\nx = 1\n", "unknown key 'extra'"),
+    ],
+)
+def test_bindings_file_mistakes_are_usage_errors_naming_the_file(tmp_path, data, fragment):
+    p = _bindings(tmp_path, data)
+    with pytest.raises(UsageError) as e:
+        load_bindings_file(p)
+    assert str(e.value).startswith(str(p)) and fragment in str(e.value), str(e.value)
+
+
+def test_a_bindings_file_that_is_a_folder(tmp_path):
+    with pytest.raises(UsageError, match="is a folder, not a bindings file"):
+        load_bindings_file(tmp_path)
+
+
+def test_bindings_file_interpretations_and_dotted_names(tmp_path):
+    p = _bindings(tmp_path, b"[bindings]\nuLight = 'light_position:view'\ncamera.V = 'view'\nm = 'matrix:mvp'\n")
+    assert load_bindings_file(p) == {"uLight": "light_position:view", "camera.V": "view", "m": "matrix:mvp"}
 
 
 def test_a_lone_unknown_matrix_is_calibrated():

@@ -133,12 +133,16 @@ def test_harness_failure_is_exit_3_not_a_student_failure(tmp_path):
 
 
 def test_bindings_file_overrides_names(tmp_path):
-    m = SHADERS / "mutants" / "binding"
+    m = SHADERS / "variants" / "unnamed-matrices-lowercase"
     bindings = tmp_path / "b.toml"
     bindings.write_text('[bindings]\na = "model"\nb = "view"\nc = "projection"\n')
-    plain = harness("check", str(m / "task3.vert"), str(m / "task3.frag"))
-    assert plain.returncode == 1 and "cannot tell which matrix is which" in plain.stdout
-    assert "a (mat4)" in plain.stdout and "bindings" in plain.stdout
+    plain = harness("check", str(m / "task3.vert"), str(m / "task3.frag"), "--json")
+    assert plain.returncode == 0, plain.stdout[-3000:]  # calibration tells which matrix is which
+    assert {k: v for k, v in json.loads(plain.stdout)["interpretation"].items() if k in "abc"} == {
+        "a": "model",
+        "b": "view",
+        "c": "projection",
+    }
     fixed = harness("check", str(m / "task3.vert"), str(m / "task3.frag"), "--bindings", str(bindings), "--json")
     assert fixed.returncode == 0, fixed.stdout[-3000:]
     doc = json.loads(fixed.stdout)

@@ -31,7 +31,8 @@ from typing import TYPE_CHECKING, Any
 
 from harness.atomic import MARKER, replace_dir
 from harness.batch.options import add_limit_arguments, parse_limits, task_options
-from harness.errors import UsageError
+from harness.cli import EXIT_USAGE
+from harness.errors import CONFIGURATION, UsageError, check_output_path
 
 if TYPE_CHECKING:
     from harness.result import CheckResult
@@ -114,10 +115,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _gradescope_on_failure(args: argparse.Namespace, result: CheckResult | None, error: str) -> None:
-    if getattr(args, "gradescope", None):
+    """A results.json that says grading failed, unless the result's own was written already
+    (a later failure, such as the JUnit file, must not turn a graded student into a failed run)."""
+    if getattr(args, "gradescope", None) and not getattr(args, "gradescope_written", False):
         from harness.report.gradescope import write_results_json
 
-        write_results_json(result, args.gradescope, error=error)
+        try:
+            write_results_json(result, args.gradescope, error=error)
+        except OSError:  # the --gradescope path itself is the problem the message names
+            pass
 
 
 def _entry(paths: list[str]) -> dict[str, Any]:
@@ -133,6 +139,17 @@ def _entry(paths: list[str]) -> dict[str, Any]:
     if len(paths) == 1:
         return {"kind": "path", "path": paths[0]}
     raise UsageError("give a vertex and a fragment shader (VERT FRAG), or one submission (a ZIP or a folder)")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output path checked before grading (exit 2 naming the option), so that none fails
+    after a student was graded."""
+    for option, value in (("--gradescope", args.gradescope), ("--junit", args.junit)):
+        if value:
+            check_output_path(value, option)
+    if args.report:
+        check_output_path(args.report, "--report", folder=True)
+        _check_report_target(args.report)
 
 
 def _check_report_target(path: str) -> None:
@@ -159,8 +176,7 @@ def _run(args: argparse.Namespace) -> int:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
-    if args.report:
-        _check_report_target(args.report)
+    _check_outputs(args)
     with tempfile.TemporaryDirectory(prefix="harness-check-") as scratch:
         options = task_options(
             suite=str(Path(args.suite).resolve()) if args.suite else None,  # None: the child's default
@@ -210,7 +226,22 @@ def _run(args: argparse.Namespace) -> int:
                 wp.close()
     from harness.report.verdict import verdict as verdict_of
 
+    if _configuration_problems(args, result):
+        return EXIT_USAGE  # the course's bindings do not fit this program: the user's to fix, not the student's
     return verdict_of(result).policy.exit_code  # 0 pass, 1 the student's failure, 3 a harness problem
+
+
+def _configuration_problems(args: argparse.Namespace, result: CheckResult) -> bool:
+    """Configuration problems found only once the program linked (a bindings file naming an input
+    the program lacks, unnamed matrices that need one): said on stderr as a usage error is."""
+    from harness.report.sanitize import terminal_lines
+
+    found = [e.message for e in result.errors if e.kind == CONFIGURATION]
+    for message in found:
+        where = f"{args.bindings}: " if args.bindings else ""
+        for line in terminal_lines(where + message):
+            print(f"harness check: {line}", file=sys.stderr)
+    return bool(found)
 
 
 def _validate_suite(args: argparse.Namespace) -> None:
@@ -275,14 +306,24 @@ def _move_dir(src: Path, target: Path) -> None:
 
 
 def _write_outputs(args: argparse.Namespace, result: CheckResult, student: str) -> None:
-    if args.junit:
-        from harness.report.junit import write_junit
-
-        write_junit([(student, result)], args.junit)
+    # the student's results.json first: nothing written after it can make it say grading failed
     if args.gradescope:
         from harness.report.gradescope import write_results_json
 
-        write_results_json(result, args.gradescope)
+        _written("--gradescope", args.gradescope, lambda: write_results_json(result, args.gradescope))
+        args.gradescope_written = True
+    if args.junit:
+        from harness.report.junit import write_junit
+
+        _written("--junit", args.junit, lambda: write_junit([(student, result)], args.junit))
+
+
+def _written(option: str, path: str, write) -> None:
+    """Write one output; a file system that refuses it after the checks is the user's to fix."""
+    try:
+        write()
+    except OSError as e:
+        raise UsageError(f"{option} {path}: cannot be written: {e.strerror or e}") from None
 
 
 def _print(

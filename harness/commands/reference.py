@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from harness.cli import EXIT_PASS
-from harness.errors import UsageError
+from harness.errors import UsageError, check_output_path
 from harness.report.sanitize import for_terminal as t
 
 
@@ -35,7 +35,7 @@ def run(args) -> int:
     from harness.reference.exr import write_reference_exr
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    suite = load_suite(args.suite or DEFAULT_SUITE)
+    suite = load_suite(args.suite or DEFAULT_SUITE)  # checked whole before anything is rendered
     try:
         case = suite.case(args.case)
     except KeyError as e:
@@ -43,21 +43,20 @@ def run(args) -> int:
     out = Path(args.output)
     if not out.suffix:
         raise UsageError(f"{out}: give a file extension (.exr for float, .png for 8-bit grey)")
-    if out.is_dir():
-        raise UsageError(f"{out} is a folder; give a file name")
+    check_output_path(out, "-o")  # a folder, under a file, unwritable or too long: before the work
     if args.no_cache:
         with tempfile.TemporaryDirectory(prefix="harness-ref-") as tmp:
             ref = get_references([case], args.source, tmp)[case.id]
     else:
         ref = get_references([case], args.source)[case.id]
-    if out.suffix.lower() == ".exr":
-        write_reference_exr(out, ref, case, args.source)
-    else:
-        from harness.imagefile import write_image
+    try:
+        if out.suffix.lower() == ".exr":
+            write_reference_exr(out, ref, case, args.source)
+        else:
+            from harness.imagefile import write_image
 
-        try:
             write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})
-        except OSError as e:
-            raise UsageError(str(e)) from None
+    except OSError as e:
+        raise UsageError(f"-o {out}: cannot be written: {e.strerror or e}") from None
     print(f"{t(out)}: {t(args.source)} reference of {t(case.id)} ({case.width}x{case.height})")
     return EXIT_PASS

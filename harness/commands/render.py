@@ -7,11 +7,12 @@ extension (OpenImageIO): ``.png`` 8 bit by a plain clamp, ``.exr`` float.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_PASS
-from harness.errors import UsageError
+from harness.errors import ConfigurationError, UsageError, check_output_path
 from harness.report.sanitize import for_terminal as t
 
 
@@ -31,10 +32,13 @@ def run(args) -> int:
     for f in (args.vertex, args.fragment):
         if not Path(f).is_file():
             raise UsageError(f"{f}: no such file")
+        if not os.access(f, os.R_OK):
+            raise UsageError(f"{f}: cannot be read (permission denied)")
     out = Path(args.output)
     if not out.suffix:
         raise UsageError(f"{out}: give a file extension (.png for 8 bit, .exr for float)")
-    suite = load_suite(args.suite or DEFAULT_SUITE)
+    check_output_path(out, "-o")
+    suite = load_suite(args.suite or DEFAULT_SUITE)  # checked whole before anything is rendered
     try:
         suite.case(args.case)
     except KeyError as e:
@@ -52,6 +56,8 @@ def run(args) -> int:
         image = Checker(suite).render_case(
             ShaderSource.from_file(args.vertex), ShaderSource.from_file(args.fragment), args.case, bindings
         )
+    except ConfigurationError as e:  # the bindings file does not fit this program, or one is needed
+        raise UsageError(f"{args.bindings}: {e}" if args.bindings else str(e)) from None
     except BuildError as e:
         from harness.report.text import error_lines
 
@@ -59,6 +65,9 @@ def run(args) -> int:
             for line in error_lines(err):
                 print(f"harness render: {line}", file=sys.stderr)
         return EXIT_FAIL
-    write_image(out, image, {"harness:case_id": args.case})
+    try:
+        write_image(out, image, {"harness:case_id": args.case})
+    except OSError as e:
+        raise UsageError(f"-o {out}: cannot be written: {e.strerror or e}") from None
     print(f"{t(out)}: {t(args.case)} ({image.shape[1]}x{image.shape[0]})")
     return EXIT_PASS

@@ -15,7 +15,8 @@ from functools import cached_property
 import numpy as np
 
 from harness import __version__
-from harness.judge.calibration import calibrate, uncalibrated_note
+from harness.errors import CONFIGURATION, ConfigurationError
+from harness.judge.calibration import calibrate, uncalibrated_note, undecided_matrices
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.binding import Binding, assign_roles, describe
 from harness.program.compile import BuildError, build_program
@@ -96,8 +97,12 @@ class Checker:
         return self._disagreements
 
     # ---------------------------------------------------------------- steps
-    def _bind(self, prog, bindings: dict[str, str] | None) -> Binding:
-        return assign_roles(inputs_of(prog), bindings)
+    def _bind(self, prog, bindings: dict[str, str] | None, class_bindings: bool = False) -> Binding:
+        return assign_roles(inputs_of(prog), bindings, "ignore" if class_bindings else "error")
+
+    def _needs_bindings(self, binding: Binding) -> list[str]:
+        """What only a bindings file can settle (unnamed matrices calibration cannot tell apart)."""
+        return binding.needs_bindings + undecided_matrices(binding, self.suite.threshold("coverage_mismatch"))
 
     def _calibrate(self, prog, binding: Binding) -> None:
         calibrate(
@@ -117,6 +122,9 @@ class Checker:
             if binding.problems:
                 raise BuildError([ErrorInfo("binding", p) for p in binding.problems])
             self._calibrate(prog, binding)
+            needs = self._needs_bindings(binding)
+            if needs:
+                raise ConfigurationError("\n".join(needs))
             return self.renderer.render(prog, binding, self.suite.case(case_id)).colour
         finally:
             prog.release()
@@ -128,7 +136,12 @@ class Checker:
         fragment: ShaderSource,
         bindings: dict[str, str] | None = None,
         keep_images: bool = False,
+        class_bindings: bool = False,
     ) -> CheckResult:
+        """One verdict. ``bindings``: a bindings file's name -> role; an input it names that the
+        program lacks, or a role of the wrong shape, is a configuration problem (status error,
+        kind "configuration"), unless ``class_bindings`` (one file for a whole class): then
+        names a program lacks are skipped and said."""
         t0 = time.perf_counter()
         result = CheckResult(
             passed=False,
@@ -151,7 +164,9 @@ class Checker:
             result.timings["total"] = time.perf_counter() - t0
             return result
         try:
-            self._check_program(prog, result, bindings, keep_images, vertex)
+            self._check_program(prog, result, bindings, keep_images, vertex, class_bindings)
+        except ConfigurationError as e:  # the course's bindings do not fit: never the student's failure
+            self._configuration_problem(result, [str(e)])
         except RefCacheError as e:  # references could not be made: never the student's fault
             result.errors.append(ErrorInfo("harness", f"reference images unavailable: {e}"))
             result.status, result.passed = ERROR, False
@@ -160,15 +175,34 @@ class Checker:
         result.timings["total"] = time.perf_counter() - t0
         return result
 
-    def _check_program(self, prog, result: CheckResult, bindings, keep_images: bool, vertex: ShaderSource) -> None:
+    @staticmethod
+    def _configuration_problem(result: CheckResult, messages: list[str]) -> None:
+        """Neither a pass nor the student's failure: status error, for the TA to settle."""
+        result.errors = [ErrorInfo(CONFIGURATION, m) for m in messages]
+        result.status, result.passed = ERROR, False
+
+    def _check_program(
+        self,
+        prog,
+        result: CheckResult,
+        bindings,
+        keep_images: bool,
+        vertex: ShaderSource,
+        class_bindings: bool = False,
+    ) -> None:
         t = time.perf_counter()
-        binding = self._bind(prog, bindings)
+        binding = self._bind(prog, bindings, class_bindings)
         result.bindings = [
             BindingInfo(binding.roles[i.name].role, i.name, i.kind, i.gl_type, "") for i in binding.inputs
         ]
+        if binding.notes:
+            result.interpretation["bindings"] = "; ".join(binding.notes)
         if binding.problems:
             result.errors = [ErrorInfo("binding", p) for p in binding.problems]
             self._grade_unbuilt(result)
+            return
+        if binding.needs_bindings:
+            self._configuration_problem(result, binding.needs_bindings)
             return
         self.references("analytic")  # the others are loaded where a case needs them
         broken = self.disagreements()
@@ -187,6 +221,15 @@ class Checker:
         if note:
             result.interpretation["calibration"] = note
         result.timings["calibration"] = time.perf_counter() - t
+        needs = self._needs_bindings(binding)
+        if needs:
+            self._configuration_problem(result, needs)
+            return
+        t = time.perf_counter()
+        from harness.judge.stages import vertex_evidence  # what the vertex shader hands on, exactly
+
+        stages = vertex_evidence(self.renderer, vertex, binding, self.suite, result)
+        result.timings["vertex_stage"] = time.perf_counter() - t
         t = time.perf_counter()
         images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
         result.timings["render"] = time.perf_counter() - t
@@ -194,7 +237,7 @@ class Checker:
         self._judge(result, binding, images, keep_images)
         result.timings["compare"] = time.perf_counter() - t
         t = time.perf_counter()
-        self._grade(result, binding, images, vertex)
+        self._grade(result, binding, images, vertex, stages)
         result.timings["diagnosis"] = time.perf_counter() - t
         if broken:
             for cid, why in broken.items():
@@ -213,15 +256,18 @@ class Checker:
 
         return Diagnoser(self.renderer, self.suite)
 
-    def _grade(self, result: CheckResult, binding: Binding, images: dict[str, Image], vertex: ShaderSource) -> None:
+    def _grade(
+        self, result: CheckResult, binding: Binding, images: dict[str, Image], vertex: ShaderSource, stages=None
+    ) -> None:
         from harness.judge.diagnosis import diagnose
         from harness.judge.rubric import grade
 
-        grade(result, self.suite)
+        grade(result, self.suite, stages=stages)
         if result.passed:
             return
-        diagnosis, explained = diagnose(self.diagnoser, result, binding, images, vertex)
-        grade(result, self.suite, diagnosis, explained)
+        how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
+        diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
+        grade(result, self.suite, diagnosis, explained, stages=stages)
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite

@@ -12,6 +12,7 @@ a correct solution matches the reference; the best one is reported, else ``unexp
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from importlib.resources import files
@@ -51,6 +52,9 @@ QUANTITIES = {
 SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
 GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
 FIT_STRIDE = 4  # lighting hypotheses are fitted on every 4th one-face pixel, judged on all
+# hypotheses whose first basis column is eq. (7)'s cosine in the harness's units, so that its
+# fitted coefficient is the submission's c_d E_L / pi (not: a flat colour, a gamma curve)
+_NO_BRIGHTNESS = ("unlit", "gamma")
 
 
 @dataclass
@@ -61,6 +65,22 @@ class Hypothesis:
     worst: float = 0.0
     detail: str = ""
     scores: dict[str, float] = field(default_factory=dict)  # per case
+    scale: tuple[float, ...] | None = None  # fitted c_d E_L / pi per channel, where comparable
+    pixels: int = 0  # one-face pixels it was judged on
+    lit: float = 0.0  # fraction of them its first basis column lights
+
+
+@dataclass(frozen=True)
+class Given:
+    """A vertex stage taken as known (``harness.judge.stages``): the lighting hypotheses are
+    fitted on buffers rendered the way the student's vertex shader draws (its own gl_Position,
+    its own normal), so that what is left to explain is the fragment shader's."""
+
+    key: tuple  # what the buffers depend on: bases are kept for the latest key only
+    buffers: Callable[[RenderCase], dict[str, np.ndarray]]  # as Diagnoser.buffers, for one case
+    normal: str = "world_normal"  # the buffer holding the normal the fragment shader receives
+    sign: float = 1.0  # -1: that normal points inwards
+    normalized: bool = True  # False: the fragment shader is taken to use it as it comes
 
 
 def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
@@ -84,6 +104,7 @@ class Diagnoser:
         self.cases = [c for c in suite.cases if c.group in chosen or c.id in chosen] or suite.cases
         self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
         self._basis_cache: dict[str, _Bases] = {}
+        self._given_cache: dict[tuple, _Bases] = {}  # bases under a Given, its latest key only
 
     @property
     def rubric(self) -> Rubric:
@@ -147,15 +168,22 @@ class Diagnoser:
         return sorted(hyps, key=rank)
 
     # ------------------------------------------------------------------ lighting
-    def _bases(self, case: RenderCase) -> _Bases:
+    def _bases(self, case: RenderCase, given: Given | None = None) -> _Bases:
         """Each hypothesis's shading basis for one case (kept: they need no student), and the
         one-face pixels they are judged on. The bases hold values at those pixels only, in
         image order: ``basis[mask[flat]]`` is the full image's ``basis[mask]`` for a mask
-        within ``flat``. The full buffers are not kept (a tenth of a worker's memory)."""
-        if case.id in self._basis_cache:
+        within ``flat``. The full buffers are not kept (a tenth of a worker's memory).
+        Under a ``given`` vertex stage the normal hypotheses are left out: its normal is known."""
+        if given is None and case.id in self._basis_cache:
             return self._basis_cache[case.id]
-        b = self.buffers(case)
-        n_full = _unit(b["world_normal"])
+        if given is not None:
+            if (given.key, case.id) in self._given_cache:
+                return self._given_cache[(given.key, case.id)]
+            if any(k[0] != given.key for k in self._given_cache):
+                self._given_cache.clear()
+        b = self.buffers(case) if given is None else given.buffers(case)
+        n_raw = b["world_normal"] if given is None else given.sign * b[given.normal]
+        n_full = _unit(n_raw)
         # pixels whose 3x3 neighbourhood stays on one face: a rasterizer and the student's
         # arithmetic may put a face-edge pixel on either side, so those are not judged
         flat = erode(b["coverage"])
@@ -170,21 +198,25 @@ class Diagnoser:
         n_view = _unit(n_full @ V[:3, :3].T)[flat]
         eye = np.asarray(case.camera.eye, float)
         p = b["world_pos"][flat]
-        n = n_full[flat]
+        n = (n_full if given is None or given.normalized else n_raw)[flat]
         to_light = eye - p
         l = _unit(to_light)
         cos = _lambert(n, l)
-        bases = {
-            "correct": [cos],
-            "normals-untransformed": [_lambert(_unit(b["object_normal"][flat]), l)],
-            "normal-matrix": [_lambert(_unit(b["model_normal"][flat]), l)],
-            "normal-w": [_lambert(_unit(b["point_normal"][flat]), l)],
-            "normalization": [_lambert(b["world_normal"][flat], l)],
+        bases = {"correct": [cos]}
+        if given is None:
+            bases["normals-untransformed"] = [_lambert(_unit(b["object_normal"][flat]), l)]
+            bases["normal-matrix"] = [_lambert(_unit(b["model_normal"][flat]), l)]
+            bases["normal-w"] = [_lambert(_unit(b["point_normal"][flat]), l)]
+            bases["normalization"] = [_lambert(b["world_normal"][flat], l)]
+        bases |= {
             "light-unnormalized": [_lambert(n, to_light)],
             "light-directional": [_lambert(n, np.broadcast_to(V[2, :3], n.shape))],
+            # the direction from the world origin to the camera: normalize(eye) as the light
+            "light-directional/origin": [_lambert(n, np.broadcast_to(eye / np.linalg.norm(eye), n.shape))],
             "mixed-spaces": [_lambert(n, _unit(-b["view_pos"][flat]))],
             "mixed-spaces/view-normal": [_lambert(n_view, l)],
-            "per-vertex": [b["vertex_lambert"][..., 0][flat]],
+            # (a given vertex stage without a colour output is not redrawn lit per vertex)
+            **({"per-vertex": [b["vertex_lambert"][..., 0][flat]]} if "vertex_lambert" in b else {}),
             "unlit": [np.ones_like(cos)],
             "ambient": [cos, np.ones_like(cos)],
         }
@@ -192,16 +224,28 @@ class Diagnoser:
             bases[f"specular/{e}"] = [cos, cos**e]
         for g in GAMMAS:
             bases[f"gamma/{g:.3f}"] = [cos**g]
-        self._basis_cache[case.id] = _Bases(bases, flat, p, n)
-        return self._basis_cache[case.id]
+        found = _Bases(bases, flat, p, n)
+        if given is None:
+            self._basis_cache[case.id] = found
+        else:
+            self._given_cache[(given.key, case.id)] = found
+        return found
 
-    def lighting(self, images: dict[str, Image], tolerance: float) -> list[Hypothesis]:
-        """Fit every lighting hypothesis to the student's colours on one-face pixels."""
+    def lighting(self, images: dict[str, Image], tolerance: float, given: Given | None = None) -> list[Hypothesis]:
+        """Fit every lighting hypothesis to the student's colours on one-face pixels (drawn
+        as the ``given`` vertex stage draws them, where one is given)."""
         cols, ys, case_of, ids = {}, [], [], []
         for c in self.cases:
-            b = self._bases(c)
+            if given is not None and not images[c.id].coverage.any():
+                continue  # nothing drawn: no buffers to render for it
+            b = self._bases(c, given)
             bases, flat = b.bases, b.flat
             mask = flat & erode(images[c.id].coverage)
+            if given is not None:  # black in eq. (7) and in the image: no information, and a
+                # robust fit drowns in them where a wrong gl_Position shows mostly unlit faces
+                lit = np.zeros(flat.shape, bool)
+                lit[flat] = bases["correct"][0] > 0.02
+                mask &= lit | (max_columns(images[c.id].colour) > 1e-3)
             if not mask.any():
                 continue
             ids.append(c.id)
@@ -210,7 +254,7 @@ class Diagnoser:
             sub = mask[flat]  # the mask's pixels among the bases' (one-face) pixels
             for key, fs in bases.items():
                 cols.setdefault(key, []).append(np.stack([f[sub] for f in fs], 1))
-            for key, f in self._fitted_bases(c, mask).items():
+            for key, f in self._fitted_bases(c, mask, given).items():
                 cols.setdefault(key, []).append(f)
         if not ids:
             return []
@@ -233,12 +277,15 @@ class Diagnoser:
             code = key.split("/")[0]
             h = _summarise(code, dict(zip(ids, bad.tolist())))
             h.detail = key if "/" in key else ""
+            h.pixels, h.lit = len(y), float(np.mean(A[:, 0] > 0.05))
+            if code not in _NO_BRIGHTNESS:
+                h.scale = tuple(round(float(x), 6) for x in coef[0])
             if code not in out or h.score < out[code].score:
                 out[code] = h
         return sorted(out.values(), key=lambda h: h.score)
 
-    def _fitted_bases(self, case: RenderCase, mask: np.ndarray) -> dict[str, np.ndarray]:
-        b = self._bases(case)
+    def _fitted_bases(self, case: RenderCase, mask: np.ndarray, given: Given | None = None) -> dict[str, np.ndarray]:
+        b = self._bases(case, given)
         sub = mask[b.flat]
         n, p = b.normal[sub], b.position[sub]
         return {
@@ -246,13 +293,15 @@ class Diagnoser:
             "light-directional/world": _lambert(n, self.fitted_direction[None])[:, None],
         }
 
-    def fit_lights(self, images: dict[str, Image]) -> None:
+    def fit_lights(self, images: dict[str, Image], given: Given | None = None) -> None:
         """A fixed world light position and a fixed world direction, found by grid search
         on a fixed sample of the student's one-face pixels."""
         rng = np.random.default_rng(0)
         ps, ns, ys = [], [], []
         for c in self.cases:
-            b = self._bases(c)
+            if given is not None and not images[c.id].coverage.any():
+                continue
+            b = self._bases(c, given)
             at = np.flatnonzero(b.flat)  # image pixel of each one-face pixel
             pos = np.flatnonzero(erode(images[c.id].coverage).ravel()[at])
             if not pos.size:
@@ -423,7 +472,9 @@ def diagnose(
                     "best-fitting fixed light position: "
                     + np.array2string(diagnoser.fitted_light, precision=1, separator=", ")
                 )
-            return _make(cat, best.code, ev, best.score), True
+            found = _make(cat, best.code, ev, best.score)
+            found.scale = list(best.scale) if best.scale is not None else None
+            return found, True
         best = wrong[0] if wrong else None
         return _make(
             cat,

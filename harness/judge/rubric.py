@@ -2,15 +2,35 @@
 
 Checks are judged by their cases' metrics; a diagnosis that explains the images moves the
 deduction to the check its mistake belongs to, so one mistake costs one check's points.
+
+Where the vertex stage was captured (:mod:`harness.judge.stages`), the checks it owns are
+decided there (by family: geometry, normals, and a shading check that owns no mistake), and
+where it has a mistake of its own the shading checks are charged only for what is left under
+it (:class:`~harness.judge.stages.ShadingUnderVertex`): a vertex-stage mistake costs its own
+check, not the shading it spoils.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from harness.judge.rubric_data import SHADED_FAMILIES, Rubric, RubricCheck, RubricError, load_rubric, rubric_path
+import numpy as np
+
+from harness.judge.rubric_data import (
+    SHADED_FAMILIES,
+    Rubric,
+    RubricCheck,
+    RubricError,
+    load_catalogue,
+    load_rubric,
+    rubric_path,
+)
 from harness.result import CaseResult, CheckItem, CheckResult, Diagnosis
 from harness.scene.suite import Suite
+
+if TYPE_CHECKING:
+    from harness.judge.stages import Decision, ShadingUnderVertex, VertexEvidence
 
 __all__ = ["RubricError", "cases_of", "grade", "load_rubric", "rubric_path"]
 
@@ -25,7 +45,13 @@ def cases_of(check: RubricCheck, result: CheckResult) -> list[CaseResult]:
     return [c for c in result.cases if check.selects(c.id, c.group)]
 
 
-def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None, explained: bool = False) -> None:
+def grade(
+    result: CheckResult,
+    suite: Suite,
+    diagnosis: Diagnosis | None = None,
+    explained: bool = False,
+    stages: VertexEvidence | None = None,
+) -> None:
     rubric = load_rubric(suite)
     result.not_assessed = list(rubric.not_assessed)
     gate_error = next((e for e in result.errors if e.kind in rubric.gate_codes), None)
@@ -54,8 +80,17 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
             item.passed = not failing
             item.cases = failing or item.cases
         items.append(item)
+    decided: dict[str, Decision] = {}
+    if gate_error is None and stages is not None:
+        decided = _decide(items, rubric, stages, result)
     if gate_error is None and diagnosis is not None:
-        _attribute(items, rubric, diagnosis, explained)
+        under = stages.shading if stages is not None else None
+        _attribute(items, rubric, diagnosis, explained, decided, under)
+        if under is not None:
+            _under_vertex(items, rubric, under, decided, result, suite)
+        _radiometry(items, rubric, diagnosis if explained and under is None else None, result, suite)
+    if stages is not None:
+        result.stages["vertex"] = stages.to_json(decided)
     for item in items:
         if not item.passed or not item.assessed:
             item.points = 0.0
@@ -68,11 +103,68 @@ def grade(result: CheckResult, suite: Suite, diagnosis: Diagnosis | None = None,
         result.status = "passed" if result.passed else "failed"
 
 
-def _attribute(items: list[CheckItem], rubric: Rubric, diagnosis: Diagnosis, explained: bool) -> None:
+def _decide(items: list[CheckItem], rubric: Rubric, stages: VertexEvidence, result: CheckResult) -> dict[str, Decision]:
+    """The checks the vertex stage decides, decided: its verdict replaces the images'."""
+    decided = {}
+    for spec, item in zip(rubric.checks, items):
+        d = stages.decision(spec)
+        if d is None:
+            continue
+        decided[spec.id] = d
+        if d.open and not item.passed:
+            continue  # failing in the images: the diagnosis says whether that is the normal's
+        if d.passed and not item.passed and spec.family == "geometry":
+            stages.note(
+                f"gl_Position is right at every vertex, yet the silhouettes or depth differ in {len(item.cases)} "
+                "cases: the fragment shader discards fragments or writes gl_FragDepth"
+            )
+        item.passed = d.passed
+        if d.passed:
+            item.cases = [c.id for c in cases_of(spec, result)]
+        else:
+            item.diagnosis = d.diagnosis
+    return decided
+
+
+def _attribute(
+    items: list[CheckItem],
+    rubric: Rubric,
+    diagnosis: Diagnosis,
+    explained: bool,
+    decided: dict[str, Decision] | None = None,
+    under: ShadingUnderVertex | None = None,
+) -> None:
     owner_check = rubric.owner(diagnosis.code)
     owner = owner_check.id if owner_check is not None else None
     shaded = rubric.ids(*SHADED_FAMILIES)
+    decided = decided or {}
+    # shading checks failing in the images beside the ones the vertex stage decided
+    others = any(not i.passed for i in items if i.id in shaded and i.id not in decided)
     for item in items:
+        d = decided.get(item.id)
+        if d is not None and d.open and not item.passed:
+            # a right normal handed on unnormalized, and the images fail the check: charged
+            # where the images are explained by its own mistake (normalization), excused where
+            # by another's, where the vertex stage errs (its images are spoiled) or where other
+            # shading checks fail too (a mistake of theirs, not seen to be the normal's); where
+            # it alone fails, unexplained, it stays failed
+            if explained and item.id == owner:
+                item.diagnosis = diagnosis
+            elif explained or others or under is not None:
+                item.passed = True
+            else:
+                item.diagnosis = diagnosis
+            continue
+        if d is not None:
+            # the vertex stage decided it; an explained mistake it cannot see still costs it,
+            # and a failure it cannot name (no known product) takes the images' diagnosis
+            if item.id == owner and explained and item.passed:
+                item.passed, item.diagnosis = False, diagnosis
+            elif not item.passed and item.diagnosis is None:
+                item.diagnosis = diagnosis
+            continue
+        if under is not None:
+            continue  # judged under the student's vertex stage: _under_vertex
         if item.id == owner and explained:
             item.passed = False
         if item.passed:
@@ -82,3 +174,94 @@ def _attribute(items: list[CheckItem], rubric: Rubric, diagnosis: Diagnosis, exp
             item.passed = True
             continue
         item.diagnosis = diagnosis
+
+
+def _under_vertex(
+    items: list[CheckItem],
+    rubric: Rubric,
+    under: ShadingUnderVertex,
+    decided: dict[str, Decision],
+    result: CheckResult,
+    suite: Suite,
+) -> None:
+    """The checks the vertex stage does not decide, charged for what is left of the images'
+    differences under the student's own vertex stage: nothing (they failed only as its
+    consequence: they pass), one known mistake (its own check fails, the others pass), or no
+    known mistake (they keep the images' verdict). Where nothing of the shading is visible under
+    it they cannot be judged: left to the TA."""
+    shaded = rubric.ids(*SHADED_FAMILIES)
+    radiometry = rubric.ids("radiometry")
+    specs = {c.id: c for c in rubric.checks}
+    code = under.diagnosis.code if under.diagnosis is not None and under.explained else None
+    owner_check = rubric.owner(code) if code else None
+    owner = owner_check.id if owner_check is not None else None
+    for item in items:
+        if under.normalization and under.explained and specs[item.id].family == "normals":
+            # the shading is explained only with the normal left unnormalized: the fragment
+            # shader's part of the normals check
+            item.passed = False
+            item.diagnosis = _normalization(under)
+            continue
+        if item.id in decided:
+            continue
+        if item.id == owner:
+            item.passed, item.diagnosis = False, under.diagnosis
+            continue
+        if item.passed:
+            continue
+        if item.id not in shaded:
+            continue
+        if not under.visible:
+            item.assessed = False
+            result.not_assessed.append(
+                f"{specs[item.id].title}: not judged from the images: {under.unseen}; your TA grades it"
+            )
+            continue
+        if under.explained:
+            if item.id in radiometry:
+                wrong = _brightness_off(under.scale, result, suite)
+                if wrong is not None:
+                    item.diagnosis = wrong
+                    continue
+            item.passed = True
+            continue
+        item.diagnosis = under.diagnosis
+
+
+def _normalization(under: ShadingUnderVertex) -> Diagnosis:
+    entry = load_catalogue().get("normalization")
+    what = under.diagnosis.code if under.diagnosis is not None else "eq. (7) as written"
+    evidence = [f"the images are explained by {what} only with {under.given}"]
+    return Diagnosis("normalization", entry.message, entry.hint, evidence)
+
+
+def _radiometry(
+    items: list[CheckItem], rubric: Rubric, diagnosis: Diagnosis | None, result: CheckResult, suite: Suite
+) -> None:
+    """A radiometry check excused by an explained lighting mistake is charged after all where
+    that mistake's own fit shows the brightness off too (a missing 1/pi besides)."""
+    if diagnosis is None or diagnosis.scale is None:
+        return
+    for item in items:
+        if item.id in rubric.ids("radiometry") and item.passed and item.assessed:
+            if any(e.kind == "radiometry" for e in result.errors):
+                wrong = _brightness_off(diagnosis.scale, result, suite)
+                if wrong is not None:
+                    item.passed, item.diagnosis = False, wrong
+
+
+def _brightness_off(scale: list[float] | None, result: CheckResult, suite: Suite) -> Diagnosis | None:
+    """The brightness-scale diagnosis where a fitted c_d E_L / pi is off the harness-set one, else None."""
+    if scale is None or result.expected_scale is None:
+        return None
+    ratio = np.asarray(scale, float) / np.asarray(result.expected_scale, float)
+    if float(np.max(np.abs(ratio - 1))) <= suite.threshold("radiometry"):
+        return None
+    r = float(np.median(ratio))
+    known = {"missing 1/pi": np.pi, "divided by pi twice": 1 / np.pi}
+    what = next((k for k, v in known.items() if abs(r / v - 1) < 0.03), None)
+    entry = load_catalogue().get("brightness-scale")
+    message = entry.message + f" Your images are {r:.3g} times as bright" + (f": {what}." if what else ".")
+    fitted = np.round(scale, 4).tolist()
+    evidence = [f"eq. (7) fitted to your images (with the mistake found) gives c_d E_L / pi = {fitted}"]
+    return Diagnosis("brightness-scale", message, entry.hint, evidence, float(abs(r - 1)))

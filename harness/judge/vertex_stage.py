@@ -93,6 +93,8 @@ class OutputVerdict:
     also: tuple[str, ...] = ()  # other quantities these cases cannot tell from the match
     cases_off: tuple[str, ...] = ()  # cases where the closest quantity does not match
     space: str | None = None
+    # gl_Position as a fixed matrix of its own: that (4, 4) matrix K, gl_Position = K x
+    fixed: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def line(self) -> str:
         """``vWorldN: normal in world space, inverse transpose of M ✓``."""
@@ -757,19 +759,22 @@ def _position_verdict(full: _Basis, sample: _Basis, gl_type: str) -> OutputVerdi
         )
         return OutputVerdict(name, gl_type, True, words, False, u_err, "position.clip.scaled")
     # a fixed matrix of its own on view, world or object positions (a hard-coded projection)
-    for x, words, mistakes in (
+    for x, of, words, mistakes in (
         (
             _homogeneous(full.view),
+            "V·M·p",
             "a fixed projection of its own applied to V·M·p, instead of P (eq. 4)",
             ("projection-ignored",),
         ),
         (
             _homogeneous(full.world),
+            "M·p",
             "a fixed matrix of its own applied to M·p: V and P missing",
             ("projection-ignored", "view-ignored"),
         ),
         (
             full.ph,
+            "p",
             "a fixed matrix of its own applied to p: M, V and P missing",
             ("projection-ignored", "model-ignored"),
         ),
@@ -777,7 +782,9 @@ def _position_verdict(full: _Basis, sample: _Basis, gl_type: str) -> OutputVerdi
         K, *_ = np.linalg.lstsq(x, out, rcond=None)
         r = float(_worst(_point_errors(out, x @ K)))
         if r <= POINT_TOL:
-            return OutputVerdict(name, gl_type, True, words, False, r, "product:K", mistakes=mistakes)
+            return OutputVerdict(
+                name, gl_type, True, words, False, r, f"product:K·{of}", mistakes=mistakes, fixed=K.T.copy()
+            )
     # which components are right: x, y and w but not z is the depth row of P
     comp = np.abs(out - ref) / np.maximum(np.abs(ref), 0.01 * np.sqrt(np.mean(ref**2, axis=0)))
     good = [a for a, col in zip("xyzw", comp.T) if _worst(col) <= POINT_TOL]

@@ -4,11 +4,16 @@ Pure functions over :class:`~harness.program.introspect.Input` lists; the values
 given frame come from :func:`role_value`. Roles whose meaning the name cannot settle (a normal
 matrix for world- or view-space lighting, a light position in world or view space, a lone
 matrix called ``transform``) carry several candidate interpretations; the checker decides
-between them with a calibration render.
+between them with a calibration render. Several matrices whose names say nothing (``matA``,
+``matB``, ``matC``) form one :class:`JointGroup`: calibration tries the assignments of model,
+view and projection to them together. A bindings file is checked when it is read (roles and
+interpretations that exist) and against the program (names it has, roles of the input's
+shape: :class:`BindingsError`).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -16,14 +21,28 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.errors import UsageError
+from harness.errors import ConfigurationError, UsageError
 from harness.program.introspect import Input
 from harness.program.naming import path_tokens
 
 # ------------------------------------------------------------------ role vocabulary
-MODEL_WORDS = {"model", "world", "object", "obj", "local"}
-VIEW_WORDS = {"view", "camera", "cam", "eye", "lookat"}
-PROJ_WORDS = {"projection", "proj", "perspective", "persp", "clip", "screen", "ndc"}
+# German and Spanish words where courses use them: Modell/Welt/Ansicht/Kamera/Projektion,
+# modelo/mundo/vista/camara/proyeccion (identifiers are ASCII: no umlauts, no accents)
+MODEL_WORDS = {"model", "world", "object", "obj", "local", "modell", "welt", "modelo", "mundo", "objeto"}
+VIEW_WORDS = {"view", "camera", "cam", "eye", "lookat", "ansicht", "kamera", "vista", "camara"}
+PROJ_WORDS = {
+    "projection",
+    "proj",
+    "perspective",
+    "persp",
+    "clip",
+    "screen",
+    "ndc",
+    "projektion",
+    "perspektive",
+    "proyeccion",
+    "perspectiva",
+}
 LETTERS = {"m": "m", "w": "m", "v": "v", "p": "p"}
 MATRIX_ROLES = {  # components -> role
     frozenset("m"): "model",
@@ -49,6 +68,17 @@ ORDINAL = {
     "ndc": 3,
     "projection": 3,
     "proj": 3,
+    "modell": 0,
+    "modelo": 0,
+    "objeto": 0,
+    "welt": 1,
+    "mundo": 1,
+    "ansicht": 2,
+    "kamera": 2,
+    "vista": 2,
+    "camara": 2,
+    "projektion": 3,
+    "proyeccion": 3,
 }
 SPAN = {
     (0, 1): "model",
@@ -74,6 +104,7 @@ COLOUR_WORDS = {
     "surface",
     "material",
     "tint",
+    "farbe",
 }
 LIGHT_COLOUR_WORDS = {
     "color",
@@ -88,8 +119,23 @@ LIGHT_COLOUR_WORDS = {
     "e",
     "strength",
     "energy",
+    "farbe",
 }
-POSITION_WORDS = {"pos", "position", "positions", "loc", "location", "origin", "center", "centre", "p", "point"}
+POSITION_WORDS = {
+    "pos",
+    "position",
+    "positions",
+    "loc",
+    "location",
+    "origin",
+    "center",
+    "centre",
+    "p",
+    "point",
+    "posicion",
+}
+CAMERA_WORDS = {"camera", "cam", "eye", "kamera", "camara"}
+LIGHT_WORDS = {"light", "lamp", "lights", "licht", "luz"}
 
 # harness-chosen radiometry: distinct channels so a swapped or dropped channel shows
 DIFFUSE = np.array([0.8, 0.6, 0.4])  # c_d
@@ -107,11 +153,29 @@ class Role:
 
 
 @dataclass
+class JointGroup:
+    """Matrices whose names say nothing, decided together: each option gives every one of
+    ``names`` a matrix role (model, view, projection, ...), no role twice."""
+
+    names: tuple[str, ...]
+    options: tuple[tuple[str, ...], ...]  # the first is the default
+    # set by calibration: whether another option explains the calibration cases as well, and
+    # the worst silhouette mismatch of the chosen option on them
+    tie: bool = False
+    coverage: float = math.nan
+
+
+@dataclass
 class Binding:
     inputs: list[Input]
     roles: dict[str, Role]  # input name -> role
     problems: list[str] = field(default_factory=list)  # binding cannot work: say why
     chosen: dict[str, str] = field(default_factory=dict)  # input name -> interpretation
+    joint: list[JointGroup] = field(default_factory=list)  # unnamed matrices decided together
+    # the harness cannot tell what the inputs are and no rule of naming decides it: neither a
+    # pass nor the student's failure, a bindings file must say (the checker's status "error")
+    needs_bindings: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # said in the result: names a class-wide bindings file skipped
 
     def has(self, role: str) -> bool:
         return any(r.role == role for r in self.roles.values())
@@ -208,11 +272,7 @@ def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
         role = SPAN.get((min(src), max(dst))) if src and dst else None
         if role:
             return Role(("inverse_" if inverse else "") + role, note="name: from-to spaces")
-    if set(words) - {"matrix", "mat", "transform"} <= {"camera", "cam", "eye"} and set(words) & {
-        "camera",
-        "cam",
-        "eye",
-    }:
+    if set(words) - {"matrix", "mat", "matriz", "transform"} <= CAMERA_WORDS and set(words) & CAMERA_WORDS:
         # "camera" means the view matrix in some courses, projection times view in others
         return Role("matrix", ("view", "viewprojection"), "name: view or view-projection, decided by calibration")
     comps = frozenset(_spaces(words))
@@ -239,7 +299,7 @@ def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
             return Role("near", note="name")
         if ws & {"far", "zfar"}:
             return Role("far", note="name")
-        if ws & {"light", "lamp"} and ws & LIGHT_COLOUR_WORDS:
+        if ws & LIGHT_WORDS and ws & LIGHT_COLOUR_WORDS:
             return Role("light_intensity", note="name: scalar E_L")
         return None
     if t == "vec2":
@@ -251,21 +311,21 @@ def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
     if ws & {"ambient", "specular", "spec", "emissive", "emission"}:
         # not part of eq. (7): zero, as a Lambert-only application would set it
         return Role("zero", note="not part of eq. (7): fed zero")
-    light = bool(ws & {"light", "lamp", "lights"}) or words[:1] == ["l"] and len(words) > 1
+    light = bool(ws & LIGHT_WORDS) or words[:1] == ["l"] and len(words) > 1
     if light:
         if ws & {"dir", "direction", "vector", "vec"}:
             return Role("light_direction", ("world", "view"), "name: a directional light")
         if ws & (LIGHT_COLOUR_WORDS | {"diffuse"}):
             return Role("light_colour", note="name: E_L")
-        if ws & POSITION_WORDS or len(ws - {"light", "lamp", "lights", "world", "view", "eye", "u"}) == 0:
-            if ws & {"view", "eye", "camera", "cam"}:
+        if ws & POSITION_WORDS or len(ws - LIGHT_WORDS - {"world", "view", "eye", "u"}) == 0:
+            if ws & ({"view", "ansicht", "vista"} | CAMERA_WORDS):
                 return Role("light_position", ("view", "world"), "name: view space first")
-            if "world" in ws:
+            if ws & {"world", "welt", "mundo"}:
                 return Role("light_position", ("world",), "name: world space")
             return Role("light_position", ("world", "view"), "name: space decided by calibration")
     if ws & {"e", "el"} and (ws & {"l"} or "el" in ws) and len(ws) <= 2:
         return Role("light_colour", note="name: E_L")
-    if ws & {"view", "camera", "cam", "eye", "viewer"} and (ws & POSITION_WORDS or ws <= {"eye", "camera", "cam"}):
+    if ws & (VIEW_WORDS | {"viewer"}) - {"lookat"} and (ws & POSITION_WORDS or ws <= CAMERA_WORDS):
         return Role("camera_position", ("world", "view"), "name: space decided by calibration")
     if ws & {"brdf", "fr"} or (ws >= {"f", "r"} and len(ws) == 2):
         return Role("brdf", note="name: c_d/pi")
@@ -274,16 +334,74 @@ def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
     return None
 
 
-def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -> Binding:
+# Matrix roles a program's matrices make up together. Where names say nothing, what is left of
+# a set once the named matrices are taken is tried in every order by calibration (3! = 6 for
+# model, view and projection); sets with the combined matrices cost a few renders more.
+MATRIX_SETS = (
+    ("model", "view", "projection"),
+    ("modelview", "projection"),
+    ("model", "viewprojection"),
+    ("mvp", "model"),
+    ("mvp", "modelview"),
+    ("mvp", "model", "view"),
+)
+MAX_JOINT_OPTIONS = 24  # each costs one render per calibration case
+
+
+def _joint_options(named: set[str], count: int) -> tuple[tuple[str, ...], ...]:
+    """Every assignment of ``count`` unnamed matrices that completes a set of MATRIX_SETS with
+    the ``named`` matrix roles, the sets in their order and each in every order."""
+    out: dict[tuple[str, ...], None] = {}
+    for full in MATRIX_SETS:
+        if not named <= set(full):
+            continue
+        rest = [r for r in full if r not in named]
+        if len(rest) == count:
+            out.update(dict.fromkeys(itertools.permutations(rest)))
+    return tuple(out)[:MAX_JOINT_OPTIONS]
+
+
+def _apply_overrides(inputs: list[Input], overrides: dict[str, str], missing: str) -> tuple[dict[str, Role], list[str]]:
+    """The roles a bindings file gives, checked against the program: an input it names must be
+    one the program has (``missing="ignore"``: a class-wide file, names a program lacks are
+    skipped and said), and its role must fit the input's GL type and kind."""
+    by_name = {i.name: i for i in inputs}
     roles: dict[str, Role] = {}
-    problems: list[str] = []
-    overrides = dict(overrides or {})
-    for name, spec in list(overrides.items()):
-        if not any(i.name == name for i in inputs):
-            problems.append(f"bindings file names {name!r}, which is not an active input of the program")
+    notes: list[str] = []
+    absent = [n for n in overrides if n not in by_name]
+    if absent and missing != "ignore":
+        listed = ", ".join(f"{i.name} ({i.gl_type} {i.kind})" for i in inputs) or "none"
+        raise BindingsError(
+            f"the bindings file names {', '.join(repr(n) for n in absent)}, which the program does "
+            f"not have (or does not use: GL drops inputs that do not change the result); its inputs "
+            f"are {listed}. Fix the name, or remove it from the bindings file"
+        )
+    if absent:
+        notes.append(f"bindings file: {', '.join(absent)} not in this program, skipped")
+    for name, spec in overrides.items():
+        inp = by_name.get(name)
+        if inp is None:
             continue
         role, _, interp = spec.partition(":")
-        roles[name] = Role(role, (interp,) if interp else ROLE_INTERPRETATIONS.get(role, ("",)), "bindings file")
+        check_spec(name, spec)
+        why = shape_problem(role, interp, inp)
+        if why:
+            raise BindingsError(
+                f"the bindings file maps {name!r} ({inp.gl_type} {inp.kind}) to {spec!r}, but {why}; "
+                f"map it to a role of its shape ({', '.join(roles_for(inp))})"
+            )
+        roles[name] = Role(role, (interp,) if interp else INTERPRETATIONS.get(role, ("",)), "bindings file")
+    return roles, notes
+
+
+def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None, missing: str = "ignore") -> Binding:
+    """Roles for the program's inputs: the ``overrides`` first (a bindings file's, checked
+    against the program: :class:`BindingsError` for a role of the wrong shape, and with
+    ``missing="error"``, as the checker gives a student's bindings file, for a name the program
+    lacks; otherwise such names are skipped and said in ``notes``), then by name, type and
+    location."""
+    problems: list[str] = []
+    roles, notes = _apply_overrides(inputs, dict(overrides or {}), missing)
     attrs = [i for i in inputs if i.kind == "attribute" and i.name not in roles]
     problems += _assign_attributes(attrs, roles)
     unknown_mats = []
@@ -309,6 +427,7 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -
             r = Role("unknown", ("one", "zero"), "not recognised: 1 or 0, decided by calibration")
         roles[inp.name] = r or Role("zero", note="not recognised: fed zeros")
     has_matrix = any(r.role in MATRIX_CANDIDATES or r.role == "matrix" for r in roles.values())
+    binding = Binding(list(inputs), roles, problems)
     if len(unknown_mats) == 1:
         # one matrix the name does not explain: calibration tries what it could be
         extra = ("normal_matrix/world", "normal_matrix/view", "identity") if has_matrix else ()
@@ -316,15 +435,27 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None) -
             "matrix", MATRIX_CANDIDATES + extra, "name not recognised: meaning decided by calibration"
         )
     elif unknown_mats:
-        for m in unknown_mats:
-            roles[m.name] = Role("identity", note="not recognised: fed the identity")
-        problems.append(
-            "cannot tell which matrix is which: "
-            + ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
-            + "; name them model/view/projection (or MVP, modelView, ...), or map them in a bindings file"
-        )
-    ordered = [i for i in inputs]
-    return Binding(ordered, roles, problems)
+        names = tuple(m.name for m in unknown_mats)
+        named = {r.role for r in roles.values() if r.role in MATRIX_CANDIDATES}
+        options = _joint_options(named, len(names))
+        listed = ", ".join(f"{m.name} ({m.gl_type})" for m in unknown_mats)
+        if options:
+            # which is which, decided by calibration over the assignments (3! = 6 for M, V, P)
+            binding.joint.append(JointGroup(names, options))
+            for k, n in enumerate(names):
+                seen = tuple(dict.fromkeys(o[k] for o in options))
+                roles[n] = Role("matrix", seen, "name not recognised: which matrix is which decided by calibration")
+        else:
+            for m in unknown_mats:
+                roles[m.name] = Role("identity", note="not recognised: fed the identity")
+            binding.needs_bindings.append(
+                f"cannot tell which matrix is which: {listed}; no set of model, view and projection "
+                "matrices (or MVP, model-view, view-projection) fits them beside the named ones, so "
+                "calibration has nothing to try: the check needs a bindings file (--bindings FILE) that maps each "
+                f'to its role, e.g. [bindings] {names[0]} = "model"'
+            )
+    binding.notes = notes
+    return binding
 
 
 ROLE_INTERPRETATIONS = {
@@ -363,23 +494,121 @@ KNOWN_ROLES = {
 } | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
 
 
+# the interpretations a bindings file may give a role ("role:interpretation"); roles not listed take none
+INTERPRETATIONS = {
+    **ROLE_INTERPRETATIONS,
+    "matrix": MATRIX_CANDIDATES + ("normal_matrix/world", "normal_matrix/view", "identity"),
+    "unknown": ("one", "zero"),
+}
+_MATRIX_ROLES = (
+    {"identity", "normal_matrix", "matrix"} | set(MATRIX_CANDIDATES) | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
+)
+_VECTOR_ROLES = {"camera_position", "light_position", "light_direction", "light_colour", "diffuse_colour", "brdf"}
+_SCALAR_ROLES = {"light_intensity", "pi", "aspect", "near", "far"}
+_ATTRIBUTE_ROLES = {"position", "normal", "colour_attribute", "zero"}
+
+
+class BindingsError(ConfigurationError):
+    """A bindings file that does not fit the program it is applied to (an input it lacks, a role
+    of the wrong shape): the TA's to fix, found only once the program is linked."""
+
+
+def check_spec(name: str, spec: object, where: str = "the bindings file") -> None:
+    """One ``name = "role[:interpretation]"`` entry; raises UsageError saying what to write."""
+    if not isinstance(spec, str):
+        raise UsageError(
+            f"{where}: {name} = {spec!r}: the role must be a string, "
+            f'e.g. {name} = "model" or {name} = "light_position:world"'
+        )
+    role, colon, interp = spec.partition(":")
+    if role not in KNOWN_ROLES:
+        raise UsageError(
+            f"{where}: {name} = {spec!r}: unknown role {role!r}; known roles: {', '.join(sorted(KNOWN_ROLES))}"
+        )
+    choices = INTERPRETATIONS.get(role, ())
+    if colon and not choices:
+        raise UsageError(
+            f'{where}: {name} = {spec!r}: the role {role!r} takes no interpretation; write {name} = "{role}"'
+        )
+    if colon and interp not in choices:
+        raise UsageError(
+            f"{where}: {name} = {spec!r}: {interp!r} is not an interpretation of {role!r}; write one of "
+            + ", ".join(f'"{role}:{c}"' for c in choices)
+        )
+
+
+def shape_problem(role: str, interp: str, inp: Input) -> str | None:
+    """Why ``role`` cannot feed ``inp`` (its GL type or kind), or None where it fits."""
+    t = inp.gl_type
+    if inp.kind == "attribute" and role not in _ATTRIBUTE_ROLES:
+        return f"an attribute takes one of {', '.join(sorted(_ATTRIBUTE_ROLES))}, not a uniform's role"
+    if role in ("position", "normal") and inp.kind != "attribute":
+        return f"{role!r} is a vertex attribute, and {inp.name} is a {inp.kind}"
+    if role in _MATRIX_ROLES and not t.startswith("mat"):
+        return f"{role!r} is a matrix (mat4 or mat3), and {inp.name} is a {t}"
+    if role not in _MATRIX_ROLES and role != "zero" and t.startswith("mat"):
+        return f"{role!r} is not a matrix, and {inp.name} is a {t}"
+    if role in _VECTOR_ROLES | {"position", "normal", "colour_attribute"} and t not in ("vec3", "vec4"):
+        return f"{role!r} is a vec3 or vec4, and {inp.name} is a {t}"
+    if role in _SCALAR_ROLES and t != "float":
+        return f"{role!r} is a float, and {inp.name} is a {t}"
+    if role == "viewport" and t not in ("vec2", "ivec2", "uvec2"):
+        return f"'viewport' is a vec2 (width, height), and {inp.name} is a {t}"
+    return None
+
+
+def roles_for(inp: Input) -> list[str]:
+    """The roles a bindings file may give an input of this type and kind."""
+    return sorted(r for r in KNOWN_ROLES if shape_problem(r, "", inp) is None)
+
+
 def load_bindings_file(path: str | Path) -> dict[str, str]:
-    """TOML ``[bindings]`` table: input name -> role, or role:interpretation."""
+    """TOML ``[bindings]`` table: input name -> role, or role:interpretation. Everything that can
+    be checked without the program is checked here (UsageError naming the file, the entry and
+    what to write); what depends on the program is checked by :func:`assign_roles`."""
     p = Path(path)
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+        data = p.read_bytes()
     except FileNotFoundError:
         raise UsageError(f"{p}: bindings file not found") from None
+    except IsADirectoryError:
+        raise UsageError(
+            f"{p}: is a folder, not a bindings file; give a TOML file such as\n{BINDINGS_EXAMPLE}"
+        ) from None
+    except OSError as e:
+        raise UsageError(f"{p}: cannot read the bindings file: {e.strerror or e}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise UsageError(
+            f"{p}: the bindings file is not UTF-8 text ({e.reason} at byte {e.start}); save it as UTF-8"
+        ) from None
+    try:
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise UsageError(f"{p}: not valid TOML: {e}") from None
+        raise UsageError(f"{p}: not valid TOML: {e}; fix the syntax there") from None
     table = doc.get("bindings")
     if not isinstance(table, dict):
         raise UsageError(f"{p}: needs a [bindings] table, e.g.\n{BINDINGS_EXAMPLE}")
-    for name, spec in table.items():
-        role = str(spec).partition(":")[0]
-        if role not in KNOWN_ROLES:
-            raise UsageError(f"{p}: {name} = {spec!r}: unknown role; known roles: {', '.join(sorted(KNOWN_ROLES))}")
-    return {k: str(v) for k, v in table.items()}
+    extra = [k for k in doc if k != "bindings"]
+    if extra:
+        raise UsageError(
+            f"{p}: unknown key {extra[0]!r} beside [bindings]; put every input under [bindings], "
+            f"e.g.\n{BINDINGS_EXAMPLE}"
+        )
+    flat: dict[str, object] = {}
+
+    def walk(prefix: str, t: dict) -> None:  # a dotted key (camera.V = "view") is a nested table
+        for k, v in t.items():
+            if isinstance(v, dict):
+                walk(f"{prefix}{k}.", v)
+            else:
+                flat[prefix + k] = v
+
+    walk("", table)
+    for name, spec in flat.items():
+        check_spec(name, spec, str(p))
+    return {k: str(v) for k, v in flat.items()}
 
 
 BINDINGS_EXAMPLE = """[bindings]

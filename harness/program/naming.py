@@ -84,6 +84,28 @@ VOCABULARY = sorted(
         "in",
         "out",
         "it",
+        # German and Spanish, as courses in those languages name their matrices and lights
+        "modell",
+        "welt",
+        "ansicht",
+        "kamera",
+        "projektion",
+        "perspektive",
+        "licht",
+        "farbe",
+        "modelo",
+        "mundo",
+        "objeto",
+        "vista",
+        "camara",
+        "proyeccion",
+        "perspectiva",
+        "matriz",
+        "luz",
+        "posicion",
+        # German compounds join with an s: Projektionsmatrix, Ansichtsmatrix (see _LINKED)
+        "projektions",
+        "ansichts",
     },
     key=len,
     reverse=True,
@@ -92,25 +114,40 @@ _DROP = {"u", "a", "in", "i", "uni", "uniform", "attr", "attrib", "g", "s", "the
 _CAMEL = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
 
 
+_BY_LETTER: dict[str, list[str]] = {}
+for _v in VOCABULARY:  # longest first, as VOCABULARY
+    _BY_LETTER.setdefault(_v[0], []).append(_v)
+
+
 def _segment(word: str) -> list[str]:
-    """Split a lowercase compound into vocabulary words, or keep it whole if it won't split."""
+    """Split a lowercase compound into vocabulary words, or keep it whole if it won't split.
+
+    Longest words first, backing off where the rest will not split: "modellocation" is
+    model + location although "modell" (German) matches first."""
+    n = len(word)
+    first: list[str | None] = [None] * n + [""]  # the word a split of word[i:] starts with
+    for i in range(n - 1, -1, -1):  # from the end: linear in the length, no recursion
+        words = _BY_LETTER.get(word[i], ())
+        first[i] = next((v for v in words if word.startswith(v, i) and first[i + len(v)] is not None), None)
+    if first[0] is None:
+        return [word]
     out, i = [], 0
-    while i < len(word):
-        for v in VOCABULARY:
-            if word.startswith(v, i):
-                out.append(v)
-                i += len(v)
-                break
-        else:
-            return [word]
+    while i < n:
+        out.append(first[i])
+        i += len(first[i])
     return out
 
 
 _WORDS = set(VOCABULARY)
 
 
+_LINKED = {"projektions": "projektion", "ansichts": "ansicht"}
+
+
 def _stem(word: str) -> str:
     """lighting -> light, lights -> light, matrices -> matrix, colors -> color."""
+    if word in _LINKED:
+        return _LINKED[word]
     if word in _WORDS:
         return word
     if word == "matrices":

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -151,6 +151,58 @@ class Renderer:
             depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32)
             depth = depth.reshape(H, W)[::-1].copy()
         if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
+            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
+        return Image(colour, depth, depth < 1.0)
+
+    def render_arrays(
+        self,
+        prog: moderngl.Program,
+        binding: Binding,
+        case: RenderCase,
+        arrays: dict[str, np.ndarray],
+        chosen: dict[str, str] | None = None,
+        extra: dict[str, int] | None = None,
+    ) -> Image:
+        """Triangles of the harness's own vertex data instead of a solid: ``arrays`` maps an
+        attribute name to its (N, c) float32 values per vertex (names the program does not use
+        are left out). Framebuffer, state, uniforms and blocks are those of a render of
+        ``case``'s first instance, so a probe of the fragment shader (chosen inputs per vertex)
+        sees exactly what a render would set. :meth:`render` is unchanged by it."""
+        ctx = self.ctx
+        W, H = case.width, case.height
+        fbo = self._fbo(W, H)
+        fbo.use()
+        ctx.viewport = (0, 0, W, H)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        first = replace(case, instances=case.instances[:1])
+        buffers: list[moderngl.Buffer] = []
+        try:
+            content, count = [], 0
+            for name, values in arrays.items():
+                if name not in prog:
+                    continue
+                data = np.ascontiguousarray(values, np.float32)
+                data = data.reshape(len(data), -1)
+                buffers.append(ctx.buffer(data.tobytes()))
+                content.append((buffers[-1], f"{data.shape[1]}f", name))
+                count = len(data)
+            with self.instances(prog, binding, first, chosen, extra) as each:
+                for _ in each:  # the first instance's uniforms and blocks are set now
+                    vao = ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES)
+                    try:
+                        vao.render(vertices=count)
+                    finally:
+                        vao.release()
+                colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
+                depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32)
+                depth = depth.reshape(H, W)[::-1].copy()
+        finally:
+            for buf in buffers:
+                buf.release()
+        if not np.isfinite(colour).all():
             colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
         return Image(colour, depth, depth < 1.0)
 

@@ -110,6 +110,26 @@ class CaseBlock:
 
 
 @dataclass
+class VertexRow:
+    css: str  # pass / fail / na
+    mark: str  # ✓ / ✗ / ·
+    name: str  # the student's output name (gl_Position first)
+    type: str
+    meaning: str
+    evidence: list[str] = field(default_factory=list)
+
+
+@dataclass
+class VertexView:
+    """What the vertex shader hands on, as the transform feedback capture identified it."""
+
+    rows: list[VertexRow]
+    notes: list[str]
+    fallback: str  # why there is nothing to show: the images decided every check
+    cases: int = 0  # how many cases were captured
+
+
+@dataclass
 class ReportView:
     title: str
     files: list[tuple[str, str]]  # (stage, path)
@@ -129,6 +149,7 @@ class ReportView:
     interpretation: list[tuple[str, str]]
     scale: tuple[str, str] | None  # (found, expected) brightness scale per channel
     about: list[tuple[str, str]]
+    vertex: VertexView | None = None  # result.stages["vertex"], where the check captured it
 
 
 def metric_limits(limits: Mapping[str, object] | None) -> dict[str, float]:
@@ -188,11 +209,36 @@ def build_view(
         interpretation=[(str(k), str(x)) for k, x in (r.interpretation or {}).items()],
         scale=scale,
         about=_about(r),
+        vertex=_vertex(r),
     )
+
+
+_MARK = {True: ("pass", "✓"), False: ("fail", "✗"), None: ("na", "·")}
+
+
+def _vertex(r: CheckResult) -> VertexView | None:
+    stage = (r.stages or {}).get("vertex")
+    if not isinstance(stage, dict):
+        return None
+    outputs = ([stage["position"]] if isinstance(stage.get("position"), dict) else []) + [
+        o for o in stage.get("outputs") or [] if isinstance(o, dict)
+    ]
+    rows = []
+    for o in outputs:
+        css, mark = _MARK.get(o.get("correct"), _MARK[None])
+        evidence = [str(e) for e in o.get("evidence") or []]
+        rows.append(
+            VertexRow(css, mark, str(o.get("name", "")), str(o.get("type", "")), str(o.get("meaning", "")), evidence)
+        )
+    notes = [str(n) for n in stage.get("notes") or []]
+    fallback = str(stage.get("fallback") or "")
+    cases = len(stage.get("cases") or [])
+    return VertexView(rows, notes, fallback, cases) if rows or fallback else None
 
 
 def _toc(r: CheckResult) -> list[tuple[str, str]]:
     links = [("#rubric", "Rubric")] if r.checks else []
+    links += [("#vertex-stage", "Vertex stage")] if _vertex(r) is not None else []
     links += [("#errors", "Errors")] if r.errors else []
     links += [("#cases", "Cases")] if r.cases else []
     links += [("#bindings", "Bindings")] if r.bindings else []

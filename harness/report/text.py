@@ -45,6 +45,28 @@ def _block(first: str, text: object, indent: str) -> str:
     return "".join(f"{first if i == 0 else indent}{ln}\n" for i, ln in enumerate(lines))
 
 
+MARKS = {True: "✓", False: "✗", None: "·"}  # right, wrong, not judged (a constant, unidentified)
+
+
+def vertex_stage_lines(result: CheckResult) -> list[str]:
+    """The section "What your vertex shader hands on": gl_Position and each output, one line
+    each with its meaning and ✓/✗ (``result.stages["vertex"]``), then the notes; escaped."""
+    stage = (result.stages or {}).get("vertex")
+    if not isinstance(stage, dict):
+        return []
+    lines = ["", "What your vertex shader hands on"]
+    if stage.get("fallback"):
+        lines.append(f"  {t(stage['fallback'])}")
+    outputs = ([stage["position"]] if isinstance(stage.get("position"), dict) else []) + [
+        o for o in stage.get("outputs") or [] if isinstance(o, dict)
+    ]
+    for o in outputs:
+        mark = MARKS.get(o.get("correct"), "·")
+        lines.append(f"  {mark} {t(o.get('name', '?'))}: {t(o.get('meaning', ''))}")
+    lines += [f"  note: {t(n)}" for n in stage.get("notes") or []]
+    return lines if len(lines) > 2 else []
+
+
 def print_result(
     result: CheckResult,
     notes: list[str],
@@ -82,6 +104,8 @@ def print_result(
         if result.expected_scale is not None:
             w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)")
         w("\n")
+    for line in vertex_stage_lines(result):
+        w(line + "\n")
     if result.cases:
         failing = [c for c in result.cases if not c.passed]
         w(f"\nCases: {len(result.cases) - len(failing)} of {len(result.cases)} pass\n")

@@ -15,7 +15,12 @@ from harness.result import CheckResult, ErrorInfo
 from harness.status import HARNESS_PROBLEM, Policy, Status
 
 # an error's kind that stands for a status (the rest are the student's, or a compile log)
-_KIND_STATUS = {"harness": Status.ERROR, "crashed": Status.CRASHED, "timeout": Status.TIMEOUT}
+_KIND_STATUS = {
+    "harness": Status.ERROR,
+    "configuration": Status.ERROR,  # the TA's to fix (a bindings file, which matrix is which)
+    "crashed": Status.CRASHED,
+    "timeout": Status.TIMEOUT,
+}
 _LIMIT = re.compile(r"(\d+(?:\.\d+)?)\s*(ms|s|sec|seconds?|min|minutes?)\b")
 
 
