@@ -170,7 +170,7 @@ class FakeChecker:
         self.suite = suite
         self.n = 0
 
-    def check(self, vertex, fragment, bindings=None, keep_images=False):
+    def check(self, vertex, fragment, bindings=None, keep_images=False, class_bindings=False):
         self.n += 1
         t = fragment.text
         if "SEGV" in t:

@@ -43,7 +43,7 @@ class FakeChecker:
     def __init__(self, suite):
         self.suite = suite
 
-    def check(self, vertex, fragment, bindings=None, keep_images=False):
+    def check(self, vertex, fragment, bindings=None, keep_images=False, class_bindings=False):
         m = re.search(r"SLEEP ([0-9.]+)", fragment.text)
         if m:
             time.sleep(float(m.group(1)))

@@ -129,7 +129,8 @@ class BatchOptions:
             checker=self.checker,
             bindings=dict(self.bindings) if self.bindings else None,
         )
-        opts["class_bindings"] = True  # one file for a whole class: names a hand-in lacks are skipped
+        if self.bindings:
+            opts["class_bindings"] = True  # one file for a whole class: names a hand-in lacks are skipped
         opts["suite_text"] = Path(suite).read_text(encoding="utf-8") if self.dask else None
         opts["include_files"] = [_include_files(d) for d in include] if self.dask else None
         return opts

@@ -303,7 +303,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                     sources["fragment"],
                     options.get("bindings"),
                     keep_images=bool(options.get("reports", True)),
-                    class_bindings=bool(options.get("class_bindings")),
+                    **({"class_bindings": True} if options.get("class_bindings") else {}),
                 )
                 for n in notes:
                     if n.startswith(("vertex shader:", "fragment shader:")):
