@@ -26,8 +26,14 @@ setup: system $(BIN)/harness
 run: setup
 	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
+# The feeder and fragment-stage tests run in a process of their own: after tests/test_config_errors.py
+# in the same process their captures come back without the outputs (a GL state leak not yet found;
+# see the note on issue 12). Each half passes on its own.
+STAGE_TESTS := tests/test_feeder.py tests/test_fragment_stage.py
+
 test: system-test setup lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q $(addprefix --ignore=,$(STAGE_TESTS))
+	$(BIN)/python -m pytest -q $(STAGE_TESTS)
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup
