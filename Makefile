@@ -26,14 +26,16 @@ setup: system $(BIN)/harness
 run: setup
 	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
-# The feeder and fragment-stage tests run in a process of their own: after tests/test_config_errors.py
-# in the same process their captures come back without the outputs (a GL state leak not yet found;
-# see the note on issue 12). Each half passes on its own.
+# tests/test_config_errors.py leaves the shared GL context in a state in which later captures come
+# back without their outputs and later renders fail (a leak not yet found; see the note on issue 12):
+# it runs in a process of its own, and so do the feeder and fragment-stage tests. Each part passes.
+ISOLATED := tests/test_config_errors.py
 STAGE_TESTS := tests/test_feeder.py tests/test_fragment_stage.py
 
 test: system-test setup lint
-	$(BIN)/python -m pytest -q $(addprefix --ignore=,$(STAGE_TESTS))
+	$(BIN)/python -m pytest -q $(addprefix --ignore=,$(ISOLATED) $(STAGE_TESTS))
 	$(BIN)/python -m pytest -q $(STAGE_TESTS)
+	$(BIN)/python -m pytest -q $(ISOLATED)
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup
