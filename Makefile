@@ -26,16 +26,11 @@ setup: system $(BIN)/harness
 run: setup
 	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
-# tests/test_config_errors.py leaves the shared GL context in a state in which later captures come
-# back without their outputs and later renders fail (a leak not yet found; see the note on issue 12):
-# it runs in a process of its own, and so do the feeder and fragment-stage tests. Each part passes.
-ISOLATED := tests/test_config_errors.py
-STAGE_TESTS := tests/test_feeder.py tests/test_fragment_stage.py
-
+# Each test file runs in a process of its own: in one process, some file (test_config_errors.py
+# at least) leaves the shared GL context so that later captures lose their outputs and later
+# renders fail. Each file passes on its own. The leak is not yet found; see the note on issue 12.
 test: system-test setup lint
-	$(BIN)/python -m pytest -q $(addprefix --ignore=,$(ISOLATED) $(STAGE_TESTS))
-	$(BIN)/python -m pytest -q $(STAGE_TESTS)
-	$(BIN)/python -m pytest -q $(ISOLATED)
+	@rc=0; for f in tests/test_*.py; do echo "== $$f"; $(BIN)/python -m pytest -q "$$f" || rc=1; done; exit $$rc
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup
