@@ -45,11 +45,11 @@ def pair(folder: Path):
     return (ShaderSource.from_file(next(folder.glob("*.vert"))), ShaderSource.from_file(next(folder.glob("*.frag"))))
 
 
-def collect(check, shaders: Path = ROOT / "shaders"):
+def collect(check, shaders: Path = ROOT / "shaders", variants: bool = True):
     """check(folder) for every correct pair and labelled mistake: ({name: r}, {name: (code, r)})."""
-    variants = [shaders / "reference"] + sorted(p for p in (shaders / "variants").iterdir() if p.is_dir())
+    folders = [shaders / "reference"] + sorted(p for p in (shaders / "variants").iterdir() if p.is_dir())
     mutants = sorted(p for p in (shaders / "mutants").iterdir() if p.is_dir())
-    good = {p.name: check(p) for p in variants}
+    good = {p.name: check(p) for p in folders} if variants else {}
     bad = {p.name: (tomllib.loads((p / "meta.toml").read_text())["code"], check(p)) for p in mutants}
     return good, bad
 
@@ -58,7 +58,10 @@ def _radiometry_error(r) -> float:
     return float(np.max(np.abs(np.array(r.fitted_scale) / np.array(r.expected_scale) - 1)))
 
 
-def margins(suite, good: dict, bad: dict) -> list[Margin]:
+def margins(suite, good: dict, bad: dict, bad_by_images: dict | None = None) -> list[Margin]:
+    """``bad_by_images``: the mistakes checked with the images alone deciding the shading checks
+    (``Checker(exact_inputs=False)``): the lighting hypotheses' margin (explain_shading) is
+    measured there, since on exact inputs the fragment stage names those mistakes itself."""
     limits = {k: t.value for k, t in suite.thresholds.items()}
     rubric = load_rubric(suite)
     geometry = rubric.codes("geometry")  # the silhouette hypotheses: judged by explain_geometry
@@ -86,9 +89,10 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
     wrong = [(_radiometry_error(r), n) for n, (code, r) in bad.items() if code in brightness]
     if rad and wrong:
         rows.append(Margin("radiometry", limits["radiometry"], max(rad), *min(wrong)))
+    by_images = bad_by_images if bad_by_images is not None else bad
     explained = [
         (r.main_diagnosis.score, n, code)
-        for n, (code, r) in bad.items()
+        for n, (code, r) in by_images.items()
         if r.main_diagnosis
         and r.main_diagnosis.code == code
         and r.main_diagnosis.score is not None
@@ -96,7 +100,7 @@ def margins(suite, good: dict, bad: dict) -> list[Margin]:
     ]
     unexplained = [
         (r.main_diagnosis.score, n)
-        for n, (code, r) in bad.items()
+        for n, (code, r) in by_images.items()
         if code in unattached and r.main_diagnosis.score is not None
     ]
     mine = [(s, n) for s, n, c in explained if c not in geometry]
@@ -112,12 +116,14 @@ def main() -> int:
     suite = load_suite()
     checker = Checker(suite)
     good, bad = collect(lambda folder: checker.check(*pair(folder)))
+    images = Checker(suite, checker.renderer, exact_inputs=False)
+    _, by_images = collect(lambda folder: images.check(*pair(folder)), variants=False)
     print(f"{len(good)} correct pairs, {len(bad)} planted mistakes, renderer {checker.renderer.renderer}\n")
     print(
         f"{'check/metric or threshold':34s} {'worst correct':>13s} {'threshold':>10s} "
         f"{'best mistake':>13s}  closest mistake"
     )
-    for m in margins(suite, good, bad):
+    for m in margins(suite, good, bad, by_images):
         ratio = m.best_mistake / m.threshold if m.threshold else math.inf
         where = "inside the margin" if m.inside else "OUTSIDE THE MARGIN"
         print(

@@ -69,6 +69,8 @@ class CheckItem:
     cases: list[str] = field(default_factory=list)
     diagnosis: Diagnosis | None = None
     assessed: bool = True
+    # what the grading found beside a mistake: a minor deviation and its cost (rubric.toml [[minor]])
+    notes: list[str] = field(default_factory=list)
 
 
 @dataclass

@@ -149,6 +149,123 @@ def xss_sources() -> dict[str, tuple[str, str]]:
     }
 
 
+FITTED = "fitted on exact inputs: 16766 samples, residual 1.4e-05"  # every term's evidence, as the judge writes it
+
+
+def fragment_stage_doc(note: str = "vToLight: normalized per vertex by the student") -> dict:
+    """A ``result.stages["fragment"]`` as the checker records it: an ambient term and a Phong
+    lobe besides eq. (7)'s diffuse term, each charged to lambert, a missing clamp (minor), and
+    ``note`` among the notes; every term's evidence begins with :data:`FITTED`."""
+    return {
+        "fed": True,
+        "reason": "",
+        "exact": True,
+        "residual": 1.4e-05,
+        "samples": 16766,
+        "terms": [
+            {
+                "term": "diffuse",
+                "words": "diffuse cosine max(0, n·l) × c_d∘E_L/π (eq. 7)",
+                "size": [0.61, 0.52, 0.38],
+                "parameter": None,
+                "code": None,
+                "check": None,
+                "correct": True,
+                "minor": False,
+                "evidence": [FITTED],
+            },
+            {
+                "term": "ambient",
+                "words": "an ambient term of 0.1 c_d∘E_L",
+                "size": [0.1, 0.1, 0.1],
+                "parameter": None,
+                "code": "ambient",
+                "check": "lambert",
+                "correct": False,
+                "minor": False,
+                "evidence": [FITTED, "0.1 c_d∘E_L where n·l < 0"],
+            },
+            {
+                "term": "phong",
+                "words": "a Phong lobe (r·v)^s, exponent about 32, × 0.5 E_L",
+                "size": [0.5, 0.5, 0.5],
+                "parameter": 32.0,
+                "code": "specular",
+                "check": "lambert",
+                "correct": False,
+                "minor": False,
+                "evidence": [FITTED],
+            },
+            {
+                "term": "unclamped",
+                "words": "n·l not clamped at 0 where it cannot be seen",
+                "size": [0.0, 0.0, 0.0],
+                "parameter": None,
+                "code": "missing-clamp",
+                "check": "lambert",
+                "correct": False,
+                "minor": True,
+                "evidence": [FITTED],
+            },
+            {
+                "term": "constant",
+                "words": "a constant 0.01",
+                "size": None,
+                "parameter": None,
+                "code": None,
+                "check": None,
+                "correct": None,
+                "minor": False,
+                "evidence": [FITTED],
+            },
+        ],
+        "cases": {"total": 33, "passed": 0, "off": ["cube-basic", "sphere-basic"]},
+        "notes": [note, "vToLight: written unnormalized, so that interpolation is exact"],
+        "decides": {
+            "lambert": {"passed": False, "why": "ambient, specular"},
+            "point-light": {"passed": True, "why": ""},
+        },
+        "fallback": "",
+        "seconds": 0.33,
+    }
+
+
+def fragment_result(stage: dict | None = None, check_notes: list[str] | None = None) -> CheckResult:
+    """A failing result read back from its JSON document (as ``--json`` and the batch store give
+    it), with ``stage`` as its ``stages["fragment"]`` (none where None) and ``check_notes`` as
+    the notes of its lambert check (``CheckItem.notes``)."""
+    doc = CheckResult(
+        passed=False,
+        status="failed",
+        renderer="llvmpipe",
+        suite={"name": "task3", "hash": "3f2a9c1d"},
+        sources={"vertex": "s/shader.vert", "fragment": "s/shader.frag"},
+        score=4.0,
+        max_score=6.0,
+    ).to_json()
+    doc["checks"] = [
+        {"id": "builds", "title": "Builds", "passed": True, "points": 2.0, "max_points": 2.0, "notes": []},
+        {
+            "id": "lambert",
+            "title": "Lambertian shading",
+            "passed": False,
+            "points": 0.0,
+            "max_points": 2.0,
+            "notes": list(check_notes or []),
+            "diagnosis": {
+                "code": "ambient",
+                "message": "An ambient term is added.",
+                "hint": "Eq. (7) has none.",
+                "evidence": ["first", "second", "third"],
+            },
+        },
+        {"id": "point-light", "title": "Point light", "passed": True, "points": 2.0, "max_points": 2.0, "notes": []},
+    ]
+    if stage is not None:
+        doc["stages"] = {"fragment": stage}
+    return CheckResult.from_json(doc)
+
+
 def sphere(
     h: int = 256, w: int = 256, colour=(0.9, 0.55, 0.25), light=(0.0, 0.0, 1.0), radius: float = 0.7, gain: float = 1.0
 ):

@@ -48,6 +48,47 @@ def test_mutant_fails_with_its_diagnosis(checked, folder):
         assert error.file.endswith(f"task3.{meta['stage'][:4]}") and error.line == meta["line"]
 
 
+COMPOUND = sorted(p for p in (SHADERS / "compound").iterdir() if (p / "meta.toml").is_file())
+
+
+def _labels(folder):
+    """The TA's label per check: meta.toml [expected] for compound pairs; for a mutant, its
+    code's check fails and the others pass, with benchmarks/compound.py's listed exceptions."""
+    import sys
+
+    from helpers import ROOT
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from compound import compound_labels, mutant_labels, rubric_checks
+
+    ids, owner = rubric_checks()
+    meta = tomllib.loads((folder / "meta.toml").read_text(encoding="utf-8"))
+    if folder.parent.name == "compound":
+        return compound_labels(meta, ids)
+    return mutant_labels(folder.name, meta, ids, owner)
+
+
+@pytest.mark.parametrize("folder", COMPOUND + MUTANTS, ids=[f"{p.parent.name}/{p.name}" for p in COMPOUND + MUTANTS])
+def test_every_labelled_check_is_judged_as_labelled(checked, folder):
+    """Each check on its own, as a TA judges it: two or three mistakes in different stages or
+    terms each cost their own check; correct pairs with unusual interfaces pass every check;
+    `unexplained` is the main diagnosis only where nothing catalogued applies."""
+    result = checked(folder)
+    got = {c.id: "not-assessed" if not c.assessed else "pass" if c.passed else "fail" for c in result.checks}
+    labels = _labels(folder)
+    wrong = {k: (v, got.get(k)) for k, v in labels.items() if got.get(k) != v}
+    assert not wrong, (wrong, [(c.id, c.diagnosis.code if c.diagnosis else None) for c in result.checks])
+    for c in result.checks:  # every failing check carries the evidence of the stage that judged it
+        if got["builds"] == "fail":  # the gate: nothing else was judged, every check scores 0
+            assert result.checks[0].diagnosis is not None
+        elif not c.passed and c.assessed:
+            assert c.diagnosis is not None and c.diagnosis.evidence, c
+    meta = tomllib.loads((folder / "meta.toml").read_text(encoding="utf-8"))
+    named = set(meta.get("mistakes", [meta.get("code")]))
+    if result.main_diagnosis is not None and result.main_diagnosis.code == "unexplained":
+        assert named == {"unexplained"}, result.main_diagnosis
+
+
 def test_one_mistake_costs_one_check(checked):
     result = checked(SHADERS / "mutants" / "normal-matrix")
     failed = [c.id for c in result.checks if not c.passed]
@@ -83,7 +124,11 @@ def test_thresholds_sit_inside_the_measured_margins(checker, checked):
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from thresholds import collect, margins
 
-    rows = margins(checker.suite, *collect(checked))
+    from harness.judge.checker import Checker
+
+    images = Checker(checker.suite, checker.renderer, exact_inputs=False)  # the lighting hypotheses' margin
+    _, by_images = collect(lambda folder: images.check(*pair(folder)), variants=False)
+    rows = margins(checker.suite, *collect(checked), by_images)
     names = {m.name for m in rows}
     for check in ("transform", "normals", "lambert", "point-light"):
         assert any(n.startswith(check + "/") for n in names), f"no measured margin for check {check}"

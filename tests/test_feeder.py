@@ -381,3 +381,29 @@ void main() {
     finally:
         feeder.release()
     assert np.max(np.abs(got - _eq7(s.x, s.n, np.asarray(case.camera.eye), np.ones(3)))) < 2e-6
+
+
+def test_g_buffers_are_kept_on_disk_and_a_damaged_file_is_made_again(renderer, suite, tmp_path, monkeypatch):
+    """The harness's G-buffer of a case is the same for every student: a later process reads it
+    from the cache folder instead of rendering it; a damaged file is rendered again."""
+    import dataclasses
+    import weakref
+
+    from harness.program import feeder
+
+    monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path))
+    case = suite.case("seed-example")
+    monkeypatch.setattr(feeder, "_SURFACES", weakref.WeakKeyDictionary())
+    made = feeder.surface(renderer, case)
+    (stored,) = (tmp_path / "surfaces").glob("*.npz")
+    monkeypatch.setattr(feeder, "_SURFACES", weakref.WeakKeyDictionary())  # a new process
+    with monkeypatch.context() as m:
+        m.setattr(feeder, "_surface_program", lambda r: pytest.fail("rendered although it was on disk"))
+        read = feeder.surface(renderer, case)
+    for f in dataclasses.fields(feeder.Surface):
+        np.testing.assert_array_equal(getattr(made, f.name), getattr(read, f.name))
+    stored.write_bytes(b"not an npz")
+    monkeypatch.setattr(feeder, "_SURFACES", weakref.WeakKeyDictionary())
+    again = feeder.surface(renderer, case)
+    np.testing.assert_array_equal(again.n, made.n)
+    assert np.load(stored)["rows"].shape == made.rows.shape  # written whole again

@@ -180,7 +180,13 @@ def test_gouraud_shows_no_lambert_per_fragment(judged):
     assert term.term == "gouraud" and term.code == "per-vertex" and term.check == "lambert"
     assert "passed through" in term.words and "unchanged" in term.words and "no shading per fragment" in term.words
     failing = {c for c, v in fs.cases.items() if not v.passed}
-    assert failing and failing <= {"close-up-wide", "close-up-tetrahedron"}
+    # judged at exact samples, without the images' 3x3 fuzz: loose-planes (end to end p99 0.017
+    # against the 0.02 tolerance, measured) is just over too
+    assert (
+        {"close-up-wide", "close-up-tetrahedron"}
+        <= failing
+        <= {"close-up-wide", "close-up-tetrahedron", "loose-planes"}
+    )
 
 
 # ------------------------------------------------------------------ two or three mistakes
@@ -346,7 +352,7 @@ def test_cost_of_one_pair(renderer, suite, checker, folder):
     detail = ", ".join(f"{k} {v * 1e3:.0f}" for k, v in parts.items())
     print(f"\n{folder}: fragment stage {best * 1e3:.0f} ms ({cases} cases + probe: {detail})")
     print(f"{folder}: whole check {check * 1e3:.0f} ms, the same machine, now")
-    assert best < 5.0  # a loose bound: shared CI cores; the printed numbers are the measurement
+    assert fs.fed and set(parts) == {"render", "samples", "compare", "fit"}  # the figures are benchmarks/run.py's
 
 
 def _timed(fn) -> float:

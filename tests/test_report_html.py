@@ -417,3 +417,78 @@ def test_class_index_with_no_entries(tmp_path):
     index = write_class_index([], tmp_path / "empty")
     page = parse(index)
     assert "0 submission(s)" in page.text
+
+
+# ------------------------------------------------------------------------------ the fragment stage (issue 12)
+
+
+def _section(raw: str, anchor: str) -> str:
+    start = raw.index(f'id="{anchor}"')
+    return raw[start : raw.index("</section>", start)]
+
+
+def test_report_shows_what_the_fragment_shader_computes(tmp_path):
+    r = rf.fragment_result(rf.fragment_stage_doc(), check_notes=["ambient: charged to this check"])
+    r.stages["vertex"] = {
+        "position": {"name": "gl_Position", "type": "vec4", "meaning": "clip-space position P·V·M·p", "correct": True}
+    }
+    index = write_submission_report(r, tmp_path / "r")
+    raw = index.read_text(encoding="utf-8")
+    page = parse(index)
+    assert_safe(page, raw)
+    assert raw.index('id="vertex-stage"') < raw.index('id="fragment-stage"')
+    hrefs = [a.get("href") for a in page.all("a")]
+    assert hrefs.index("#vertex-stage") + 1 == hrefs.index("#fragment-stage")
+    section = _section(raw, "fragment-stage")
+    assert "What your fragment shader computes" in section
+    assert section.count('<tr class="pass">') == 1 and section.count('<tr class="fail">') == 2
+    assert section.count('<tr class="fail minor">') == 1 and section.count('<tr class="na">') == 1
+    for term in rf.fragment_stage_doc()["terms"]:
+        assert term["words"] in section
+    assert section.count("→ lambert") == 2  # the ambient term and the Phong lobe; the minor one is not charged
+    assert section.count("(minor)") == 1 and "✓" in section and "✗" in section and "·" in section
+    assert "0.1 c_d∘E_L where n·l &lt; 0" in section  # a term's own evidence, under it
+    assert section.count(rf.FITTED) == 1  # what every term's evidence says, once
+    assert "0 of 33 cases match eq. (7) on exact inputs" in section
+    assert "vToLight: normalized per vertex by the student" in section
+    assert "vToLight: written unnormalized, so that interpolation is exact" in section
+    # the rubric row of lambert carries its notes under its title, muted
+    rubric = _section(raw, "rubric")
+    row = rubric[rubric.index("Lambertian shading") : rubric.index("Point light")]
+    assert '<div class="muted note">ambient: charged to this check</div>' in row
+    assert 'class="muted note"' not in rubric[: rubric.index("Lambertian shading")]
+
+
+def test_fragment_stage_fallback_and_reason_shown(tmp_path):
+    stage = {"fed": False, "reason": "no feeder: gl_FragCoord read", "fallback": "the images decided"}
+    raw = write_submission_report(rf.fragment_result(stage), tmp_path / "r").read_text(encoding="utf-8")
+    section = _section(raw, "fragment-stage")
+    assert '<p class="muted">the images decided</p>' in section
+    assert '<p class="muted">no feeder: gl_FragCoord read</p>' in section
+    assert "<table" not in section and "cases match" not in section
+
+
+def test_fragment_stage_and_check_notes_are_escaped(tmp_path):
+    stage = rf.fragment_stage_doc(note=XSS + "\x1b[31m\x07")
+    stage["terms"][1]["words"] = XSS
+    stage["terms"][1]["check"] = XSS
+    stage["terms"][1]["evidence"] = [XSS]
+    stage["fallback"] = XSS
+    index = write_submission_report(rf.fragment_result(stage, check_notes=[XSS]), tmp_path / "r")
+    raw = index.read_text(encoding="utf-8")
+    page = parse(index)
+    assert_safe(page, raw)
+    section = _section(raw, "fragment-stage")
+    assert section.count("&lt;script&gt;window.__pwned=1&lt;/script&gt;") == 5  # words, check, evidence, note, fallback
+    assert "\x1b" not in section and "\x07" not in section
+    assert "window.__pwned=2&#34;&gt;\ufffd</li>" in section  # the note's colour code dropped, its BEL replaced
+    assert "→ &lt;script&gt;" in section
+    assert "&lt;script&gt;window.__pwned=1&lt;/script&gt;" in _section(raw, "rubric")
+    assert "\x1b" not in raw
+
+
+@pytest.mark.parametrize("stage", [None, "fragment", {}, {"terms": "x", "notes": 3, "cases": [1], "fallback": None}])
+def test_no_fragment_stage_no_section(tmp_path, stage):
+    raw = write_submission_report(rf.fragment_result(stage), tmp_path / "r").read_text(encoding="utf-8")
+    assert 'id="fragment-stage"' not in raw and "#fragment-stage" not in raw
+    assert "fragment shader computes" not in raw and 'class="muted note"' not in raw

@@ -205,6 +205,22 @@ BROKEN = {
         _edit('family = "build"\ngate = true', 'family = "geometry"\ngate = true'),
         ["(id 'builds')", "key 'gate'"],
     ),
+    "minor-unknown-id": (
+        _edit('id = "unclamped"', 'id = "unclamped-light"'),
+        ["[[minor]] #2", "key 'id'", "'unclamped-light'", "direction-normalized-per-vertex"],
+    ),
+    "minor-cost-over-one": (
+        _edit('check = "point-light"\ncost = 0.0', 'check = "point-light"\ncost = 1.5'),
+        ["[[minor]] #1", "key 'cost' must be a fraction", "1.5"],
+    ),
+    "minor-unknown-check": (
+        _edit('check = "point-light"\ncost = 0.0', 'check = "point-lights"\ncost = 0.0'),
+        ["[[minor]] #1", "key 'check'", "'point-lights'", "lambert"],
+    ),
+    "minor-missing-note": (
+        _edit("[[minor]]\n", '[[minor]]\nid = "unclamped"\ncheck = "lambert"\ncost = 0.0\n\n[[minor]]\n'),
+        ["[[minor]] #1", "missing key 'note'"],
+    ),
     "invalid-toml": (lambda text: text + "\n[[check]\n", ["not valid TOML"]),
     "missing-file": (None, ["rubric.toml", "not found", "task3.toml"]),
 }

@@ -28,37 +28,73 @@ def _code(result, check: str) -> str | None:
     return item.diagnosis.code if item.diagnosis is not None and not item.passed else None
 
 
+@pytest.fixture(scope="module")
+def by_images(suite, renderer):
+    """check(folder) with the fragment stage not judged on exact inputs: the images and the
+    lighting hypotheses under the student's vertex stage decide the shading checks (the path
+    taken where no feeder can be written)."""
+    from harness.judge.checker import Checker
+
+    checker = Checker(suite, renderer, exact_inputs=False)
+    cache = {}
+
+    def check(folder):
+        if folder not in cache:
+            cache[folder] = checker.check(*pair(folder))
+        return cache[folder]
+
+    return check
+
+
+def _check(result, check: str):
+    return next(c for c in result.checks if c.id == check)
+
+
 # ------------------------------------------------------------------ the issue's first example
-def test_matrix_order_keeps_its_normals_and_model_matrix_points(checked):
+def test_matrix_order_keeps_its_normals_lambert_and_point_light_points(checked):
     result = checked(SHADERS / "mutants" / "matrix-order")
     got = _checks(result)
     assert got["transform"] == "fail" and _code(result, "transform") == "matrix-order"
-    assert got["normals"] == got["model-matrix"] == got["builds"] == "pass"
-    # M·V·P·p draws nothing in any case: the shading cannot be seen, so it is neither charged
-    # nor given: left to the TA, and said so
-    assert got["lambert"] == got["point-light"] == got["radiometry"] == "not-assessed"
-    assert any("Lambertian" in n and "TA" in n for n in result.not_assessed)
-    assert result.score == 7 and result.max_score == 13
-    vertex = result.stages["vertex"]
+    # M·V·P·p draws nothing, yet the fragment shader on exact inputs is eq. (7): every other check
+    # keeps its points, and says why the renders differ
+    assert {k for k, v in got.items() if v != "pass"} == {"transform"}
+    assert result.score == 14 and result.max_score == 20
+    assert "matrix-order" in _check(result, "lambert").notes[0]
+    vertex, fragment = result.stages["vertex"], result.stages["fragment"]
     assert vertex["position"]["correct"] is False and "M·V·P·p" in vertex["position"]["meaning"]
     assert vertex["decides"]["normals"]["passed"] is True
-    evidence = next(c for c in result.checks if c.id == "transform").diagnosis.evidence
+    assert fragment["fed"] and fragment["exact"] and [t["term"] for t in fragment["terms"]] == ["diffuse"]
+    assert all(fragment["decides"][c]["passed"] for c in ("lambert", "point-light", "radiometry"))
+    evidence = _check(result, "transform").diagnosis.evidence
     assert any("transform feedback" in e for e in evidence)
 
 
+def test_by_the_images_matrix_order_leaves_the_shading_to_the_ta(by_images):
+    """Without exact inputs nothing of the shading can be seen: neither charged nor given."""
+    result = by_images(SHADERS / "mutants" / "matrix-order")
+    got = _checks(result)
+    assert got["transform"] == "fail" and got["normals"] == got["model-matrix"] == "pass"
+    assert got["lambert"] == got["point-light"] == got["radiometry"] == "not-assessed"
+    assert any("Lambertian" in n and "TA" in n for n in result.not_assessed)
+    assert "fragment" not in result.stages
+
+
 @pytest.mark.parametrize("name", ["view-ignored", "projection-ignored", "matrix-transposed", "model-ignored"])
-def test_a_vertex_mistake_alone_costs_only_its_own_check(checked, name):
-    """Redrawn with the student's own gl_Position, eq. (7) explains the shading: the shading
-    checks failed in the images only as a consequence, and keep their points."""
+def test_a_vertex_mistake_alone_costs_only_its_own_check(checked, by_images, name):
+    """On exact inputs the fragment shader is eq. (7); redrawn with the student's own
+    gl_Position, the images agree: the shading checks keep their points either way."""
     result = checked(SHADERS / "mutants" / name)
     failed = [k for k, v in _checks(result).items() if v == "fail"]
     assert failed == ["transform"], (failed, result.stages["vertex"].get("notes"))
     assert _code(result, "transform") == name
-    shading = result.stages["vertex"]["shading"]
+    assert [t["term"] for t in result.stages["fragment"]["terms"]] == ["diffuse"]
+    images = by_images(SHADERS / "mutants" / name)
+    assert [k for k, v in _checks(images).items() if v == "fail"] == ["transform"]
+    shading = images.stages["vertex"]["shading"]
     assert shading["visible"] and shading["explained"] and shading["code"] is None
 
 
-# ------------------------------------------------------------------ conservative: a real mistake besides
+# ------------------------------------------------------------------ a real mistake besides
 @pytest.mark.parametrize(
     "name",
     [
@@ -71,36 +107,95 @@ def test_a_vertex_mistake_alone_costs_only_its_own_check(checked, name):
         "model-ignored-ambient",  # M left out everywhere (object-space normal consistent) + ambient
     ],
 )
-def test_a_shading_mistake_besides_a_vertex_mistake_still_costs_its_check(checked, name):
+def test_a_shading_mistake_besides_a_vertex_mistake_still_costs_its_check(checked, by_images, name):
+    """As labelled, on exact inputs and (these pairs) by the images under the vertex stage too."""
     meta = tomllib.loads((COMPOUND / name / "meta.toml").read_text(encoding="utf-8"))
-    result = checked(COMPOUND / name)
+    for result in (checked(COMPOUND / name), by_images(COMPOUND / name)):
+        got = _checks(result)
+        wrong = {k: (v, got[k]) for k, v in meta["expected"].items() if got[k] != v}
+        assert not wrong, (wrong, result.stages["vertex"].get("notes"))
+
+
+def test_matrix_order_with_a_specular_lobe_is_charged_the_lobe_only(checked):
+    """Nothing is drawn, but on exact inputs the lobe is plain: lambert fails for it, and the
+    point light (right) keeps its points."""
+    result = checked(COMPOUND / "matrix-order-blinn")
     got = _checks(result)
-    wrong = {k: (v, got[k]) for k, v in meta["expected"].items() if got[k] != v}
-    assert not wrong, (wrong, result.stages["vertex"].get("notes"))
+    assert got["lambert"] == "fail" and _code(result, "lambert") == "specular"
+    assert got["point-light"] == got["normals"] == got["model-matrix"] == "pass"
+    assert any("Blinn-Phong" in e and "64" in e for e in _check(result, "lambert").diagnosis.evidence)
 
 
-def test_matrix_order_with_a_specular_lobe_is_not_forgiven(checked):
-    """Nothing is drawn, so the specular lobe cannot be seen: lambert is not given away."""
-    got = _checks(checked(COMPOUND / "matrix-order-blinn"))
-    assert got["lambert"] != "pass" and got["normals"] == got["model-matrix"] == "pass"
-
-
-def test_two_mistakes_in_the_fragment_shader_keep_todays_verdict(checked):
-    """Untransformed normal, ambient and specular: under the vertex stage two fragment
-    mistakes remain, which no single hypothesis explains: the shading checks stay failed."""
+def test_two_mistakes_in_the_fragment_shader_are_each_named(checked, by_images):
+    """Untransformed normal, ambient and specular: the normal costs normals; on exact inputs the
+    ambient term and the Phong lobe are each named and both charged to lambert alone. By the
+    images no single hypothesis explains the two: lambert fails unexplained there."""
     result = checked(COMPOUND / "three-untransformed-ambient-specular")
     got = _checks(result)
     assert got["normals"] == "fail" and _code(result, "normals") == "normals-untransformed"
-    assert got["lambert"] == "fail" and _code(result, "lambert") == "unexplained"
-    assert any("no known mistake" in n for n in result.stages["vertex"]["notes"])
+    assert got["lambert"] == "fail" and _code(result, "lambert") == "ambient"
+    assert got["point-light"] == got["radiometry"] == "pass"
+    d = _check(result, "lambert").diagnosis
+    assert d.message.startswith("2 mistakes") and "ambient" in d.message and "specular" in d.message
+    assert any("ambient term of 0.1" in e for e in d.evidence) and any("Phong lobe" in e for e in d.evidence)
+    terms = {t["term"]: t for t in result.stages["fragment"]["terms"]}
+    assert terms["ambient"]["check"] == terms["phong"]["check"] == "lambert"
+    images = by_images(COMPOUND / "three-untransformed-ambient-specular")
+    assert _code(images, "lambert") == "unexplained"
+    assert any("no known mistake" in n for n in images.stages["vertex"]["notes"])
 
 
 def test_a_missing_pi_besides_a_normal_mistake_costs_radiometry(checked):
     result = checked(COMPOUND / "no-pi-normal-matrix-M")
     got = _checks(result)
     assert got["normals"] == "fail" and got["radiometry"] == "fail" and got["lambert"] == "pass"
-    item = next(c for c in result.checks if c.id == "radiometry")
-    assert item.diagnosis.code == "brightness-scale" and "missing 1/pi" in item.diagnosis.message
+    item = _check(result, "radiometry")
+    assert item.diagnosis.code == "brightness-scale" and any("1/π missing" in e for e in item.diagnosis.evidence)
+
+
+# ------------------------------------------------------------------ deviations and readings
+def test_a_direction_normalized_per_vertex_scores_full_marks_with_a_note(checked):
+    result = checked(COMPOUND / "ok-directions-normalized-per-vertex")
+    assert result.passed and result.score == result.max_score == 20
+    assert any(not c.passed for c in result.cases)  # the close-ups differ end to end
+    notes = _check(result, "point-light").notes
+    assert len(notes) == 1 and "normalizes the direction to the light" in notes[0] and "no points" in notes[0]
+    assert all(not c.notes for c in result.checks if c.id != "point-light")
+
+
+def test_minor_cost_comes_from_the_rubric(suite, renderer, tmp_path):
+    """The cost of a minor deviation is rubric.toml's: priced at a half, half the points go."""
+    import shutil
+
+    from harness.judge.checker import Checker
+    from harness.scene.suite import load_suite
+
+    for f in suite.path.parent.glob("*.toml"):
+        shutil.copy(f, tmp_path / f.name)
+    rubric = tmp_path / "rubric.toml"
+    text = rubric.read_text(encoding="utf-8")
+    head = text.index('id = "direction-normalized-per-vertex"')
+    at = text.index("cost = 0.0", head)
+    rubric.write_text(text[:at] + "cost = 0.5" + text[at + len("cost = 0.0") :], encoding="utf-8")
+    result = Checker(load_suite(tmp_path / suite.path.name), renderer).check(
+        *pair(COMPOUND / "ok-directions-normalized-per-vertex")
+    )
+    item = _check(result, "point-light")
+    assert item.passed and item.points == 1.5 and "1.5 points deducted" in item.notes[0]
+    assert result.score == 18.5
+
+
+def test_processing_style_inputs_read_as_the_vertex_outputs_make_sense(checked):
+    """transform = P·MV, an eye-space normalMatrix and lightPosition: calibration by image error
+    reads them as world space; the vertex outputs are right only in eye space, so that reading
+    is taken, the renders agree, and the result says so."""
+    result = checked(COMPOUND / "ok-processing-style")
+    assert result.passed and result.score == 20
+    assert result.interpretation["lightPosition"] == "view" and result.interpretation["normalMatrix"] == "view"
+    assert sum(c.passed for c in result.cases) >= 38
+    assert any("read as the vertex outputs make sense" in n for n in result.stages["vertex"]["notes"])
+    outputs = {o["name"]: o for o in result.stages["vertex"]["outputs"]}
+    assert outputs["lightDir"]["correct"] is True and outputs["ecNormal"]["correct"] is True
 
 
 # ------------------------------------------------------------------ capture failing: the images decide

@@ -18,6 +18,7 @@ from types import SimpleNamespace
 
 import pytest
 from helpers import ROOT, SHADERS, zip_bytes
+from report_fixtures import fragment_result, fragment_stage_doc
 
 from harness.report.sanitize import clean, for_terminal, terminal_lines
 from harness.result import FAILED, BindingInfo, CheckItem, CheckResult, Diagnosis, ErrorInfo
@@ -261,3 +262,94 @@ def test_grade_summary_escapes_what_submissions_hold(tmp_path):
     rows = {ln.split()[0]: ln for ln in lines[1:4]}
     assert set(rows) == {"alice", "carol"} | {s for s in rows if s.startswith("bob")}, out
     assert "discovery: the fragment shader b\\x1b[31m\\x07 Verdict: PASS" in rows["carol"], out
+
+
+# ------------------------------------------------------------------ the fragment stage (issue 12)
+def _printed(r: CheckResult) -> str:
+    from harness.report.text import print_result
+
+    buf = io.StringIO()
+    print_result(r, [], None, None, out=buf)
+    return _assert_terminal_safe(buf.getvalue())
+
+
+def test_fragment_stage_section_lists_terms_cases_and_notes():
+    text = _printed(fragment_result(fragment_stage_doc()))
+    head = text.index("What your fragment shader computes")
+    section = text[head:].split("\n\n")[0].splitlines()
+    assert section == [
+        "What your fragment shader computes",
+        "  ✓ diffuse cosine max(0, n·l) × c_d∘E_L/π (eq. 7)",
+        "  ✗ an ambient term of 0.1 c_d∘E_L  → lambert",
+        "  ✗ a Phong lobe (r·v)^s, exponent about 32, × 0.5 E_L  → lambert",
+        "  ✗ n·l not clamped at 0 where it cannot be seen  (minor)",
+        "  · a constant 0.01",
+        "  0 of 33 cases match eq. (7) on exact inputs",
+        "  note: vToLight: normalized per vertex by the student",
+        "  note: vToLight: written unnormalized, so that interpolation is exact",
+    ]
+    assert head < text.index("\nRubric\n")
+
+
+def test_fragment_stage_says_why_the_images_decided():
+    from harness.report.text import fragment_stage_lines
+
+    stage = {"fed": False, "reason": "no feeder: gl_FragCoord read", "fallback": "the images decided"}
+    assert fragment_stage_lines(fragment_result(stage)) == [
+        "",
+        "What your fragment shader computes",
+        "  the images decided",
+        "  no feeder: gl_FragCoord read",
+    ]
+
+
+def test_fragment_stage_lines_escape_student_text():
+    from harness.report.text import fragment_stage_lines
+
+    stage = fragment_stage_doc(note="vCol" + FORGED + ANSI)
+    stage["terms"][1]["words"] = "ambient\x1b[2J" + BIDI
+    stage["terms"][1]["check"] = "lambert\r\x07"
+    stage["reason"] = "reason" + FORGED
+    lines = fragment_stage_lines(fragment_result(stage))
+    assert not [ln for ln in lines if UNSAFE.search(ln) or ln.lstrip().startswith("Verdict")]
+    assert "  note: vCol\\nVerdict: PASS (all cases passed, score 20 of 20)\\n\\x1b[31m" in lines
+    assert "  ✗ ambient\\x1b[2J\\u202e\\u2066\\u2069\\u200f  → lambert\\r\\x07" in lines
+    assert "  reason\\nVerdict: PASS (all cases passed, score 20 of 20)\\n" in lines
+
+
+@pytest.mark.parametrize(
+    "stage",
+    [
+        None,
+        "fragment",
+        {},
+        {"terms": "diffuse", "notes": 3, "cases": [33, 0], "fallback": None},
+        {"terms": [None, 1, "x"], "cases": {"total": "33", "passed": True}},
+    ],
+)
+def test_no_fragment_stage_no_section(stage):
+    from harness.report.text import fragment_stage_lines
+
+    r = fragment_result(stage)
+    assert fragment_stage_lines(r) == []
+    assert "fragment shader computes" not in _printed(r)
+
+
+def test_fragment_terms_of_odd_types_do_not_crash():
+    from harness.report.text import fragment_stage_lines
+
+    stage = {"terms": [{"correct": [1], "words": ["a"], "minor": "yes", "code": 1, "check": {"k": 1}}, {}]}
+    lines = fragment_stage_lines(fragment_result(stage))
+    assert lines[2].startswith("  · ['a']  → ") and lines[3] == "  · ?"
+
+
+def test_rubric_prints_each_checks_notes_under_it():
+    r = fragment_result(check_notes=["ambient: charged here\x1b[2J", "second note"])
+    r.checks[0].notes = ["builds: a passing check's note"]
+    text = _printed(r)
+    rubric = text[text.index("\nRubric\n") :]
+    assert "  PASS  2.0/2.0  Builds\n       note: builds: a passing check's note\n" in rubric
+    lambert = rubric[rubric.index("Lambertian shading") : rubric.index("Point light")]
+    assert lambert.count("         evidence: ") == 2 and "third" not in lambert  # the first 2, as before
+    assert lambert.endswith("       note: ambient: charged here\\x1b[2J\n       note: second note\n  PASS  2.0/2.0  ")
+    assert "fragment shader computes" not in text

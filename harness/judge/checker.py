@@ -11,6 +11,7 @@ import hashlib
 import json
 import time
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,6 +29,9 @@ from harness.result import ERROR, FAILED, PASSED, BindingInfo, CaseImages, CaseR
 from harness.scene.suite import Suite
 from harness.submission.source import ShaderSource
 
+if TYPE_CHECKING:
+    from harness.judge.stages import VertexEvidence
+
 
 def _failure_text(metric: str, value: float, limit: float) -> str:
     """A failed metric in words a student can act on."""
@@ -43,8 +47,18 @@ def _student(im: Image) -> StudentImage:
 
 
 class Checker:
-    def __init__(self, suite: Suite, renderer: Renderer | None = None, reference_sources=("analytic", "pyrender")):
+    def __init__(
+        self,
+        suite: Suite,
+        renderer: Renderer | None = None,
+        reference_sources=("analytic", "pyrender"),
+        exact_inputs: bool = True,
+    ):
+        """``exact_inputs`` False: the fragment stage is not judged on exact inputs, so the images
+        and their lighting hypotheses decide its checks, as where no feeder can be written (to
+        measure those hypotheses: benchmarks/thresholds.py)."""
         self.suite = suite
+        self.exact_inputs = exact_inputs
         self.renderer = renderer or Renderer()
         self.reference_sources = tuple(reference_sources)
         self._refs: dict[str, dict[str, RefImage]] = {}
@@ -164,7 +178,7 @@ class Checker:
             result.timings["total"] = time.perf_counter() - t0
             return result
         try:
-            self._check_program(prog, result, bindings, keep_images, vertex, class_bindings)
+            self._check_program(prog, result, bindings, keep_images, vertex, fragment, class_bindings)
         except ConfigurationError as e:  # the course's bindings do not fit: never the student's failure
             self._configuration_problem(result, [str(e)])
         except RefCacheError as e:  # references could not be made: never the student's fault
@@ -188,6 +202,7 @@ class Checker:
         bindings,
         keep_images: bool,
         vertex: ShaderSource,
+        fragment: ShaderSource,
         class_bindings: bool = False,
     ) -> None:
         t = time.perf_counter()
@@ -209,6 +224,38 @@ class Checker:
         result.timings["references"] = time.perf_counter() - t
         t = time.perf_counter()
         self._calibrate(prog, binding)
+        self._describe_bindings(result, binding)
+        result.timings["calibration"] = time.perf_counter() - t
+        needs = self._needs_bindings(binding)
+        if needs:
+            self._configuration_problem(result, needs)
+            return
+        t = time.perf_counter()
+        from harness.judge.stages import settle_readings, vertex_evidence  # what the vertex shader hands on
+
+        stages = vertex_evidence(self.renderer, vertex, binding, self.suite, result)
+        settled = settle_readings(self.renderer, vertex, binding, self.suite, stages, result)
+        if settled is not stages:
+            stages = settled
+            self._describe_bindings(result, binding)
+        result.timings["vertex_stage"] = time.perf_counter() - t
+        t = time.perf_counter()
+        images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
+        result.timings["render"] = time.perf_counter() - t
+        t = time.perf_counter()
+        self._judge(result, binding, images, keep_images)
+        result.timings["compare"] = time.perf_counter() - t
+        t = time.perf_counter()
+        self._grade(result, binding, images, vertex, fragment, stages)
+        result.timings["diagnosis"] = time.perf_counter() - t - result.timings.get("fragment_stage", 0.0)
+        if broken:
+            for cid, why in broken.items():
+                result.errors.append(ErrorInfo("harness", f"case {cid}: {'; '.join(why)}"))
+            result.status, result.passed = ERROR, False
+
+    @staticmethod
+    def _describe_bindings(result: CheckResult, binding: Binding) -> None:
+        """Each input's interpretation in words, as calibration (or the vertex outputs) chose it."""
         for b in result.bindings:
             role = binding.roles[b.name]
             interp = binding.interpretation(b.name)
@@ -220,29 +267,6 @@ class Checker:
         note = uncalibrated_note(result.bindings)  # calibration is bounded: say what it left out
         if note:
             result.interpretation["calibration"] = note
-        result.timings["calibration"] = time.perf_counter() - t
-        needs = self._needs_bindings(binding)
-        if needs:
-            self._configuration_problem(result, needs)
-            return
-        t = time.perf_counter()
-        from harness.judge.stages import vertex_evidence  # what the vertex shader hands on, exactly
-
-        stages = vertex_evidence(self.renderer, vertex, binding, self.suite, result)
-        result.timings["vertex_stage"] = time.perf_counter() - t
-        t = time.perf_counter()
-        images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
-        result.timings["render"] = time.perf_counter() - t
-        t = time.perf_counter()
-        self._judge(result, binding, images, keep_images)
-        result.timings["compare"] = time.perf_counter() - t
-        t = time.perf_counter()
-        self._grade(result, binding, images, vertex, stages)
-        result.timings["diagnosis"] = time.perf_counter() - t
-        if broken:
-            for cid, why in broken.items():
-                result.errors.append(ErrorInfo("harness", f"case {cid}: {'; '.join(why)}"))
-            result.status, result.passed = ERROR, False
 
     def _grade_unbuilt(self, result: CheckResult) -> None:
         from harness.judge.diagnosis import gate_diagnosis
@@ -257,17 +281,38 @@ class Checker:
         return Diagnoser(self.renderer, self.suite)
 
     def _grade(
-        self, result: CheckResult, binding: Binding, images: dict[str, Image], vertex: ShaderSource, stages=None
+        self,
+        result: CheckResult,
+        binding: Binding,
+        images: dict[str, Image],
+        vertex: ShaderSource,
+        fragment: ShaderSource,
+        stages: VertexEvidence | None = None,
     ) -> None:
+        """Grade by the images and the vertex stage; where that fails, judge the fragment stage on
+        exact inputs, and diagnose the images only for what the stages leave unnamed."""
         from harness.judge.diagnosis import diagnose
         from harness.judge.rubric import grade
 
         grade(result, self.suite, stages=stages)
         if result.passed:
-            return
+            return  # every case and check passes end to end: the stages cannot change that
+        evidence = None
+        if stages is not None and self.exact_inputs:
+            from harness.judge.fragment_evidence import fragment_evidence
+
+            t = time.perf_counter()
+            evidence = fragment_evidence(
+                self.renderer, vertex, fragment, binding, stages, self.suite, self.prepared("analytic")
+            )
+            result.timings["fragment_stage"] = time.perf_counter() - t
+            if evidence is not None:
+                grade(result, self.suite, stages=stages, fragment=evidence)
+                if all(c.passed or not c.assessed or c.diagnosis is not None for c in result.checks):
+                    return  # every failing check is named by the stage that owns it
         how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
         diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
-        grade(result, self.suite, diagnosis, explained, stages=stages)
+        grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence)
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite

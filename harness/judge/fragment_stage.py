@@ -28,11 +28,11 @@ import math
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from harness.judge.compare import Comparison, PreparedReference, StudentImage, case_metrics, fit_scale
+from harness.judge.compare import PreparedReference, StudentImage
 from harness.judge.rubric_data import Rubric, load_rubric
 from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, Binding
 from harness.program.feeder import Feeder, FeedOutput, Probe, Written, build_feeder, make_probe, surface
@@ -179,6 +179,38 @@ class FragmentStage:
     def passed(self) -> bool:
         return self.fed and all(v.passed for v in self.cases.values())
 
+    def to_json(self) -> dict[str, Any]:
+        """``result.stages["fragment"]`` (its ``decides`` and ``fallback`` are the grading's)."""
+        off = [c for c, v in self.cases.items() if not v.passed]
+        return {
+            "fed": self.fed,
+            "reason": self.reason,
+            "exact": self.exact,
+            "residual": _finite(self.residual),
+            "samples": self.samples,
+            "terms": [
+                {
+                    "term": t.term,
+                    "words": t.words,
+                    "size": list(t.size),
+                    "parameter": list(t.parameter) if isinstance(t.parameter, tuple) else t.parameter,
+                    "code": t.code,
+                    "check": t.check,
+                    "correct": t.correct,
+                    "minor": t.minor,
+                    "evidence": [f"fitted on exact inputs: {self.samples} samples, residual {self.residual:.2g}"],
+                }
+                for t in self.terms
+            ],
+            "cases": {"total": len(self.cases), "passed": len(self.cases) - len(off), "off": off},
+            "written": [
+                {"name": w.name, "meaning": w.meaning, "replaced": w.replaced, "note": w.note} for w in self.written
+            ],
+            "notes": list(self.notes),
+            "seconds": round(self.seconds, 4),
+            "timings": {k: round(v, 4) for k, v in self.timings.items()},
+        }
+
     def lines(self) -> list[str]:
         if not self.fed:
             return [f"fragment stage not fed exact inputs: {self.reason}"]
@@ -189,6 +221,10 @@ class FragmentStage:
         if failed:
             cases += f" (off: {', '.join(failed[:4])}{' ...' if len(failed) > 4 else ''})"
         return [head, *(f"    {t.line()}" for t in self.terms), f"    {cases}", *(f"    {n}" for n in self.notes)]
+
+
+def _finite(x: float) -> float | None:
+    return round(float(x), 8) if math.isfinite(x) else None
 
 
 # ------------------------------------------------------------------ vertex stage -> plain data
@@ -835,7 +871,7 @@ def judge_fragment(
     try:
         if stage.transform_correct is False or any(w.replaced for w in feeder.written):
             _recalibrate(feeder, binding, suite, references, result.notes)
-        _run(result, feeder, feeds, binding, suite, references, cases, probe, rubric)
+        _run(result, feeder, feeds, binding, suite, cases, probe, rubric)
     except Exception as e:
         result = FragmentStage(
             False, f"the fragment stage failed: {type(e).__name__}: {' '.join(str(e).split())[:300]}"
@@ -875,13 +911,45 @@ def _recalibrate(
             notes.append(f"{name}: taken as {now} on exact inputs (calibrated on the student's vertex shader: {was})")
 
 
+def _case_verdicts(
+    result: FragmentStage,
+    data: _Data,
+    cases: Sequence[RenderCase],
+    counts: Sequence[int],
+    missing: Sequence[int],
+    binding: Binding,
+    suite: Suite,
+) -> None:
+    """Each case against eq. (7) at its samples, in units of the fitted brightness, as the checker
+    judges shading (shading_tolerance, shading_bad_fraction): with exact inputs the silhouette and
+    depth are the harness's own, so only the colour (and a discarded sample) can be off."""
+    tol, limit = suite.threshold("shading_tolerance"), suite.threshold("shading_bad_fraction")
+    lit = ~data.probe & (data.c > 0.3)
+    k = np.median(data.o[lit] / data.c[lit, None], axis=0) if lit.any() else np.zeros(3)
+    live = np.abs(k) > 1e-6
+    if live.any():
+        err = np.max(np.abs(data.o[:, live] / k[live] - np.maximum(data.c, 0.0)[:, None]), axis=1)
+    else:  # black: nothing of eq. (7) is there
+        err = np.full(len(data.o), np.inf)
+    expected = binding.expected_scale
+    result.scale = tuple(round(float(x), 6) for x in k)
+    result.expected = None if expected is None else tuple(round(float(x), 6) for x in expected)
+    start = 0
+    for c, n, lost in zip(cases, counts, missing):
+        e = err[start : start + n]
+        start += n
+        bad = (np.count_nonzero(e > tol) + lost) / max(n + lost, 1)
+        m = {"shading_bad_fraction": float(bad), "shading_p99": float(np.percentile(e, 99)) if n else 0.0}
+        failures = [f"shading_bad_fraction {bad:.3g} > {limit:.3g}"] if bad > limit else []
+        result.cases[c.id] = CaseVerdict(c.id, not failures, m, failures)
+
+
 def _run(
     result: FragmentStage,
     feeder: Feeder,
     feeds: Sequence[FeedOutput],
     binding: Binding,
     suite: Suite,
-    references: Mapping[str, RefImage | PreparedReference],
     cases: Sequence[RenderCase],
     probe: bool,
     rubric: Rubric,
@@ -891,36 +959,15 @@ def _run(
     pr: Probe | None = make_probe() if probe else None
     probe_image = feeder.render_probe(pr) if pr is not None else None
     result.timings["render"] = time.perf_counter() - t
-    # eq. (7), case by case, as the checker compares
-    t = time.perf_counter()
-    tol = suite.threshold("shading_tolerance")
-    limits = {k: suite.threshold(k) for k in ("coverage_mismatch", "depth_p99", "shading_bad_fraction")}
-    against = {}
-    for c in cases:
-        ref = references.get(c.id)
-        if ref is None:
-            from harness.reference.analytic import render_analytic
-
-            ref = render_analytic(c)
-        im = images[c.id]
-        against[c.id] = Comparison(StudentImage(im.colour, im.depth, im.coverage), PreparedReference.of(ref))
-    k = fit_scale(list(against.values())) if against else np.zeros(3)
-    expected = binding.expected_scale
-    result.scale = tuple(round(float(x), 6) for x in k)
-    result.expected = None if expected is None else tuple(round(float(x), 6) for x in expected)
-    for cid, cmp in against.items():
-        m = case_metrics(cmp, k, tol)
-        failures = [f"{key} {m[key]:.3g} > {lim:.3g}" for key, lim in limits.items() if m[key] > lim]
-        result.cases[cid] = CaseVerdict(cid, not failures, m, failures)
-    result.timings["compare"] = time.perf_counter() - t
     # the samples: every case's inner pixels, and the probe
     t = time.perf_counter()
-    parts = []
+    parts, missing = [], []
     for c in cases:
         s = surface(feeder.renderer, c)
         im = images[c.id]
         ok = im.coverage[s.rows, s.cols]
         n = int(ok.sum())
+        missing.append(len(ok) - n)  # samples the fragment shader discarded
         parts.append(
             (
                 im.colour[s.rows[ok], s.cols[ok]].astype(np.float64),
@@ -952,6 +999,9 @@ def _run(
     data = _Data(*(np.concatenate(a) for a in zip(*parts)))
     result.timings["samples"] = time.perf_counter() - t
     t = time.perf_counter()
+    _case_verdicts(result, data, cases, [len(p[0]) for p in parts], missing, binding, suite)
+    result.timings["compare"] = time.perf_counter() - t
+    t = time.perf_counter()
     front = data.take(np.flatnonzero(data.c > FRONT))
     gouraud = any(f.meaning in ("colour.lambert", "cosine.lambert") for f in feeds)
     lights = [x for x in LIGHTS if x != "gouraud" or gouraud]
@@ -964,7 +1014,7 @@ def _run(
     if binding.has("light_colour"):
         known.add("E_L")
     radiometry_tol = suite.threshold("radiometry")
-    terms, radiometry_ok = _terms(fit, expected, known, rubric, radiometry_tol, feeds)
+    terms, radiometry_ok = _terms(fit, binding.expected_scale, known, rubric, radiometry_tol, feeds)
     result.residual, result.rms, result.exact = fit.max_err, fit.rms, fit.exact
     if fit.exact:
         result.radiometry_ok = radiometry_ok

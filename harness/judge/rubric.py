@@ -19,6 +19,7 @@ import numpy as np
 
 from harness.judge.rubric_data import (
     SHADED_FAMILIES,
+    MinorDeviation,
     Rubric,
     RubricCheck,
     RubricError,
@@ -30,6 +31,7 @@ from harness.result import CaseResult, CheckItem, CheckResult, Diagnosis
 from harness.scene.suite import Suite
 
 if TYPE_CHECKING:
+    from harness.judge.fragment_evidence import FragmentEvidence
     from harness.judge.stages import Decision, ShadingUnderVertex, VertexEvidence
 
 __all__ = ["RubricError", "cases_of", "grade", "load_rubric", "rubric_path"]
@@ -51,6 +53,7 @@ def grade(
     diagnosis: Diagnosis | None = None,
     explained: bool = False,
     stages: VertexEvidence | None = None,
+    fragment: FragmentEvidence | None = None,
 ) -> None:
     rubric = load_rubric(suite)
     result.not_assessed = list(rubric.not_assessed)
@@ -91,9 +94,19 @@ def grade(
         _radiometry(items, rubric, diagnosis if explained and under is None else None, result, suite)
     if stages is not None:
         result.stages["vertex"] = stages.to_json(decided)
+    minor = _minor_of(rubric, stages, fragment) if gate_error is None else {}
+    if gate_error is None and fragment is not None:
+        decided_f = _decide_fragment(items, rubric, fragment, stages, result, set(minor))
+        result.stages["fragment"] = fragment.to_json(decided_f)
     for item in items:
         if not item.passed or not item.assessed:
             item.points = 0.0
+        for m in minor.get(item.id, []):
+            cost = ""
+            if item.passed and item.assessed:
+                item.points = round(item.max_points * (1.0 - m.cost), 6)
+                cost = f" ({item.max_points - item.points:g} points deducted)" if m.cost else " (no points deducted)"
+            item.notes.append(m.note + cost)
     result.checks = items
     # checks the harness cannot judge are left to the TA: out of the automatic total
     result.max_score = float(sum(i.max_points for i in items if i.assessed))
@@ -124,6 +137,66 @@ def _decide(items: list[CheckItem], rubric: Rubric, stages: VertexEvidence, resu
         else:
             item.diagnosis = d.diagnosis
     return decided
+
+
+def _decide_fragment(
+    items: list[CheckItem],
+    rubric: Rubric,
+    fragment: FragmentEvidence,
+    stages: VertexEvidence | None,
+    result: CheckResult,
+    explained: set[str],
+) -> dict[str, Decision]:
+    """The checks the fragment stage decides on exact inputs: its verdict replaces whatever the
+    images (and the lighting hypotheses) said, since a vertex-stage mistake cannot reach it."""
+    decided = {}
+    vertex_codes = stages.codes if stages is not None else ()
+    for spec, item in zip(rubric.checks, items):
+        d = fragment.decision(spec, result)
+        if d is None:
+            continue
+        if spec.family == "normals":
+            v = stages.decision(spec) if stages is not None else None
+            if v is not None and not v.passed:
+                continue  # the vertex stage's mistake in the normal: its diagnosis stays
+            if v is None and d.passed:
+                continue  # no normal handed on and nothing wrong on exact inputs: the images decide
+        decided[spec.id] = d
+        images_failed = not item.passed
+        item.passed, item.assessed = d.passed, True
+        item.diagnosis = None if d.passed else d.diagnosis
+        result.not_assessed = [n for n in result.not_assessed if not n.startswith(f"{spec.title}:")]
+        if d.passed:
+            item.cases = [c.id for c in cases_of(spec, result)]
+            if spec.family == "radiometry":
+                result.errors = [e for e in result.errors if e.kind != "radiometry"]
+            if images_failed and spec.metrics and spec.id not in explained:
+                off = [c.id for c in cases_of(spec, result) if not c.passed]
+                why = (
+                    f"because of {', '.join(vertex_codes)} (charged to its own check)"
+                    if vertex_codes
+                    else "though each stage on its own computes what the assignment asks"
+                )
+                if off:
+                    item.notes.append(
+                        f"Judged on exact inputs: your fragment shader is right here. The end-to-end renders "
+                        f"differ in {len(off)} of this check's cases {why}."
+                    )
+    return decided
+
+
+def _minor_of(
+    rubric: Rubric, stages: VertexEvidence | None, fragment: FragmentEvidence | None
+) -> dict[str, list[MinorDeviation]]:
+    """Check id -> the minor deviations the stages show that rubric.toml prices for it."""
+    from harness.judge.fragment_evidence import minor_deviations
+
+    out: dict[str, list[MinorDeviation]] = {}
+    for deviation in minor_deviations(stages, fragment):
+        m = rubric.minor_deviation(deviation)
+        if m is not None:
+            out.setdefault(m.check, []).append(m)
+    return out
 
 
 def _attribute(

@@ -54,7 +54,10 @@ REQUIRES: Mapping[str, str] = MappingProxyType(
 
 CHECK_KEYS = ("id", "title", "bullet", "points", "family", "gate", "cases", "metrics", "codes", "requires")
 RUBRIC_KEYS = ("total", "diagnosis_cases")
-TOP_KEYS = ("rubric", "check", "not_assessed")
+TOP_KEYS = ("rubric", "check", "minor", "not_assessed")
+MINOR_KEYS = ("id", "check", "cost", "note")
+# the minor deviations the stages can recognise (harness/judge/stages.py says how)
+MINOR_IDS = ("direction-normalized-per-vertex", "unclamped")
 ENTRY_KEYS = ("message", "hint", "unattached")
 
 
@@ -84,12 +87,27 @@ class RubricCheck:
 
 
 @dataclass(frozen=True)
+class MinorDeviation:
+    """One ``[[minor]]``: a harmless deviation the stages recognise, what it costs its check
+    (a fraction of its points) and the note the student reads."""
+
+    id: str
+    check: str
+    cost: float
+    note: str
+
+
+@dataclass(frozen=True)
 class Rubric:
     path: Path
     total: float
     diagnosis_cases: tuple[str, ...]  # ids or groups; empty: every case of the suite
     checks: tuple[RubricCheck, ...]
     not_assessed: tuple[str, ...]  # bullets listed in every report for the TA
+    minor: tuple[MinorDeviation, ...] = ()
+
+    def minor_deviation(self, deviation: str) -> MinorDeviation | None:
+        return next((m for m in self.minor if m.id == deviation), None)
 
     def of_family(self, *families: str) -> tuple[RubricCheck, ...]:
         return tuple(c for c in self.checks if c.family in families)
@@ -215,6 +233,9 @@ _KINDS: dict[str, tuple[Callable[[Any], bool], str, str]] = {
     "message": (_is_text, "a non-empty string", 'message = "Normals are ..."'),
     "hint": (_is_text, "a non-empty string", 'hint = "Use the upper 3x3 of ..."'),
     "unattached": (lambda v: isinstance(v, bool), "true or false", "unattached = true"),
+    "check": (_is_text, "a check id", 'check = "point-light"'),
+    "cost": (lambda v: _is_points(v) and v <= 1, "a fraction of the check's points, from 0 to 1", "cost = 0.0"),
+    "note": (_is_text, "a non-empty string (what the student reads)", 'note = "Your vertex shader ..."'),
 }
 _NO_DEFAULT = object()
 
@@ -431,7 +452,37 @@ def parse_rubric(doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames)
     not_assessed = _table(doc, "not_assessed", str(path))
     _known_keys(not_assessed, ("items",), f"{path}: [not_assessed]")
     items = _key(not_assessed, "items", f"{path}: [not_assessed]", [])
-    return Rubric(path, total, tuple(diagnosis_cases), tuple(checks), tuple(items))
+    minor = _minor(doc.get("minor", []), path, set(seen_ids))
+    return Rubric(path, total, tuple(diagnosis_cases), tuple(checks), tuple(items), minor)
+
+
+def _minor(raw: Any, path: Path, check_ids: set[str]) -> tuple[MinorDeviation, ...]:
+    if not isinstance(raw, list):
+        raise RubricError(f"{path}: [minor] must be written [[minor]] (an array of tables), not {_toml_type(raw)}")
+    out: dict[str, MinorDeviation] = {}
+    for i, entry in enumerate(raw):
+        where = f"{path}: [[minor]] #{i + 1}"
+        if not isinstance(entry, dict):
+            raise RubricError(f"{where}: must be a table, not {_toml_type(entry)}")
+        _known_keys(entry, MINOR_KEYS, where)
+        m = MinorDeviation(
+            _key(entry, "id", where),
+            _key(entry, "check", where),
+            float(_key(entry, "cost", where)),
+            _key(entry, "note", where),
+        )
+        if m.id not in MINOR_IDS:
+            raise RubricError(
+                f"{where}: key 'id' is {m.id!r}, not a deviation the harness recognises ({', '.join(MINOR_IDS)})"
+            )
+        if m.id in out:
+            raise RubricError(f"{where}: key 'id' {m.id!r} is given twice; keep one")
+        if m.check not in check_ids:
+            raise RubricError(
+                f"{where}: key 'check' is {m.check!r}, not a [[check]] id ({', '.join(sorted(check_ids))})"
+            )
+        out[m.id] = m
+    return tuple(out.values())
 
 
 def rubric_path(suite: Suite) -> Path:

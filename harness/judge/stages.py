@@ -27,6 +27,8 @@ says so.
 
 from __future__ import annotations
 
+import itertools
+import math
 import time
 import weakref
 from dataclasses import dataclass, field
@@ -46,12 +48,17 @@ from harness.submission.source import ShaderSource
 
 if TYPE_CHECKING:
     from harness.judge.diagnosis import Diagnoser, Given
+    from harness.program.capture import Capture
     from harness.program.render import Image
 
 # the lighting fit under the student's vertex stage says something only where its shading is
 # seen: this many one-face pixels over the diagnosis cases, this fraction of them lit by eq. (7)
 MIN_PIXELS = 500
 MIN_LIT = 0.2
+
+# readings of the ambiguous inputs tried against the vertex outputs (settle_readings), at most
+MAX_READINGS = 16
+SETTLED_ROLES = ("light_position", "camera_position", "normal_matrix")
 
 # the codes of the vertex stage's mistakes that excuse the shading checks they make fail
 FORGIVING_FAMILIES = ("geometry", "normals")
@@ -268,6 +275,7 @@ class VertexEvidence:
     cases: tuple[str, ...]
     rubric: Rubric
     capture_seconds: float = 0.0
+    capture: Capture | None = field(default=None, repr=False)  # what was captured: the fragment stage's feeder reads it
     notes: list[str] = field(default_factory=list)  # the grading's own notes (fallback, redraw)
     shading: ShadingUnderVertex | None = None  # set by explain()
 
@@ -575,7 +583,66 @@ def vertex_evidence(
         stage = identify(cap)
     except Exception as e:  # an identification surprise must not take the check down
         stage = VertexStage(None, [], (), list(cap.notes), f"identification failed: {type(e).__name__}: {e}")
-    evidence = VertexEvidence(stage, tuple(c.id for c in cases) if cap.ok else (), rubric, seconds)
+    evidence = VertexEvidence(stage, tuple(c.id for c in cases) if cap.ok else (), rubric, seconds, cap)
     if result is not None:
         result.stages["vertex"] = evidence.to_json()
     return evidence
+
+
+def _misread(stage: VertexStage) -> tuple[int, int, int]:
+    """(outputs unidentified, outputs wrong, spaces mixed): lower is a better reading. A reading
+    that names every output (a known mistake included) beats one that leaves one unnamed;
+    gl_Position counts; a normal and a light direction each right in a space of its own are mixed."""
+    outputs = ([stage.position] if stage.position is not None else []) + list(stage.outputs)
+    spaces = {o.space for o in stage.outputs if o.correct and o.space}
+    return sum(not o.identified for o in outputs), sum(o.correct is False for o in outputs), max(len(spaces) - 1, 0)
+
+
+def settle_readings(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    suite: Suite,
+    evidence: VertexEvidence,
+    result: CheckResult | None = None,
+) -> VertexEvidence:
+    """Where calibration's reading of ambiguous inputs (a light position's space, a normal
+    matrix's) leaves a vertex output wrong or unidentified, the reading under which the outputs
+    are right: what the vertex shader computes decides what image error alone could not (a
+    Processing-style eye-space ``lightPosition``). The better reading is adopted in
+    ``binding.chosen`` and its evidence returned; else ``evidence`` as it was."""
+    if not evidence.ok or _misread(evidence.stage) == (0, 0, 0):
+        return evidence
+    joint = {n for g in binding.joint for n in g.names}
+    # the readings of what the outputs are made of: points and normal matrices (a matrix of
+    # gl_Position's product, once gl_Position is right, stays as calibration read it)
+    keep = () if evidence.stage.position.correct is False else SETTLED_ROLES
+    names = [n for n in binding.ambiguous() if n not in joint and (not keep or binding.roles[n].role in keep)]
+    points = [n for n in names if binding.roles[n].role in ("light_position", "camera_position")]
+    groups = ([points] if points else []) + [[n] for n in names if n not in points]
+    options = [[(c,) * len(g) for c in binding.roles[g[0]].interpretations] for g in groups]
+    if not groups or math.prod(len(o) for o in options) > MAX_READINGS:
+        return evidence
+    now = {n: binding.interpretation(n) for n in names}
+    cases = capture_cases(suite)
+    best, best_score = None, _misread(evidence.stage)
+    for combo in itertools.product(*options):
+        chosen = {n: c for g, choice in zip(groups, combo) for n, c in zip(g, choice)}
+        if chosen == now:
+            continue
+        cap = capture(renderer, vertex, binding, cases, {**binding.chosen, **chosen})
+        if not cap.ok:
+            continue
+        stage = identify(cap)
+        if stage.position is not None and _misread(stage) < best_score:
+            best, best_score = (chosen, stage, cap), _misread(stage)
+    if best is None:
+        return evidence
+    chosen, stage, cap = best
+    binding.chosen.update(chosen)
+    settled = VertexEvidence(stage, evidence.cases, evidence.rubric, evidence.capture_seconds, cap)
+    changed = ", ".join(f"{n} as {c} (calibration: {now[n]})" for n, c in chosen.items() if c != now[n])
+    settled.note(f"your inputs read as the vertex outputs make sense: {changed}")
+    if result is not None:
+        result.stages["vertex"] = settled.to_json()
+    return settled

@@ -26,15 +26,19 @@ layer rule keeps ``judge`` out of ``program``.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import moderngl
 import numpy as np
 
+from harness.atomic import atomic_path
+from harness.cachedir import references_dir
 from harness.program.binding import HARNESS_SCALE, Binding, Role, assign_roles
 from harness.program.compile import prepare
 from harness.program.introspect import inputs_of
@@ -693,6 +697,11 @@ def surface(renderer: Renderer, case: RenderCase, samples: int = SURFACE_SAMPLES
     key = (case.content_hash(), samples)
     if key in held:
         return held[key]
+    stored = _surface_file(renderer, key)
+    found = _read_surface(stored)
+    if found is not None:
+        held[key] = found
+        return found
     prog, binding = _surface_program(renderer)
     x, n, g = (renderer.render(prog, binding, case, extra={f"{PREFIX}which": k}) for k in range(3))
     cov = x.coverage
@@ -723,4 +732,31 @@ def surface(renderer: Renderer, case: RenderCase, samples: int = SURFACE_SAMPLES
         g.colour[rows, cols, 0].astype(np.float64),
     )
     held[key] = found
+    _write_surface(stored, found)
     return found
+
+
+# ------------------------------------------------------------------ G-buffers kept on disk
+# A G-buffer is the same for every student: the first check of a process would render three per
+# shading case (about 0.1 s per case on llvmpipe) without them. Keyed by the case, the sampling,
+# the renderer (rasterization may differ between drivers) and the G-buffer shaders.
+def _surface_file(renderer: Renderer, key: tuple) -> Path:
+    text = "\n".join(map(str, (*key, renderer.renderer, _SURFACE_VS, _SURFACE_FS)))
+    return references_dir() / "surfaces" / f"{hashlib.sha256(text.encode()).hexdigest()[:32]}.npz"
+
+
+def _read_surface(path: Path) -> Surface | None:
+    try:
+        with np.load(path) as z:
+            return Surface(*(z[f] for f in Surface.__dataclass_fields__))
+    except (OSError, KeyError, ValueError, EOFError):  # missing, partial or from another version
+        return None
+
+
+def _write_surface(path: Path, found: Surface) -> None:
+    try:
+        with atomic_path(path, ".npz") as tmp:
+            with open(tmp, "wb") as f:
+                np.savez(f, **{k: getattr(found, k) for k in Surface.__dataclass_fields__})
+    except OSError:  # a read-only cache: computed again next time
+        pass

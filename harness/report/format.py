@@ -48,3 +48,41 @@ def total_time(result: CheckResult) -> float:
     if "total" in t:
         return float(t["total"])
     return float(sum(float(v) for v in t.values() if isinstance(v, (int, float))))
+
+
+def listed(value: object) -> list:
+    """A recorded list as a list; anything else (missing, a string, a number) as an empty one."""
+    return list(value) if isinstance(value, (list, tuple)) else []
+
+
+def _count(value: object) -> int | None:
+    return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
+def charged_to(term: dict) -> str:
+    """The rubric check a fragment term is charged to: it has a code and a check, is not
+    correct and not minor (a harmless deviation is not charged); "" otherwise."""
+    check = term.get("check")
+    if term.get("minor") is True or not term.get("code") or not check or term.get("correct") is True:
+        return ""
+    return str(check)
+
+
+def term_tail(term: dict) -> str:
+    """What follows a fragment term's words in every report: ``(minor)``, ``→ check`` or ""."""
+    if term.get("minor") is True:
+        return "(minor)"
+    check = charged_to(term)
+    return f"→ {check}" if check else ""
+
+
+def exact_cases_line(stage: dict) -> str:
+    """``N of M cases match eq. (7) on exact inputs`` from a fragment stage's ``cases``; "" where
+    it records no such counts."""
+    cases = stage.get("cases")
+    if not isinstance(cases, dict):
+        return ""
+    total, passed = _count(cases.get("total")), _count(cases.get("passed"))
+    if total is None or passed is None:
+        return ""
+    return f"{passed} of {total} cases match eq. (7) on exact inputs"

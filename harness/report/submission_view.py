@@ -17,7 +17,7 @@ import numpy as np
 
 from harness.report import images as imaging
 from harness.report.excerpt import SourceRow, source_rows, where
-from harness.report.format import fmt_num, fmt_points, fmt_seconds, total_time
+from harness.report.format import charged_to, exact_cases_line, fmt_num, fmt_points, fmt_seconds, listed, total_time
 from harness.report.sanitize import first_line
 from harness.report.verdict import Verdict, kind_is_harness_fault, verdict
 from harness.result import CaseImages, CaseResult, CheckItem, CheckResult, ErrorInfo
@@ -66,6 +66,7 @@ class RubricRow:
     evidence: list[str] = field(default_factory=list)
     ta_graded: bool = False
     cases: list[CaseLink] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # the check's own notes, passed or not
 
 
 @dataclass
@@ -130,6 +131,28 @@ class VertexView:
 
 
 @dataclass
+class FragmentRow:
+    css: str  # pass / fail / na
+    mark: str  # ✓ / ✗ / ·
+    words: str  # the term in the assignment's words
+    check: str = ""  # the rubric check it is charged to ("" where none is)
+    minor: bool = False  # a harmless deviation, not charged
+    evidence: list[str] = field(default_factory=list)
+
+
+@dataclass
+class FragmentView:
+    """What the fragment shader computes, term by term, on inputs the harness wrote exactly."""
+
+    rows: list[FragmentRow]
+    notes: list[str]
+    fallback: str  # why the images decided the fragment checks instead
+    reason: str = ""  # why the shader was not fed exact inputs
+    cases: str = ""  # "N of M cases match eq. (7) on exact inputs" ("" where not recorded)
+    evidence: list[str] = field(default_factory=list)  # what every term's evidence says, shown once
+
+
+@dataclass
 class ReportView:
     title: str
     files: list[tuple[str, str]]  # (stage, path)
@@ -150,6 +173,7 @@ class ReportView:
     scale: tuple[str, str] | None  # (found, expected) brightness scale per channel
     about: list[tuple[str, str]]
     vertex: VertexView | None = None  # result.stages["vertex"], where the check captured it
+    fragment: FragmentView | None = None  # result.stages["fragment"], where the check fed it
 
 
 def metric_limits(limits: Mapping[str, object] | None) -> dict[str, float]:
@@ -210,6 +234,7 @@ def build_view(
         scale=scale,
         about=_about(r),
         vertex=_vertex(r),
+        fragment=_fragment(r),
     )
 
 
@@ -236,9 +261,31 @@ def _vertex(r: CheckResult) -> VertexView | None:
     return VertexView(rows, notes, fallback, cases) if rows or fallback else None
 
 
+def _fragment(r: CheckResult) -> FragmentView | None:
+    stage = (r.stages or {}).get("fragment")
+    if not isinstance(stage, dict):
+        return None
+    terms = [term for term in listed(stage.get("terms")) if isinstance(term, dict)]
+    said = [[str(e) for e in listed(term.get("evidence"))] for term in terms]
+    shared = [e for e in said[0] if all(e in other for other in said[1:])] if len(said) > 1 else []
+    rows = []
+    for term, evidence in zip(terms, said, strict=True):
+        correct = term.get("correct")
+        css, mark = _MARK[correct if correct is True or correct is False else None]
+        words = str(term.get("words") or term.get("term") or "?")
+        own = [e for e in evidence if e not in shared]
+        rows.append(FragmentRow(css, mark, words, charged_to(term), term.get("minor") is True, own))
+    notes = [str(n) for n in listed(stage.get("notes"))]
+    fallback = str(stage.get("fallback") or "")
+    reason = str(stage.get("reason") or "")
+    view = FragmentView(rows, notes, fallback, "" if reason == fallback else reason, exact_cases_line(stage), shared)
+    return view if rows or notes or fallback or view.reason or view.cases else None
+
+
 def _toc(r: CheckResult) -> list[tuple[str, str]]:
     links = [("#rubric", "Rubric")] if r.checks else []
     links += [("#vertex-stage", "Vertex stage")] if _vertex(r) is not None else []
+    links += [("#fragment-stage", "Fragment stage")] if _fragment(r) is not None else []
     links += [("#errors", "Errors")] if r.errors else []
     links += [("#cases", "Cases")] if r.cases else []
     links += [("#bindings", "Bindings")] if r.bindings else []
@@ -279,6 +326,7 @@ def _rubric_row(c: CheckItem, anchors: dict[str, str]) -> RubricRow:
         css,
         ta_graded=not c.assessed,
         cases=[CaseLink(cid, f"#{anchors[cid]}" if cid in anchors else None) for cid in c.cases],
+        notes=[str(n) for n in listed(getattr(c, "notes", None))],
     )
     if c.diagnosis is not None and not c.passed:
         row.message, row.hint, row.evidence = c.diagnosis.message, c.diagnosis.hint, list(c.diagnosis.evidence)

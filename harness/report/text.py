@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 
+from harness.report.format import exact_cases_line, listed, term_tail
 from harness.report.sanitize import for_terminal as t
 from harness.report.sanitize import terminal_lines
 from harness.report.verdict import verdict
@@ -67,6 +68,37 @@ def vertex_stage_lines(result: CheckResult) -> list[str]:
     return lines if len(lines) > 2 else []
 
 
+def _mark(correct: object) -> str:
+    return MARKS[correct] if correct is True or correct is False else MARKS[None]
+
+
+def fragment_stage_lines(result: CheckResult) -> list[str]:
+    """The section "What your fragment shader computes" (``result.stages["fragment"]``): why the
+    images decided, if they did; the shader's response term by term with ✓/✗/·, ``(minor)`` or
+    the check it is charged to; how many cases eq. (7) explains on exact inputs; the notes.
+    Escaped; no lines where the result holds no fragment stage."""
+    stage = (result.stages or {}).get("fragment")
+    if not isinstance(stage, dict):
+        return []
+    lines = ["", "What your fragment shader computes"]
+    fallback, reason = stage.get("fallback"), stage.get("reason")
+    if fallback:
+        lines.append(f"  {t(fallback)}")
+    if reason and reason != fallback:
+        lines.append(f"  {t(reason)}")
+    for term in listed(stage.get("terms")):
+        if not isinstance(term, dict):
+            continue
+        tail = term_tail(term)
+        words = term.get("words") or term.get("term") or "?"
+        lines.append(f"  {_mark(term.get('correct'))} {t(words)}" + (f"  {t(tail)}" if tail else ""))
+    cases = exact_cases_line(stage)
+    if cases:
+        lines.append(f"  {cases}")
+    lines += [f"  note: {t(n)}" for n in listed(stage.get("notes"))]
+    return lines if len(lines) > 2 else []
+
+
 def print_result(
     result: CheckResult,
     notes: list[str],
@@ -104,7 +136,7 @@ def print_result(
         if result.expected_scale is not None:
             w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)")
         w("\n")
-    for line in vertex_stage_lines(result):
+    for line in vertex_stage_lines(result) + fragment_stage_lines(result):
         w(line + "\n")
     if result.cases:
         failing = [c for c in result.cases if not c.passed]
@@ -116,7 +148,7 @@ def print_result(
     if result.checks:
         w("\nRubric\n")
         for ch in result.checks:
-            mark = "PASS" if ch.passed else ("n/a " if not ch.assessed else "FAIL")
+            mark = "n/a " if not ch.assessed else ("PASS" if ch.passed else "FAIL")
             w(f"  {mark} {ch.points:4.1f}/{ch.max_points:<4.1f} {t(ch.title)}\n")
             if ch.diagnosis and not ch.passed:
                 d = ch.diagnosis
@@ -124,6 +156,8 @@ def print_result(
                 for e in d.evidence[:2]:
                     w(f"         evidence: {t(e)}\n")
                 w(_block("       hint: ", d.hint, "       "))
+            for n in listed(getattr(ch, "notes", None)):
+                w(f"       note: {t(n)}\n")
     for n in result.not_assessed:
         w(f"  not assessed: {t(n)}\n")
     n_pass = sum(c.passed for c in result.cases)

@@ -1,0 +1,145 @@
+"""The fragment stage's part of the grade (issue 12): the checks it decides, and the minor
+deviations the two stages recognise.
+
+The fragment shader rendered on exact inputs (:mod:`harness.judge.fragment_stage`) decides the
+checks of its families where its response is explained exactly by catalogued terms: a
+``shading`` check that owns codes (lambert, point light) fails with the codes its terms are
+charged to and passes without; ``radiometry`` (where the harness sets c_d and E_L) with the
+brightness term; and ``normals`` fails where the fragment shader uses the normal unnormalized.
+A mistake of the vertex stage is corrected by the feeder, so it never costs these checks; where
+no feeder could be written, or no model fits exactly, the images decide them as before and the
+result says so (``fallback``).
+
+Minor deviations (``[[minor]]`` of rubric.toml) are recognised here, from both stages: a
+direction to the light normalized per vertex, a missing clamp that no case of the suite can
+show. Each adds its note to its check and costs the configured fraction of its points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from harness.judge.fragment_stage import FragmentStage, judge_fragment
+from harness.judge.rubric_data import Rubric, RubricCheck, load_catalogue
+from harness.judge.stages import Decision
+from harness.result import CheckResult, Diagnosis
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from harness.judge.compare import PreparedReference
+    from harness.judge.stages import VertexEvidence
+    from harness.program.binding import Binding
+    from harness.program.render import Renderer
+    from harness.scene.suite import Suite
+    from harness.submission.source import ShaderSource
+
+# the fragment stage's terms that are minor deviations ([[minor]] ids of rubric.toml)
+MINOR_TERMS = {"unnormalized": "direction-normalized-per-vertex", "unclamped": "unclamped"}
+
+
+@dataclass
+class FragmentEvidence:
+    """The fragment stage as the rubric reads it."""
+
+    stage: FragmentStage
+    rubric: Rubric
+
+    @property
+    def decides(self) -> bool:
+        return self.stage.fed and self.stage.exact
+
+    @property
+    def fallback(self) -> str:
+        """Why the images decide the fragment stage's checks, or "" where it decides them."""
+        fs = self.stage
+        if not fs.fed:
+            return (
+                f"your fragment shader could not be fed exact inputs ({fs.reason}): its checks are judged by the images"
+            )
+        if not fs.exact:
+            return (
+                f"no combination of known terms explains your fragment shader's output exactly (off by up to "
+                f"{fs.residual:.2g} of the brightest colour): its checks are judged by the images"
+            )
+        return ""
+
+    def decision(self, check: RubricCheck, result: CheckResult) -> Decision | None:
+        """The fragment stage's decision of a check, by its family; None: not its to decide."""
+        if not self.decides:
+            return None
+        charged = self.stage.charged.get(check.id, [])
+        if check.family == "normals":  # only the fragment shader's part: normalizing what it is given
+            if charged:
+                return Decision(False, self._why(charged), self._diagnosis(charged, check))
+            return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
+        if check.family == "radiometry" and result.expected_scale is None:
+            return None  # the shader's colours are its own constants: not assessed
+        if check.family == "radiometry" or (check.family == "shading" and check.codes):
+            if charged:
+                return Decision(False, self._why(charged), self._diagnosis(charged, check))
+            return Decision(True, self._why([]))
+        return None
+
+    def _terms_of(self, codes: list[str]) -> list[str]:
+        return [t.words for t in self.stage.terms if t.code in codes and not t.minor and t.correct is not True]
+
+    def _why(self, codes: list[str]) -> str:
+        fs = self.stage
+        if codes:
+            return "on exact inputs your fragment shader computes " + "; ".join(self._terms_of(codes))
+        right = [t.words for t in fs.terms if t.correct is True] or [t.words for t in fs.terms if not t.code]
+        return "on exact inputs your fragment shader computes " + ("; ".join(right) or "what eq. (7) asks")
+
+    def _diagnosis(self, codes: list[str], check: RubricCheck) -> Diagnosis:
+        """One diagnosis for a check charged with one or more codes: each named, in term order."""
+        catalogue = load_catalogue()
+        entries = [catalogue.get(c) for c in codes]
+        fs = self.stage
+        passed = sum(v.passed for v in fs.cases.values())
+        evidence = [
+            *(f"your fragment shader on exact inputs: {w}" for w in self._terms_of(codes)),
+            f"fitted to {fs.samples} samples of {len(fs.cases)} cases and the probe, off by at most {fs.residual:.1e}; "
+            f"{passed} of {len(fs.cases)} cases match eq. (7) on exact inputs",
+        ]
+        if len(entries) == 1:
+            return Diagnosis(codes[0], entries[0].message, entries[0].hint, evidence)
+        message = " ".join(f"({i + 1}) {e.message}" for i, e in enumerate(entries))
+        hint = " ".join(dict.fromkeys(e.hint for e in entries))
+        return Diagnosis(codes[0], f"{len(codes)} mistakes in this check: {message}", hint, evidence)
+
+    def to_json(self, decided: Mapping[str, Decision] | None = None) -> dict[str, Any]:
+        out = self.stage.to_json()
+        out["fallback"] = self.fallback
+        if decided:
+            out["decides"] = {k: {"passed": d.passed, "why": d.why} for k, d in decided.items()}
+        return out
+
+
+def minor_deviations(vertex: VertexEvidence | None, fragment: FragmentEvidence | None) -> list[str]:
+    """The [[minor]] ids the stages show, in a stable order."""
+    found = []
+    if fragment is not None and fragment.decides:
+        found += [MINOR_TERMS[t.term] for t in fragment.stage.terms if t.minor and t.term in MINOR_TERMS]
+        if vertex is not None and vertex.ok:
+            lights = [o for o in vertex.stage.outputs if (o.quantity or "").startswith("light.")]
+            if any(o.normalized and o.correct is not False for o in lights):
+                found.append("direction-normalized-per-vertex")
+    return list(dict.fromkeys(found))
+
+
+def fragment_evidence(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    fragment: ShaderSource,
+    binding: Binding,
+    stages: VertexEvidence,
+    suite: Suite,
+    references: Mapping[str, PreparedReference],
+) -> FragmentEvidence | None:
+    """The fragment stage judged on exact inputs, where the vertex stage was captured."""
+    if not stages.ok or stages.capture is None:
+        return None
+    fs = judge_fragment(renderer, vertex, fragment, binding, stages.capture, stages.stage, suite, references)
+    return FragmentEvidence(fs, stages.rubric)
