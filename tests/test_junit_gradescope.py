@@ -282,3 +282,13 @@ def test_every_output_applies_the_status_policy(tmp_path, real, status):
 
     # and `harness check` exits with the policy's code
     assert v.policy.exit_code == policy.exit_code
+
+
+def test_gradescope_shows_a_checks_notes(tmp_path, real):
+    """A minor deviation's note (and its cost) reaches the student on Gradescope too."""
+    r = real.of(rf.SHADERS / "compound" / "ok-directions-normalized-per-vertex")
+    doc = _load(write_results_json(r, tmp_path / "results.json"))
+    light = next(t for t in doc["tests"] if t["tags"] == ["point-light"])
+    assert light["status"] == "passed" and light["score"] == light["max_score"] == 3
+    assert "Note: Your vertex shader normalizes the direction to the light" in light["output"]
+    assert "no points deducted" in light["output"]

@@ -128,6 +128,7 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
                 lines += [f"- {ev}" for ev in c.diagnosis.evidence]
             else:
                 lines.append("Failed.")
+            lines += [f"Note: {n}" for n in c.notes]  # a minor deviation and its cost, or why the renders differ
             if c.cases:
                 lines.append("Cases: " + ", ".join(c.cases))
             tests.append(
