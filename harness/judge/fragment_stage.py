@@ -198,7 +198,7 @@ class FragmentStage:
                     "check": t.check,
                     "correct": t.correct,
                     "minor": t.minor,
-                    "evidence": [f"fitted on exact inputs: {self.samples} samples, residual {self.residual:.2g}"],
+                    "evidence": _evidence(t, self.samples, self.residual),
                 }
                 for t in self.terms
             ],
@@ -221,6 +221,20 @@ class FragmentStage:
         if failed:
             cases += f" (off: {', '.join(failed[:4])}{' ...' if len(failed) > 4 else ''})"
         return [head, *(f"    {t.line()}" for t in self.terms), f"    {cases}", *(f"    {n}" for n in self.notes)]
+
+
+def _evidence(t: Term, samples: int, residual: float) -> list[str]:
+    """What the fit gives for one term: its coefficient per channel and its parameter, then the fit."""
+    out = []
+    if t.size:
+        out.append("fitted coefficient per channel (" + ", ".join(f"{x:.4g}" for x in t.size) + ")")
+    if isinstance(t.parameter, tuple):
+        out.append("fitted at (" + ", ".join(f"{x:.3g}" for x in t.parameter) + ")")
+    elif t.parameter is not None:
+        out.append(
+            f"fitted {'exponent' if t.term in LOBES else 'γ' if t.term == 'gamma' else 'value'} {t.parameter:.4g}"
+        )
+    return out + [f"one model fitted on exact inputs to {samples} samples, off by at most {residual:.2g}"]
 
 
 def _finite(x: float) -> float | None:
