@@ -262,3 +262,23 @@ def test_capture_program_is_reused_across_cases(renderer, suite):
     finally:
         program.release()
         prog.release()
+
+
+def test_a_second_context_in_the_process_does_not_take_this_ones_calls(renderer, suite, checker):
+    """A command run in-process (``harness render``) makes a Renderer of its own, whose context
+    becomes current: the session's renderer must make its own current again, or its captures
+    and renders go to a context that knows none of its names (GL_INVALID_OPERATION)."""
+    from harness.program.render import Renderer
+
+    assert _captured(renderer, suite, SHADERS / "reference").ok  # the session's buffers made in its context
+    assert checker.check(*pair(SHADERS / "reference")).passed
+    other = Renderer()
+    try:
+        prog, binding = _bound(other, *pair(SHADERS / "reference"))
+        assert other.render(prog, binding, suite.case("cube-basic")).coverage.any()  # the other one is current now
+        cap = _captured(renderer, suite, SHADERS / "reference")
+        assert cap.ok, cap.reason
+        result = checker.check(*pair(SHADERS / "reference"))
+        assert result.passed and result.score == 20
+    finally:
+        other.ctx.release()

@@ -170,6 +170,7 @@ class Checker:
             },
             sources={"vertex": vertex.path, "fragment": fragment.path},
         )
+        self.renderer.make_current()
         try:
             prog = build_program(self.renderer.ctx, vertex, fragment)
         except BuildError as e:

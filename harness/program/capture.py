@@ -406,6 +406,7 @@ def capture(
     captured gives ``cases=None`` and the reason, and the checker falls back to the images."""
     t0 = time.perf_counter()
     result = Capture()
+    renderer.make_current()
     ctx = renderer.ctx
     _ = ctx.error  # an error left by earlier work is not this capture's
     program = None

@@ -420,6 +420,7 @@ def build_feeder(
         text, written, space, notes = feeder_source(vertex, fragment, outputs)
     except ValueError as e:
         return None, str(e)
+    renderer.make_current()
     ctx = renderer.ctx
     try:
         prog = ctx.program(vertex_shader=text, fragment_shader=prepare(fragment).text)

@@ -74,6 +74,16 @@ def _write_block_member(buf: bytearray, value: np.ndarray, inp: Input) -> None:
         buf[at : at + len(raw)] = raw
 
 
+def _read(fbo: moderngl.Framebuffer, W: int, H: int) -> Image:
+    """Float colour and depth, rows flipped to top-down. RGB only: GL drops alpha (3x faster
+    than dropping it here)."""
+    colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
+    depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32).reshape(H, W)[::-1].copy()
+    if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
+        colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
+    return Image(colour, depth, depth < 1.0)
+
+
 class Renderer:
     """One GL context with framebuffers and solid meshes kept between submissions."""
 
@@ -126,6 +136,24 @@ class Renderer:
                 content.append((buf, f"{comps}{kind}", inp.name))
         return self.ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES), n
 
+    def make_current(self) -> None:
+        """This context current: another one (a second Renderer in the process, as a command run
+        in-process makes) would otherwise receive this one's calls, with names it does not know."""
+        self.ctx.__enter__()
+
+    def _target(self, case: RenderCase) -> moderngl.Framebuffer:
+        """The case's framebuffer, bound and cleared, with the render state every draw uses."""
+        self.make_current()
+        ctx = self.ctx
+        fbo = self._fbo(case.width, case.height)
+        fbo.use()
+        ctx.viewport = (0, 0, case.width, case.height)
+        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        return fbo
+
     def render(
         self,
         prog: moderngl.Program,
@@ -134,25 +162,11 @@ class Renderer:
         chosen: dict[str, str] | None = None,
         extra: dict[str, int] | None = None,
     ) -> Image:
-        ctx = self.ctx
-        W, H = case.width, case.height
-        fbo = self._fbo(W, H)
-        fbo.use()
-        ctx.viewport = (0, 0, W, H)
-        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        fbo = self._target(case)
         with self.instances(prog, binding, case, chosen, extra) as each:
             for _, vao, n in each:
                 vao.render(vertices=n)
-            # RGB only: GL drops alpha (3x faster than dropping it here); rows flipped to top-down
-            colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
-            depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32)
-            depth = depth.reshape(H, W)[::-1].copy()
-        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
-            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
-        return Image(colour, depth, depth < 1.0)
+            return _read(fbo, case.width, case.height)
 
     def render_arrays(
         self,
@@ -169,14 +183,7 @@ class Renderer:
         ``case``'s first instance, so a probe of the fragment shader (chosen inputs per vertex)
         sees exactly what a render would set. :meth:`render` is unchanged by it."""
         ctx = self.ctx
-        W, H = case.width, case.height
-        fbo = self._fbo(W, H)
-        fbo.use()
-        ctx.viewport = (0, 0, W, H)
-        ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.depth_func = "<"
-        fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        fbo = self._target(case)
         first = replace(case, instances=case.instances[:1])
         buffers: list[moderngl.Buffer] = []
         try:
@@ -196,15 +203,10 @@ class Renderer:
                         vao.render(vertices=count)
                     finally:
                         vao.release()
-                colour = np.frombuffer(fbo.read(components=3, dtype="f4"), np.float32).reshape(H, W, 3)[::-1].copy()
-                depth = np.frombuffer(fbo.read(components=1, attachment=-1, dtype="f4"), np.float32)
-                depth = depth.reshape(H, W)[::-1].copy()
+                return _read(fbo, case.width, case.height)
         finally:
             for buf in buffers:
                 buf.release()
-        if not np.isfinite(colour).all():
-            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
-        return Image(colour, depth, depth < 1.0)
 
     @contextmanager
     def instances(
@@ -221,6 +223,7 @@ class Renderer:
         :meth:`render` draws them; transform feedback (``capture``) records them, so that the
         vertex stage is judged on exactly the inputs the image was made from. The buffers live
         until the ``with`` block ends."""
+        self.make_current()
         ctx = self.ctx
         chosen = {**binding.chosen, **(chosen or {})}
         W, H = case.width, case.height
