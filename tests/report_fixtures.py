@@ -149,7 +149,8 @@ def xss_sources() -> dict[str, tuple[str, str]]:
     }
 
 
-FITTED = "one model fitted on exact inputs to 16766 samples, off by at most 1.4e-05"  # every term's evidence, as the judge writes it
+# the line every term's evidence ends with, as the judge writes it
+FITTED = "one model fitted on exact inputs to 16766 samples, off by at most 1.4e-05"
 
 
 def fragment_stage_doc(note: str = "vToLight: normalized per vertex by the student") -> dict:
