@@ -13,8 +13,9 @@ PYOPENGL_PLATFORM=egl) on every pair of `shaders/compound/` and, unless `--no-mu
 What the harness said is read from `checks[]`: "not-assessed" where `assessed` is false, else
 "pass" or "fail" from `passed`; "error" where the harness gave no JSON. It prints a table
 (pair, check, expected, got, agree, the diagnosis the harness charged the check with) and, at
-the end, how many labels agree: the figure the stage-judging work (issue 12) must bring to
-100 %. Exit status 0 always: this is a measurement, not a test.
+the end, how many labels agree: 73.1 % before the vertex stage was judged on its own, 93.8 %
+with it, 100 % (341 of 341) since the fragment stage is judged on exact inputs (2026-12-16);
+tests/test_check.py asserts each label. Exit status 0 always: this is a measurement.
 
 Options: `--no-mutants`, `--only NAME` (substring of a pair's folder name, repeatable),
 `--jobs N` (pairs checked at once, default 1), `--failing` (print only disagreeing rows),
