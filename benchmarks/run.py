@@ -7,8 +7,11 @@ Prints, in one run on the same machine:
 * `harness check` of the reference pair on the full suite as a whole process (interpreter
   start included), with a warm reference cache and with a cold one;
 * the harness's in-process time for the same check and its ratio to the floor;
-* batch throughput (`harness grade --jobs 1` and `--jobs 2`, reports included) on a generated
-  batch of mixed passing and failing submissions, and the peak memory of a worker.
+* batch throughput (`harness grade --jobs 1` and `--jobs 2`, reports included, and `--jobs 2
+  --no-reports`) on a generated batch of mixed passing and failing submissions, each beside its
+  target (issue 15: 5 /s with reports and 8 /s without, `--jobs 2` on 2 cores), and the peak
+  memory of a worker. `--only batch` grades the batch only (after one warm-up check), `--jobs`
+  picks the job counts, `--batch-runs N` takes the median of N gradings per configuration.
 
 Every timing runs in a fresh child process (so module imports, the GL context and Mesa's
 shader cache are in the same state for the floor and for the harness) and is the median of
@@ -194,9 +197,11 @@ def _timed(cmd: list[str], env: dict) -> tuple[float, int, str]:
     return time.perf_counter() - t, p.returncode, (p.stdout + p.stderr).decode("utf-8", "replace")
 
 
-def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int]:
-    """Run cmd, returning wall seconds, exit status and the peak RSS in KiB of the largest process of
-    its tree (the process or any child it waited for: wait4 reports max(own, children's))."""
+def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int, float]:
+    """Run cmd, returning wall seconds, exit status, the peak RSS in KiB of the largest process of
+    its tree (the process or any child it waited for: wait4 reports max(own, children's)) and the
+    CPU seconds (user + system) of that tree: on a shared machine they vary far less than the
+    wall-clock time."""
     t = time.perf_counter()
     p = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     err_chunks = []
@@ -207,7 +212,7 @@ def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int]:
     wall = time.perf_counter() - t
     th.join()
     p.returncode = os.waitstatus_to_exitcode(status)
-    return wall, p.returncode, ru.ru_maxrss
+    return wall, p.returncode, ru.ru_maxrss, ru.ru_utime + ru.ru_stime
 
 
 def harness_check(env: dict) -> tuple[float, int, str]:
@@ -264,10 +269,12 @@ def make_batch(dest: Path, n: int) -> dict[str, int]:
     return counts
 
 
-def grade(batch: Path, out: Path, jobs: int, env: dict) -> dict:
+def grade(batch: Path, out: Path, jobs: int, env: dict, with_reports: bool = True) -> dict:
     shutil.rmtree(out, ignore_errors=True)
     cmd = [PY, "-m", "harness", "grade", str(batch), "--out", str(out), "--jobs", str(jobs)]
-    wall, rc, tree_rss = _peak_rss(cmd, env)
+    if not with_reports:
+        cmd.append("--no-reports")
+    wall, rc, tree_rss, cpu = _peak_rss(cmd, env)
     n = passed = 0
     worker_rss = []
     with sqlite3.connect(out / "results.sqlite") as db:
@@ -280,11 +287,14 @@ def grade(batch: Path, out: Path, jobs: int, env: dict) -> dict:
     reports = sum(1 for _ in out.glob("students/*/index.html"))
     return {
         "jobs": jobs,
+        "reports_on": with_reports,
         "wall_s": wall,
         "exit": rc,
         "submissions": n,
         "passed": passed,
         "per_s": n / wall,
+        "cpu_s": cpu,
+        "cpu_ms_per_submission": 1e3 * cpu / max(n, 1),
         "reports": reports,
         "tree_peak_rss_mib": tree_rss / 1024,
         "worker_peak_rss_mib": max(worker_rss) / 1024 if worker_rss else None,
@@ -294,49 +304,20 @@ def grade(batch: Path, out: Path, jobs: int, env: dict) -> dict:
 # ---------------------------------------------------------------- main
 
 
+# issue 15: submissions per second of the generated batch with --jobs 2 on 2 cores
+BATCH_TARGETS = {(2, True): 5.0, (2, False): 8.0}
+
+
+def _batch_target(jobs: int, reports: bool) -> float | None:
+    return BATCH_TARGETS.get((jobs, reports))
+
+
 def median(xs):
     return statistics.median(xs) if xs else float("nan")
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer repetitions, one batch size (about a minute)")
-    ap.add_argument("--runs", type=int, default=None, help="repetitions of each timing (default 5, quick 3)")
-    ap.add_argument("--batch", type=int, default=50, help="submissions in the generated batch (default 50)")
-    ap.add_argument("--no-batch", action="store_true", help="skip the batch throughput")
-    ap.add_argument(
-        "--lp-threads",
-        default=None,
-        help="also grade --jobs 2 with these LP_NUM_THREADS values, comma-separated (e.g. 1,2)",
-    )
-    ap.add_argument("--json", metavar="FILE", help="write the figures as JSON too")
-    ap.add_argument("--child", help=argparse.SUPPRESS)
-    args = ap.parse_args()
-    if args.child:
-        print(json.dumps({"floor": child_floor, "inproc": child_inproc}[args.child]()))
-        return 0
-    runs = args.runs or (3 if args.quick else 5)
-    cold_runs = 1 if args.quick else 3
-    env = _env()
-    fig: dict = {
-        "python": sys.version.split()[0],
-        "cpus": os.cpu_count(),
-        "lp_num_threads": os.environ.get("LP_NUM_THREADS", "(default)"),
-    }
-
-    def say(msg=""):
-        print(msg, flush=True)
-
-    say(
-        f"shader-harness benchmark: {os.cpu_count()} CPUs, Python {fig['python']}, "
-        f"LP_NUM_THREADS={fig['lp_num_threads']}, {runs} runs per timing (median)"
-    )
-
-    # warm-up: Mesa's shader disk cache and the repository's reference cache are filled once
-    wall, rc, out = harness_check(env)
-    if rc != 0:
-        say(out[-2000:])
-        raise SystemExit("harness check of the reference pair does not pass; nothing to benchmark")
+def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
+    """The floor, `harness check` warm and cold, the in-process checks: into ``fig``."""
     _child("floor", env)
 
     floors = [_child("floor", env) for _ in range(runs)]
@@ -423,46 +404,115 @@ def main() -> int:
             f"-> {', '.join(v['diagnosis']) or '-'}"
         )
 
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions, one batch size (about a minute)")
+    ap.add_argument("--runs", type=int, default=None, help="repetitions of each timing (default 5, quick 3)")
+    ap.add_argument("--batch", type=int, default=50, help="submissions in the generated batch (default 50)")
+    ap.add_argument("--no-batch", action="store_true", help="skip the batch throughput")
+    ap.add_argument(
+        "--only",
+        choices=["batch"],
+        help="only this part: 'batch' grades the generated batch (after one warm-up check) and skips "
+        "the floor and the single checks",
+    )
+    ap.add_argument(
+        "--jobs", default="1,2", help="--jobs values to grade the batch with, comma-separated (default 1,2)"
+    )
+    ap.add_argument(
+        "--batch-runs", type=int, default=1, help="gradings of the batch per configuration (median; default 1)"
+    )
+    ap.add_argument(
+        "--lp-threads",
+        default=None,
+        help="also grade --jobs 2 with these LP_NUM_THREADS values, comma-separated (e.g. 1,2)",
+    )
+    ap.add_argument("--json", metavar="FILE", help="write the figures as JSON too")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        print(json.dumps({"floor": child_floor, "inproc": child_inproc}[args.child]()))
+        return 0
+    runs = args.runs or (3 if args.quick else 5)
+    cold_runs = 1 if args.quick else 3
+    env = _env()
+    fig: dict = {
+        "python": sys.version.split()[0],
+        "cpus": os.cpu_count(),
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS", "(default)"),
+    }
+
+    def say(msg=""):
+        print(msg, flush=True)
+
+    say(
+        f"shader-harness benchmark: {os.cpu_count()} CPUs, Python {fig['python']}, "
+        f"LP_NUM_THREADS={fig['lp_num_threads']}, {runs} runs per timing (median)"
+    )
+
+    # warm-up: Mesa's shader disk cache and the repository's reference cache are filled once
+    wall, rc, out = harness_check(env)
+    if rc != 0:
+        say(out[-2000:])
+        raise SystemExit("harness check of the reference pair does not pass; nothing to benchmark")
+    if args.only != "batch":
+        single_checks(fig, env, runs, cold_runs, say)
+
     if not args.no_batch:
         with tempfile.TemporaryDirectory(prefix="bench-batch-") as tmp:
             tmp = Path(tmp)
             counts = make_batch(tmp / "subs", args.batch)
             say(
                 f"\nbatch: {args.batch} submissions ({counts['reference']} reference, {counts['variant']} variants, "
-                f"{counts['mutant']} mutants; folders and ZIPs), `harness grade`, reports included"
+                f"{counts['mutant']} mutants; folders and ZIPs), `harness grade`"
+                + (f", median of {args.batch_runs} gradings each" if args.batch_runs > 1 else "")
             )
-            configs = [(1, None), (2, None)]
+            jobs_list = [int(j) for j in args.jobs.split(",") if j.strip()]
+            configs = [(jobs, None, True) for jobs in jobs_list]
             if args.lp_threads:
-                configs += [(2, v.strip()) for v in args.lp_threads.split(",") if v.strip()]
+                configs += [(2, v.strip(), True) for v in args.lp_threads.split(",") if v.strip()]
+            configs += [(jobs, None, False) for jobs in jobs_list if jobs == 2]  # the target without reports
             fig["batch"] = []
-            for jobs, lp in configs:
+            for jobs, lp, reports in configs:
                 genv = env if lp is None else _env(LP_NUM_THREADS=lp)
-                r = grade(tmp / "subs", tmp / f"out-{jobs}-{lp}", jobs, genv)
+                tries = [
+                    grade(tmp / "subs", tmp / f"out-{jobs}-{lp}-{reports}", jobs, genv, reports)
+                    for _ in range(max(1, args.batch_runs))
+                ]
+                r = sorted(tries, key=lambda t: t["wall_s"])[len(tries) // 2]
+                r["runs_wall_s"] = [t["wall_s"] for t in tries]
                 r["lp_num_threads"] = lp or fig["lp_num_threads"]
                 fig["batch"].append(r)
                 worker = f"{r['worker_peak_rss_mib']:.0f} MiB" if r["worker_peak_rss_mib"] else "n/a"
+                target = _batch_target(jobs, reports)
                 say(
-                    f"  --jobs {jobs} (LP_NUM_THREADS={r['lp_num_threads']}): {r['wall_s']:6.1f} s, "
-                    f"{r['per_s']:5.2f} submissions/s; {r['passed']}/{r['submissions']} passed, "
-                    f"{r['reports']} reports; peak RSS: worker {worker}, "
+                    f"  --jobs {jobs}{'' if reports else ' --no-reports'} (LP_NUM_THREADS={r['lp_num_threads']}): "
+                    f"{r['wall_s']:6.1f} s, {r['per_s']:5.2f} submissions/s, "
+                    f"CPU {r['cpu_s']:.1f} s = {r['cpu_ms_per_submission']:.0f} ms per submission"
+                    + (f" (target >= {target:g} /s: {'ok' if r['per_s'] >= target else 'MISSED'})" if target else "")
+                    + f"; {r['passed']}/{r['submissions']} passed, {r['reports']} reports; peak RSS: worker {worker}, "
                     f"largest process {r['tree_peak_rss_mib']:.0f} MiB"
                 )
 
     say("\ntargets:")
-    say(
-        f"  warm `harness check` <= 1.5 s:           {fig['check_warm_s']:.2f} s  "
-        f"{'ok' if fig['check_warm_s'] <= 1.5 else 'MISSED'}"
-    )
-    say(
-        f"  in-process check <= 3 x floor:           {fig['inproc']['ratio_first']:.2f} x  "
-        f"{'ok' if fig['inproc']['ratio_first'] <= 3 else 'MISSED'}"
-    )
-    if fig.get("batch"):
-        b2 = next(b for b in fig["batch"] if b["jobs"] == 2)
+    if "check_warm_s" in fig:
         say(
-            f"  batch of {args.batch}, --jobs 2 >= 2 subs/s:    {b2['per_s']:.2f} /s  "
-            f"{'ok' if b2['per_s'] >= 2 else 'MISSED'}"
+            f"  warm `harness check` <= 1.5 s:           {fig['check_warm_s']:.2f} s  "
+            f"{'ok' if fig['check_warm_s'] <= 1.5 else 'MISSED'}"
         )
+        say(
+            f"  in-process check <= 3 x floor:           {fig['inproc']['ratio_first']:.2f} x  "
+            f"{'ok' if fig['inproc']['ratio_first'] <= 3 else 'MISSED'}"
+        )
+    for b in fig.get("batch", []):
+        target = _batch_target(b["jobs"], b["reports_on"])
+        if target and b["lp_num_threads"] == fig["lp_num_threads"]:
+            what = "reports included" if b["reports_on"] else "--no-reports"
+            say(
+                f"  batch of {args.batch}, --jobs {b['jobs']}, {what + ':':<17} {b['per_s']:5.2f} /s  "
+                f"(target >= {target:g} /s) {'ok' if b['per_s'] >= target else 'MISSED'}"
+            )
     if args.json:
         Path(args.json).write_text(json.dumps(fig, indent=2, default=str))
     return 0

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import weakref
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -31,13 +33,14 @@ def as_hwc(img: np.ndarray) -> np.ndarray:
 
 
 def to_float(img: np.ndarray) -> np.ndarray:
-    """Any image array as float32 ``(H, W, C)``; uint8/uint16 are scaled to 0..1, bool to 0/1."""
+    """Any image array as float32 ``(H, W, C)``; uint8/uint16 are scaled to 0..1, bool to 0/1.
+    A finite float32 image is returned as it is (a view at most), not copied: read it only."""
     a = as_hwc(img)
     if a.dtype == np.uint8:
         return a.astype(np.float32) / 255.0
     if a.dtype == np.uint16:
         return a.astype(np.float32) / 65535.0
-    a = a.astype(np.float32)
+    a = a.astype(np.float32, copy=False)
     if np.isfinite(a).all():  # the usual case: nan_to_num would copy and scan three times
         return a
     return np.nan_to_num(a, nan=0.0, posinf=1e30, neginf=-1e30)
@@ -108,7 +111,12 @@ _PNG_CACHE_SIZE = 400
 
 def png_bytes(img: np.ndarray) -> bytes:
     """An 8-bit PNG (1, 3 or 4 channels) through OpenCV's encoder: a report writes hundreds,
-    and OpenImageIO's PNG writer at compression level 9 took 4 ms each."""
+    and OpenImageIO's PNG writer at compression level 9 took 4 ms each. A frozen image
+    (:func:`of_frozen`) is encoded once while it lives."""
+    return of_frozen(img, "png", _png_bytes)
+
+
+def _png_bytes(img: np.ndarray) -> bytes:
     import cv2
 
     data = np.ascontiguousarray(to_uint8(img))
@@ -119,7 +127,7 @@ def png_bytes(img: np.ndarray) -> bytes:
         if c not in (1, 3, 4):
             raise ValueError(f"a PNG has 1, 3 or 4 channels, not {c}")
         bgr = data[:, :, 0] if c == 1 else cv2.cvtColor(data, cv2.COLOR_RGB2BGR if c == 3 else cv2.COLOR_RGBA2BGRA)
-        ok, buf = cv2.imencode(".png", np.ascontiguousarray(bgr), [cv2.IMWRITE_PNG_COMPRESSION, 3])
+        ok, buf = cv2.imencode(".png", np.ascontiguousarray(bgr), _png_params(cv2))
         if not ok:
             raise OSError("OpenCV cannot encode this image as PNG")
         encoded = buf.tobytes()
@@ -127,3 +135,46 @@ def png_bytes(img: np.ndarray) -> bytes:
     while len(_PNG_CACHE) > _PNG_CACHE_SIZE:
         _PNG_CACHE.pop(next(iter(_PNG_CACHE)))
     return encoded
+
+
+def _png_params(cv2) -> list[int]:
+    """Compression level 3 with one PNG filter ("sub") for every row, where this OpenCV can
+    choose it: libpng's adaptive choice tries all five filters on each row, and on renders and
+    heatmaps over a flat background "sub" compresses as well (within a few percent, often
+    smaller) three to five times faster. Lossless either way: the same pixels."""
+    params = [cv2.IMWRITE_PNG_COMPRESSION, 3]
+    if hasattr(cv2, "IMWRITE_PNG_FILTER"):  # OpenCV >= 4.10
+        params += [cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB]
+    return params
+
+
+_FROZEN: dict[tuple[int, str], tuple[weakref.ref, object]] = {}
+
+
+def of_frozen(img: np.ndarray, what: str, make: Callable[[np.ndarray], object]) -> object:
+    """``make(img)``, made once per image and ``what`` while the image lives, where the image is
+    frozen: a read-only array that owns its pixels (no writable base can change them), such as a
+    reference's expected picture (:meth:`harness.reference.image.RefImage.expected_colour`),
+    which every student of a batch whose c_d and E_L are the harness's is shown. Any other
+    image: ``make(img)`` each time. Nothing here keeps an image alive."""
+    if not is_frozen(img):
+        return make(img)
+    key = (id(img), what)
+    hit = _FROZEN.get(key)
+    if hit is not None and hit[0]() is img:
+        return hit[1]
+    value = make(img)
+    # the entry goes with the image: its id may be reused only after the image is gone
+    _FROZEN[key] = (weakref.ref(img, lambda _, key=key: _FROZEN.pop(key, None)), value)
+    return value
+
+
+def is_frozen(img: object) -> bool:
+    """A read-only array that owns its pixels (:func:`of_frozen`)."""
+    return isinstance(img, np.ndarray) and img.base is None and not img.flags.writeable
+
+
+def frozen(img: np.ndarray) -> np.ndarray:
+    """``img`` made read-only, for :func:`of_frozen` (an array that owns its pixels)."""
+    img.flags.writeable = False
+    return img

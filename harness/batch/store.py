@@ -121,7 +121,11 @@ class Store:
         names can never stop the batch."""
         student, source = readable_name(student), readable_name(source)
         report_path = report_path and readable_name(report_path)
-        result, notes, timings = readable(result), readable(notes), readable(timings)
+        result_json = json.dumps(result, sort_keys=True)
+        if "\\ud" in result_json:  # a surrogate, or a false alarm (an astral character, a "\\ud" in a text)
+            result = readable(result)
+            result_json = json.dumps(result, sort_keys=True)
+        notes, timings = readable(notes), readable(timings)
         diag = main_diagnosis_code(result)
         now = time.time()
         with self.db:  # BEGIN ... COMMIT
@@ -147,7 +151,7 @@ class Store:
                     float(result.get("score") or 0.0),
                     float(result.get("max_score") or 0.0),
                     diag,
-                    json.dumps(result, sort_keys=True),
+                    result_json,
                     json.dumps(notes),
                     json.dumps(timings, sort_keys=True),
                     report_path,

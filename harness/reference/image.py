@@ -6,23 +6,41 @@ serves every colour a submission or the harness picks: expected colour = scale *
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 
 # frozen: data derived from it (the judge's prepared comparison data) stays valid;
-# slots: it holds its three fields and nothing else
-@dataclass(frozen=True, eq=False, slots=True)
+# slots: it holds its three fields and nothing else (and a weak reference slot, for the
+# expected pictures kept beside it)
+@dataclass(frozen=True, eq=False, slots=True, weakref_slot=True)
 class RefImage:
     shade: np.ndarray  # (H, W) float32, max(n.l, 0); 0 where uncovered; rows top-down
     depth: np.ndarray  # (H, W) float32 window depth in [0, 1]; 1.0 where uncovered
     coverage: np.ndarray  # (H, W) bool
 
     def expected_colour(self, scale) -> np.ndarray:
-        """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi."""
+        """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi, read-only.
+
+        The last one made of each reference is kept (beside it, while it lives) and handed out
+        again for the same scale: in a batch whose c_d and E_L are the harness's, every
+        student's report shows the same expected pictures, and being the same read-only array
+        each time, the report makes their thumbnails and PNGs once per worker
+        (:func:`harness.imagefile.of_frozen`)."""
         k = np.asarray(scale, dtype=np.float32)
+        key = k.tobytes()
+        kept = _EXPECTED.get(self)
+        if kept is not None and kept[0] == key:
+            return kept[1]
         out = np.empty(self.shade.shape + (len(k),), np.float32)
         for c, kc in enumerate(k):  # a channel at a time: numpy is slow broadcasting a short last axis
             np.multiply(self.shade, kc, out=out[..., c])
+        out.flags.writeable = False
+        _EXPECTED[self] = (key, out)
         return out
+
+
+# reference -> (scale as float32 bytes, its expected colour): the last scale asked of each
+_EXPECTED: weakref.WeakKeyDictionary[RefImage, tuple[bytes, np.ndarray]] = weakref.WeakKeyDictionary()

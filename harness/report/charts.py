@@ -14,6 +14,20 @@ from harness.report.sanitize import shorten
 from harness.result import CheckResult
 
 
+def preload() -> None:
+    """Import matplotlib's figure, Agg canvas and font list (about a second and a half on a
+    loaded 2-core machine). ``harness grade`` calls it in a thread while the workers grade,
+    so the class index's charts do not wait for the import at the end of the batch."""
+    try:
+        from matplotlib import font_manager
+        from matplotlib.backends import backend_agg  # noqa: F401  (savefig's canvas)
+        from matplotlib.figure import Figure  # noqa: F401
+
+        font_manager.fontManager.defaultFamily  # noqa: B018  (the font list, read once)
+    except Exception:  # the charts will say what is wrong when they are drawn
+        pass
+
+
 def histogram_png(graded: list[CheckResult], path: Path) -> None:
     """Scores of the graded results: in points when they share a maximum, else in percent."""
     from matplotlib.figure import Figure

@@ -7,10 +7,12 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import OpenImageIO as oiio
 
-from harness.imagefile import as_hwc, to_float
+from harness.imagefile import as_hwc, frozen, is_frozen, of_frozen, to_float
 
 THUMB_LONG_SIDE = 144
 HEATMAP_FULL_SCALE = 0.25  # a difference of this much (or more) in any channel is full yellow
@@ -19,7 +21,11 @@ HEATMAP_FULL_SCALE = 0.25  # a difference of this much (or more) in any channel 
 def resize(img: np.ndarray, width: int, height: int) -> np.ndarray:
     """Resample a float image to ``width`` x ``height``: area-averaged when shrinking, crisp
     pixels (nearest) when enlarging a tiny render."""
-    a = to_float(img)
+    return _resize(to_float(img), width, height)
+
+
+def _resize(a: np.ndarray, width: int, height: int) -> np.ndarray:
+    """:func:`resize` of a float32 image without NaN or infinity (:func:`to_float`'s)."""
     h, w, c = a.shape
     if (w, h) == (width, height):
         return a
@@ -50,11 +56,20 @@ def thumb_size(width: int, height: int, long_side: int = THUMB_LONG_SIDE) -> tup
 
 
 def thumbnail(img: np.ndarray, long_side: int = THUMB_LONG_SIDE) -> np.ndarray:
-    """The image scaled so its long side is ``long_side`` pixels (float, RGB)."""
+    """The image scaled so its long side is ``long_side`` pixels (float, RGB). A frozen image
+    (a reference's expected picture, shown to every student alike) gets one thumbnail, frozen
+    too, while it lives (:func:`harness.imagefile.of_frozen`)."""
+    return of_frozen(img, f"thumbnail-{int(long_side)}", lambda a: _thumbnail(a, long_side))  # type: ignore[return-value]
+
+
+def _thumbnail(img: np.ndarray, long_side: int) -> np.ndarray:
     a = to_rgb(to_float(img))
     h, w, _ = a.shape
     tw, th = thumb_size(w, h, long_side)
-    return resize(a, tw, th)
+    out = _resize(a, tw, th)
+    if not is_frozen(img) or is_frozen(out):
+        return out
+    return frozen(out if out.base is None else out.copy())  # the thumbnail of a frozen image is frozen
 
 
 def to_rgb(img: np.ndarray) -> np.ndarray:
@@ -77,17 +92,20 @@ def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     fa = to_rgb(to_float(a))
     fb = to_rgb(to_float(b))
     if fa.shape != fb.shape:
-        fb = resize(fb, fa.shape[1], fa.shape[0])
-    d = np.abs(fa - fb)
-    out = d[:, :, 0].copy()
-    for c in range(1, d.shape[2]):  # max over channels (numpy's reduction over a short axis is slow)
-        np.maximum(out, d[:, :, c], out=out)
+        fb = _resize(fb, fa.shape[1], fa.shape[0])
+    # a channel at a time (numpy's arithmetic and reductions over a short last axis are slow)
+    out = np.abs(fa[:, :, 0] - fb[:, :, 0])
+    for c in range(1, fa.shape[2]):
+        np.maximum(out, np.abs(fa[:, :, c] - fb[:, :, c]), out=out)
     return out
 
 
 def colormap(values: np.ndarray, full_scale: float = 1.0, name: str = "inferno") -> np.ndarray:
     """Map an ``(H, W)`` array 0..full_scale through an OpenImageIO colour map: float RGB."""
-    v = np.clip(np.nan_to_num(np.asarray(values, np.float32), nan=1.0) / float(full_scale), 0, 1)
+    v = np.asarray(values, np.float32)
+    if not np.isfinite(v).all():  # a difference of finite images is finite: no copy then
+        v = np.nan_to_num(v, nan=1.0)
+    v = np.clip(v / float(full_scale), 0, 1)
     lut = _colormap_lut(name)
     idx = (v * np.float32(len(lut) - 1) + np.float32(0.5)).astype(np.intp)
     return as_hwc(np.take(lut, idx, axis=0))
@@ -113,7 +131,9 @@ def diff_heatmap(a: np.ndarray, b: np.ndarray, full_scale: float = HEATMAP_FULL_
     return colormap(difference(a, b), full_scale)
 
 
+@functools.lru_cache(maxsize=4)
 def heatmap_legend(width: int = 144, height: int = 10) -> np.ndarray:
-    """A horizontal strip of the heatmap colour scale, 0 on the left, full scale on the right."""
+    """A horizontal strip of the heatmap colour scale, 0 on the left, full scale on the right
+    (frozen: every report shows the same one)."""
     ramp = np.tile(np.linspace(0.0, 1.0, width, dtype=np.float32), (height, 1))
-    return colormap(ramp, 1.0)
+    return frozen(np.array(colormap(ramp, 1.0)))

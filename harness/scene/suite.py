@@ -18,6 +18,7 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,10 @@ class RenderCase:
         return np.asarray(self.camera.eye, dtype=np.float64)
 
     def content_hash(self) -> str:
+        return self._content_hash
+
+    @cached_property
+    def _content_hash(self) -> str:  # a case is frozen (a changed copy is a new case): hashed once
         doc = {
             "size": [self.width, self.height],
             "camera": [
