@@ -120,6 +120,18 @@ def child_floor() -> dict:
     }
 
 
+# failing checks timed in a worker's steady state: a vertex-stage mistake, two fragment-stage
+# ones, a vertex mistake that draws nothing, and two mistakes in one fragment shader
+FAILING = (
+    "mutants/normals-untransformed",
+    "mutants/light-position",
+    "mutants/ambient",
+    "mutants/matrix-order",
+    "compound/ambient-specular-phong",
+)
+FAILING_TARGET_S = 0.5  # issue 12: a failing check with its diagnosis, steady state
+
+
 def child_inproc() -> dict:
     """The harness in one process: Checker(suite).check(reference) as `harness check` runs it,
     then the same check again (a batch worker's steady state) and a failing one."""
@@ -150,8 +162,8 @@ def child_inproc() -> dict:
         "pyrender_imported": any(m == "pyrender" or m.startswith("pyrender.") for m in sys.modules),
     }
     failing = {}
-    for name in ("normals-untransformed", "light-position", "matrix-order"):
-        d = SHADERS / "mutants" / name
+    for name in FAILING:
+        d = SHADERS / name
         mv, mf = ShaderSource.from_file(d / "task3.vert"), ShaderSource.from_file(d / "task3.frag")
         checker.check(mv, mf)  # first: the diagnosis buffers are rendered once per process
         t = time.perf_counter()
@@ -383,6 +395,8 @@ def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
                 "s": median([r["failing"][k]["s"] for r in inproc]),
                 "diagnosis": inproc[0]["failing"][k]["diagnosis"],
                 "diagnosis_s": median([r["failing"][k]["timings"].get("diagnosis", 0.0) for r in inproc]),
+                "vertex_stage_s": median([r["failing"][k]["timings"].get("vertex_stage", 0.0) for r in inproc]),
+                "fragment_stage_s": median([r["failing"][k]["timings"].get("fragment_stage", 0.0) for r in inproc]),
             }
             for k in inproc[0]["failing"]
         },
@@ -398,9 +412,14 @@ def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
         f"in-process check again (batch worker steady state):               {steady * 1e3:7.0f} ms"
         f" = {steady / floor:.2f} x floor"
     )
+    st = fig["inproc"]["steady_timings"]
+    say(f"    of which the vertex stage (capture + identification): {st.get('vertex_stage', 0.0) * 1e3:.0f} ms")
     for k, v in fig["inproc"]["failing"].items():
+        mark = "✔" if v["s"] <= FAILING_TARGET_S else "✘"
         say(
-            f"    failing check {k:<22} {v['s'] * 1e3:6.0f} ms (diagnosis {v['diagnosis_s'] * 1e3:.0f} ms) "
+            f"    failing check {k:<34} {v['s'] * 1e3:6.0f} ms = {v['s'] / floor:.2f} x floor "
+            f"(target {FAILING_TARGET_S * 1e3:.0f} ms {mark}; vertex stage {v['vertex_stage_s'] * 1e3:.0f} ms, "
+            f"fragment stage {v['fragment_stage_s'] * 1e3:.0f} ms, image diagnosis {v['diagnosis_s'] * 1e3:.0f} ms) "
             f"-> {', '.join(v['diagnosis']) or '-'}"
         )
 

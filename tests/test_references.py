@@ -52,9 +52,12 @@ def cache(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def refs(cache):
+    """Both sources rendered at once (get_all_references: pyrender's child beside the analytic
+    ray cast, as a cold check does), each case once, each source in its own folder."""
     before = dict(refcache.render_count)
-    a = refcache.get_references(SUITE.cases, "analytic", cache)
-    p = refcache.get_references(SUITE.cases, "pyrender", cache)
+    both = refcache.get_all_references(SUITE.cases, ("analytic", "pyrender"), cache)
+    a, p = both["analytic"], both["pyrender"]
+    assert list(a) == list(p) == IDS
     assert refcache.render_count["analytic"] - before["analytic"] == len(SUITE.cases)
     assert refcache.render_count["pyrender"] - before["pyrender"] == len(SUITE.cases)
     return a, p

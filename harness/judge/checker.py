@@ -68,9 +68,13 @@ class Checker:
     # ---------------------------------------------------------------- references
     def references(self, source: str = "analytic") -> dict[str, RefImage]:
         if source not in self._refs:
-            from harness.reference.cache import get_references
+            from harness.reference.cache import get_all_references, get_references, load_note
 
-            self._refs[source] = get_references(self.suite.cases, source, pack=True)
+            if not self._refs and load_note(self._crosscheck_key()) is None:
+                # not cross-checked yet (a cold cache): every source is needed now, made at once
+                self._refs.update(get_all_references(self.suite.cases, self.reference_sources, pack=True))
+            if source not in self._refs:
+                self._refs[source] = get_references(self.suite.cases, source, pack=True)
         return self._refs[source]
 
     def prepared(self, source: str = "analytic") -> PreparedReferences:
@@ -79,26 +83,23 @@ class Checker:
             self._prepared[source] = PreparedReferences(self.references(source))
         return self._prepared[source]
 
+    def _crosscheck_key(self) -> str:
+        """The cross-check's verdict follows from the references and the thresholds: kept with them."""
+        doc = [
+            __version__,
+            self.reference_sources,
+            [c.content_hash() for c in self.suite.cases],
+            {k: t.value for k, t in sorted(self.suite.thresholds.items()) if k.startswith("xref_")},
+        ]
+        return "crosscheck-" + hashlib.sha256(json.dumps(doc).encode()).hexdigest()[:16]
+
     def disagreements(self) -> dict[str, list[str]]:
         """Cases whose independent references disagree: the harness is wrong there, not the student."""
         if self._disagreements is None:
             from harness.judge.crosscheck import disagreements
             from harness.reference.cache import load_note, save_note
 
-            # the verdict follows from the cached references and the thresholds: keep it with them
-            key = (
-                "crosscheck-"
-                + hashlib.sha256(
-                    json.dumps(
-                        [
-                            __version__,
-                            self.reference_sources,
-                            [c.content_hash() for c in self.suite.cases],
-                            {k: t.value for k, t in sorted(self.suite.thresholds.items()) if k.startswith("xref_")},
-                        ]
-                    ).encode()
-                ).hexdigest()[:16]
-            )
+            key = self._crosscheck_key()
             found = load_note(key)
             if found is None:
                 refs = [self.prepared(s) for s in self.reference_sources]

@@ -246,6 +246,21 @@ def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool =
     return {c.id: result[c.id] for c in cases}
 
 
+def get_all_references(cases, sources, cache_dir=None, pack: bool = False) -> dict[str, dict[str, RefImage]]:
+    """:func:`get_references` of every source at once: pyrender's child renders in its own
+    process while this one ray-casts the analytic references (a cold cache on 2 cores: about
+    half the time of one after the other)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    sources = list(sources)
+    if len(sources) < 2:
+        return {s: get_references(cases, s, cache_dir, pack) for s in sources}
+    with ThreadPoolExecutor(len(sources) - 1) as pool:  # the others wait on their child processes
+        others = {s: pool.submit(get_references, cases, s, cache_dir, pack) for s in sources[1:]}
+        first = get_references(cases, sources[0], cache_dir, pack)
+        return {sources[0]: first, **{s: f.result() for s, f in others.items()}}
+
+
 def load_note(key: str, cache_dir=None):
     """A small JSON result kept beside the references (None if absent or unreadable)."""
     path = resolve_cache_dir(cache_dir) / "notes" / f"{key}.json"
