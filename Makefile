@@ -26,11 +26,11 @@ setup: system $(BIN)/harness
 run: setup
 	$(BIN)/harness grade shaders/examples --out reports/examples --jobs 2; rc=$$?; [ $$rc -le 1 ] || exit $$rc
 
-# Each test file runs in a process of its own: in one process, some file (test_config_errors.py
-# at least) leaves the shared GL context so that later captures lose their outputs and later
-# renders fail. Each file passes on its own. The leak is not yet found; see the note on issue 12.
+# One process, one GL context for the whole session (tests/conftest.py). A command run in-process
+# makes a context of its own; every entry point makes the harness's context current again
+# (Renderer.make_current; tests/test_capture.py has the case that once broke later files).
 test: system-test setup lint
-	@rc=0; for f in tests/test_*.py; do echo "== $$f"; $(BIN)/python -m pytest -q "$$f" || rc=1; done; exit $$rc
+	$(BIN)/python -m pytest -q tests
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup
