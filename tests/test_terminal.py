@@ -353,3 +353,22 @@ def test_rubric_prints_each_checks_notes_under_it():
     assert lambert.count("         evidence: ") == 2 and "third" not in lambert  # the first 2, as before
     assert lambert.endswith("       note: ambient: charged here\\x1b[2J\n       note: second note\n  PASS  2.0/2.0  ")
     assert "fragment shader computes" not in text
+
+
+@pytest.mark.parametrize(
+    "stage",
+    [
+        {"position": None, "outputs": [{"name": None, "correct": [1], "meaning": None}], "notes": "abc"},
+        {"outputs": "x", "notes": 3, "cases": 7, "fallback": "images decide"},
+    ],
+)
+def test_vertex_stage_of_odd_types_does_not_crash(stage, tmp_path):
+    """A stored result of another version or a damaged store: odd types show as unknown, never raise."""
+    from harness.report.html import write_submission_report
+    from harness.report.text import vertex_stage_lines
+    from harness.result import CheckResult
+
+    result = CheckResult.from_json({"passed": False, "status": "failed", "stages": {"vertex": stage}})
+    lines = vertex_stage_lines(result)
+    assert "None" not in "".join(lines) and not any(ln.startswith("  note: a") for ln in lines)
+    assert write_submission_report(result, tmp_path / "r").is_file()

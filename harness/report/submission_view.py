@@ -246,18 +246,17 @@ def _vertex(r: CheckResult) -> VertexView | None:
     if not isinstance(stage, dict):
         return None
     outputs = ([stage["position"]] if isinstance(stage.get("position"), dict) else []) + [
-        o for o in stage.get("outputs") or [] if isinstance(o, dict)
+        o for o in listed(stage.get("outputs")) if isinstance(o, dict)
     ]
     rows = []
     for o in outputs:
-        css, mark = _MARK.get(o.get("correct"), _MARK[None])
-        evidence = [str(e) for e in o.get("evidence") or []]
-        rows.append(
-            VertexRow(css, mark, str(o.get("name", "")), str(o.get("type", "")), str(o.get("meaning", "")), evidence)
-        )
-    notes = [str(n) for n in stage.get("notes") or []]
+        correct = o.get("correct")
+        css, mark = _MARK[correct if correct is True or correct is False else None]
+        evidence = [str(e) for e in listed(o.get("evidence"))]
+        rows.append(VertexRow(css, mark, *(str(o.get(k) or "") for k in ("name", "type", "meaning")), evidence))
+    notes = [str(n) for n in listed(stage.get("notes"))]
     fallback = str(stage.get("fallback") or "")
-    cases = len(stage.get("cases") or [])
+    cases = len(listed(stage.get("cases")))
     return VertexView(rows, notes, fallback, cases) if rows or fallback else None
 
 

@@ -59,12 +59,11 @@ def vertex_stage_lines(result: CheckResult) -> list[str]:
     if stage.get("fallback"):
         lines.append(f"  {t(stage['fallback'])}")
     outputs = ([stage["position"]] if isinstance(stage.get("position"), dict) else []) + [
-        o for o in stage.get("outputs") or [] if isinstance(o, dict)
+        o for o in listed(stage.get("outputs")) if isinstance(o, dict)
     ]
     for o in outputs:
-        mark = MARKS.get(o.get("correct"), "·")
-        lines.append(f"  {mark} {t(o.get('name', '?'))}: {t(o.get('meaning', ''))}")
-    lines += [f"  note: {t(n)}" for n in stage.get("notes") or []]
+        lines.append(f"  {_mark(o.get('correct'))} {t(o.get('name') or '?')}: {t(o.get('meaning') or '')}")
+    lines += [f"  note: {t(n)}" for n in listed(stage.get("notes"))]
     return lines if len(lines) > 2 else []
 
 
@@ -104,11 +103,11 @@ def print_result(
     notes: list[str],
     vertex: ShaderSource | None,
     fragment: ShaderSource | None,
-    out=sys.stdout,
+    out=None,
     verbose: bool = False,
     report: str | None = None,
 ) -> None:
-    w = out.write
+    w = (out if out is not None else sys.stdout).write  # bound when called: a redirected stdout is used
     w(
         f"shader-harness {t(result.harness_version)} | {t(result.renderer)} | suite {t(result.suite.get('name', '?'))}"
         f" ({len(result.cases)} renders)\n"
