@@ -293,12 +293,12 @@ class Checker:
     ) -> None:
         """Grade by the images and the vertex stage; where that fails, judge the fragment stage on
         exact inputs, and diagnose the images only for what the stages leave unnamed."""
-        from harness.judge.diagnosis import diagnose
         from harness.judge.rubric import grade
 
         grade(result, self.suite, stages=stages)
         if result.passed:
             return  # every case and check passes end to end: the stages cannot change that
+        from harness.judge.diagnosis import diagnose  # a failing check's only: 55 ms of imports
         evidence = None
         if stages is not None and self.exact_inputs:
             from harness.judge.fragment_evidence import fragment_evidence

@@ -94,7 +94,7 @@ def grade(
         _radiometry(items, rubric, diagnosis if explained and under is None else None, result, suite)
     if stages is not None:
         result.stages["vertex"] = stages.to_json(decided)
-    minor = _minor_of(rubric, stages, fragment) if gate_error is None else {}
+    minor = _minor_of(rubric, stages, fragment) if gate_error is None and fragment is not None else {}
     if gate_error is None and fragment is not None:
         decided_f = _decide_fragment(items, rubric, fragment, stages, result, set(minor))
         result.stages["fragment"] = fragment.to_json(decided_f)
