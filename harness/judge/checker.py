@@ -299,6 +299,7 @@ class Checker:
         if result.passed:
             return  # every case and check passes end to end: the stages cannot change that
         from harness.judge.diagnosis import diagnose  # a failing check's only: 55 ms of imports
+
         evidence = None
         if stages is not None and self.exact_inputs:
             from harness.judge.fragment_evidence import fragment_evidence
