@@ -320,3 +320,13 @@ def test_redraw_takes_the_normal_handed_on_and_refuses_what_it_cannot_draw():
     assert normal_of(obj, world) is None  # M in some outputs and not in others
     scaled = _verdict("gl_Position", "position.clip.scaled", False)
     assert redraw_of(VertexStage(scaled, [world], ("c",))) is None
+
+
+def test_a_vertex_mistake_that_spoils_no_shading_check_costs_no_fragment_stage(checked):
+    """normal-matrix: only the normals check fails end to end, and the vertex stage names why;
+    neither the fragment stage nor the image diagnosis has anything to decide, so neither runs."""
+    result = checked(SHADERS / "mutants" / "normal-matrix")
+    assert [c.id for c in result.checks if not c.passed] == ["normals"]
+    assert _code(result, "normals") == "normal-matrix"
+    assert any("every vertex" in e for e in _check(result, "normals").diagnosis.evidence)
+    assert "fragment" not in result.stages and "shading" not in result.stages["vertex"]

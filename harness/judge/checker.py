@@ -299,20 +299,20 @@ class Checker:
         if result.passed:
             return  # every case and check passes end to end: the stages cannot change that
         from harness.judge.diagnosis import diagnose  # a failing check's only: 55 ms of imports
+        from harness.judge.fragment_evidence import fragment_evidence, needed
 
         evidence = None
         if stages is not None and self.exact_inputs:
-            from harness.judge.fragment_evidence import fragment_evidence
-
-            t = time.perf_counter()
-            evidence = fragment_evidence(
-                self.renderer, vertex, fragment, binding, stages, self.suite, self.prepared("analytic")
-            )
-            result.timings["fragment_stage"] = time.perf_counter() - t
-            if evidence is not None:
-                grade(result, self.suite, stages=stages, fragment=evidence)
-                if all(c.passed or not c.assessed or c.diagnosis is not None for c in result.checks):
-                    return  # every failing check is named by the stage that owns it
+            if needed(result, stages.rubric):
+                t = time.perf_counter()
+                evidence = fragment_evidence(
+                    self.renderer, vertex, fragment, binding, stages, self.suite, self.prepared("analytic")
+                )
+                result.timings["fragment_stage"] = time.perf_counter() - t
+                if evidence is not None:
+                    grade(result, self.suite, stages=stages, fragment=evidence)
+            if all(c.passed or not c.assessed or c.diagnosis is not None for c in result.checks):
+                return  # every failing check is named by the stage that owns it
         how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
         diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
         grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence)

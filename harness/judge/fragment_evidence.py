@@ -117,6 +117,22 @@ class FragmentEvidence:
         return out
 
 
+def needed(result: CheckResult, rubric: Rubric) -> bool:
+    """Whether the fragment stage can change the grade: a check it decides fails by the images (a
+    normals check only where the vertex stage named no mistake of its own). Where they all pass
+    end to end, it would pass them too: a vertex-stage mistake alone costs no render."""
+    specs = {c.id: c for c in rubric.checks}
+    for item in result.checks:
+        spec = specs.get(item.id)
+        if spec is None or item.passed or not item.assessed:
+            continue
+        if spec.family == "radiometry" or (spec.family == "shading" and spec.codes):
+            return True
+        if spec.family == "normals" and item.diagnosis is None:
+            return True
+    return False
+
+
 def minor_deviations(vertex: VertexEvidence | None, fragment: FragmentEvidence | None) -> list[str]:
     """The [[minor]] ids the stages show, in a stable order."""
     found = []
