@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import os
-import threading
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from helpers import zip_bytes
+from helpers import fifo, zip_bytes
 
 from harness.submission.candidates import strip_comments
 from harness.submission.discovery import DiscoveryError, classify, discover, find_candidates, load_submission
@@ -394,30 +391,6 @@ def test_many_cpp_files_with_embedded_shaders(tmp_path):
 
 
 # ---------------------------------------------------------------- special files
-
-
-@contextmanager
-def fifo(path: Path):
-    """A FIFO at ``path``; a reader stuck opening it (the bug tested for) is let go after a few
-    seconds with an end of file, so that a failing test fails instead of hanging the run."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    os.mkfifo(path)
-    done = threading.Event()
-
-    def unblock():
-        while not done.wait(3):
-            try:
-                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))
-            except OSError:
-                pass  # no reader waiting
-
-    t = threading.Thread(target=unblock, daemon=True)
-    t.start()
-    try:
-        yield path
-    finally:
-        done.set()
-        t.join()
 
 
 def test_fifo_in_the_walk_is_skipped_with_a_note(tmp_path):

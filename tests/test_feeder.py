@@ -9,10 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SHADERS, pair
+from helpers import SHADERS, calibrated_capture, pair
 
-from harness.judge.calibration import calibrate
-from harness.judge.compare import StudentImage
 from harness.judge.fragment_stage import feed_outputs
 from harness.judge.vertex_stage import identify
 from harness.program.binding import HARNESS_SCALE, assign_roles
@@ -48,10 +46,6 @@ REPLACED = {
 }
 
 
-def _student(im) -> StudentImage:
-    return StudentImage(im.colour, im.depth, im.coverage)
-
-
 @pytest.fixture(scope="module")
 def identified(renderer, suite, checker):
     """folder -> (vertex, fragment, binding, feeds): the vertex stage over every case, the
@@ -61,19 +55,7 @@ def identified(renderer, suite, checker):
     def run(folder: Path):
         if folder not in done:
             vertex, fragment = pair(folder)
-            prog = build_program(renderer.ctx, vertex, fragment)
-            try:
-                binding = assign_roles(inputs_of(prog))
-                if binding.ambiguous():
-                    calibrate(
-                        lambda case, chosen: _student(renderer.render(prog, binding, case, chosen)),
-                        binding,
-                        [suite.case(c) for c in suite.calibration],
-                        checker.prepared("analytic"),
-                    )
-                cap = capture(renderer, vertex, binding, suite.cases)
-            finally:
-                prog.release()
+            binding, cap = calibrated_capture(renderer, suite, checker, vertex, fragment)
             done[folder] = (vertex, fragment, binding, feed_outputs(cap, identify(cap)))
         return done[folder]
 

@@ -18,10 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SHADERS, pair
+from helpers import SHADERS, calibrated_capture, pair
 
-from harness.judge.calibration import calibrate
-from harness.judge.compare import StudentImage
 from harness.judge.fragment_stage import EXACT_MAX, judge_fragment, shading_cases
 from harness.judge.rubric_data import load_rubric
 from harness.judge.vertex_stage import identify
@@ -63,10 +61,6 @@ VERTEX_ONLY = (
 )
 
 
-def _student(im) -> StudentImage:
-    return StudentImage(im.colour, im.depth, im.coverage)
-
-
 @pytest.fixture(scope="module")
 def judged(renderer, suite, checker):
     """folder -> (VertexStage, FragmentStage), the binding calibrated as the checker does."""
@@ -77,19 +71,7 @@ def judged(renderer, suite, checker):
         if key not in done:
             v, f = pair(folder) if folder else (None, None)
             v, f = vertex or v, fragment or f
-            prog = build_program(renderer.ctx, v, f)
-            try:
-                binding = assign_roles(inputs_of(prog))
-                if binding.ambiguous():
-                    calibrate(
-                        lambda case, chosen: _student(renderer.render(prog, binding, case, chosen)),
-                        binding,
-                        [suite.case(c) for c in suite.calibration],
-                        checker.prepared("analytic"),
-                    )
-                cap = capture(renderer, v, binding, suite.cases)
-            finally:
-                prog.release()
+            binding, cap = calibrated_capture(renderer, suite, checker, v, f)
             stage = identify(cap)
             done[key] = (
                 stage,

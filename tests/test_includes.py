@@ -3,13 +3,11 @@ refused (no GL needed)."""
 
 from __future__ import annotations
 
-import os
-import threading
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from helpers import fifo
 
 from harness.submission.candidates import DiscoveryError
 from harness.submission.discovery import discover
@@ -32,29 +30,6 @@ def write(root: Path, files: dict[str, str]) -> Path:
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_text(text)
     return root
-
-
-@contextmanager
-def fifo(path: Path):
-    """A FIFO at ``path``; a reader stuck opening it (the bug tested for) is let go after a few
-    seconds with an end of file, so that a failing test fails instead of hanging the run."""
-    os.mkfifo(path)
-    done = threading.Event()
-
-    def unblock():
-        while not done.wait(3):
-            try:
-                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))
-            except OSError:
-                pass  # no reader waiting
-
-    t = threading.Thread(target=unblock, daemon=True)
-    t.start()
-    try:
-        yield path
-    finally:
-        done.set()
-        t.join()
 
 
 def test_doubling_chain_stops_at_the_cap(tmp_path, monkeypatch):

@@ -5,13 +5,12 @@ from __future__ import annotations
 import io
 import os
 import struct
-import threading
 import time
 import zipfile
-from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from helpers import fifo
 
 from harness.submission.unpack import (
     Limits,
@@ -274,30 +273,6 @@ def test_long_but_valid_names_unpack(tmp_path):
 
 
 # ---------------------------------------------------------------- special files
-
-
-@contextmanager
-def fifo(path: Path):
-    """A FIFO at ``path``; a reader stuck opening it (the bug tested for) is let go after a few
-    seconds with an end of file, so that a failing test fails instead of hanging the run."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    os.mkfifo(path)
-    done = threading.Event()
-
-    def unblock():
-        while not done.wait(3):
-            try:
-                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))
-            except OSError:
-                pass  # no reader waiting
-
-    t = threading.Thread(target=unblock, daemon=True)
-    t.start()
-    try:
-        yield path
-    finally:
-        done.set()
-        t.join()
 
 
 def test_fifo_named_zip_is_not_opened(tmp_path):

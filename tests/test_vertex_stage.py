@@ -11,10 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import SHADERS, pair
+from helpers import SHADERS, calibrated_capture, pair
 
-from harness.judge.calibration import calibrate
-from harness.judge.compare import StudentImage
 from harness.judge.vertex_stage import CATALOGUE, PRODUCTS, catalogue, identify
 from harness.program.binding import assign_roles
 from harness.program.capture import capture
@@ -48,10 +46,6 @@ OUTPUT_MISTAKES = {
 }
 
 
-def _student(im) -> StudentImage:
-    return StudentImage(im.colour, im.depth, im.coverage)
-
-
 @pytest.fixture(scope="module")
 def stage_of(renderer, suite, checker):
     """folder -> (Capture, VertexStage) over every case of the suite, with the binding
@@ -61,21 +55,8 @@ def stage_of(renderer, suite, checker):
     def run(folder: Path, case_ids: tuple[str, ...] | None = None):
         key = (folder, case_ids)
         if key not in done:
-            vertex, fragment = pair(folder)
-            prog = build_program(renderer.ctx, vertex, fragment)
-            try:
-                binding = assign_roles(inputs_of(prog))
-                if binding.ambiguous():
-                    calibrate(
-                        lambda case, chosen: _student(renderer.render(prog, binding, case, chosen)),
-                        binding,
-                        [suite.case(c) for c in suite.calibration],
-                        checker.prepared("analytic"),
-                    )
-                cases = suite.cases if case_ids is None else [suite.case(c) for c in case_ids]
-                cap = capture(renderer, vertex, binding, cases)
-            finally:
-                prog.release()
+            cases = None if case_ids is None else [suite.case(c) for c in case_ids]
+            _, cap = calibrated_capture(renderer, suite, checker, *pair(folder), cases)
             done[key] = (cap, identify(cap))
         return done[key]
 

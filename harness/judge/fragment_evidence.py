@@ -69,18 +69,16 @@ class FragmentEvidence:
         """The fragment stage's decision of a check, by its family; None: not its to decide."""
         if not self.decides:
             return None
-        charged = self.stage.charged.get(check.id, [])
-        if check.family == "normals":  # only the fragment shader's part: normalizing what it is given
-            if charged:
-                return Decision(False, self._why(charged), self._diagnosis(charged, check))
-            return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
         if check.family == "radiometry" and result.expected_scale is None:
             return None  # the shader's colours are its own constants: not assessed
-        if check.family == "radiometry" or (check.family == "shading" and check.codes):
-            if charged:
-                return Decision(False, self._why(charged), self._diagnosis(charged, check))
-            return Decision(True, self._why([]))
-        return None
+        if check.family != "normals" and not owns(check):
+            return None
+        charged = self.stage.charged.get(check.id, [])
+        if charged:
+            return Decision(False, self._why(charged), self._diagnosis(charged))
+        if check.family == "normals":  # only the fragment shader's part: normalizing what it is given
+            return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
+        return Decision(True, self._why([]))
 
     def _terms_of(self, codes: list[str]) -> list[str]:
         return [t.words for t in self.stage.terms if t.code in codes and not t.minor and t.correct is not True]
@@ -92,7 +90,7 @@ class FragmentEvidence:
         right = [t.words for t in fs.terms if t.correct is True] or [t.words for t in fs.terms if not t.code]
         return "on exact inputs your fragment shader computes " + ("; ".join(right) or "what eq. (7) asks")
 
-    def _diagnosis(self, codes: list[str], check: RubricCheck) -> Diagnosis:
+    def _diagnosis(self, codes: list[str]) -> Diagnosis:
         """One diagnosis for a check charged with one or more codes: each named, in term order."""
         catalogue = load_catalogue()
         entries = [catalogue.get(c) for c in codes]
@@ -117,6 +115,12 @@ class FragmentEvidence:
         return out
 
 
+def owns(check: RubricCheck) -> bool:
+    """The checks the fragment stage decides whole: a shading check with mistakes of its own
+    (lambert, point light) and radiometry; of normals, only the fragment shader's part."""
+    return check.family == "radiometry" or (check.family == "shading" and bool(check.codes))
+
+
 def needed(result: CheckResult, rubric: Rubric) -> bool:
     """Whether the fragment stage can change the grade: a check it decides fails by the images (a
     normals check only where the vertex stage named no mistake of its own). Where they all pass
@@ -126,7 +130,7 @@ def needed(result: CheckResult, rubric: Rubric) -> bool:
         spec = specs.get(item.id)
         if spec is None or item.passed or not item.assessed:
             continue
-        if spec.family == "radiometry" or (spec.family == "shading" and spec.codes):
+        if owns(spec):
             return True
         if spec.family == "normals" and item.diagnosis is None:
             return True

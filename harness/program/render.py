@@ -223,8 +223,7 @@ class Renderer:
         :meth:`render` draws them; transform feedback (``capture``) records them, so that the
         vertex stage is judged on exactly the inputs the image was made from. The buffers live
         until the ``with`` block ends."""
-        self.make_current()
-        ctx = self.ctx
+        ctx = self.ctx  # current: made so by its callers (_target, capture)
         chosen = {**binding.chosen, **(chosen or {})}
         W, H = case.width, case.height
         blocks = block_sizes(prog)
