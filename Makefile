@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: system system-test setup run test quick lint bench clean
+.PHONY: system system-test setup run test quick lint bench references clean
 
 system:
 	@PYTHON=$(PYTHON) scripts/system-packages.sh
@@ -42,6 +42,11 @@ lint: setup
 
 bench: setup
 	$(BIN)/python benchmarks/run.py
+
+# the references shipped in the package (harness/data/references/): after changing the suite or
+# the code that makes references; tests/test_bundle.py fails until then
+references: setup
+	$(BIN)/python -m harness.make_references
 
 clean:
 	rm -rf $(VENV) reports/examples .cache

@@ -22,4 +22,14 @@ imports only from the stages it is allowed to (``tests/test_layers.py`` checks i
     commands, cli      <- everything
 """
 
+import os as _os
+
 __version__ = "0.1.0"
+
+# One BLAS thread, set before numpy is first imported (a value the user set is kept; a child the
+# harness starts inherits it). The harness's products are small (3-vectors, dot products over a
+# few 100,000 pixels), and on 2 cores OpenBLAS's threads only contend with llvmpipe's and with the
+# other worker: measured on the 2-core CI machine, a 383,000-long dot product took 7.9 ms threaded
+# and 0.4 ms on one thread; the first check of a process 1.3-1.4 s, and 0.75-0.86 s on one thread.
+# One thread also sums in one order, whatever the machine's core count.
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")

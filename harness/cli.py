@@ -46,6 +46,19 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     chosen = next((a for a in argv if not a.startswith("-")), None)
     chosen = chosen if chosen in COMMANDS else None
+    if chosen == "check":  # its grading child starts now, while this process reads its options
+        from harness.batch.process import discard_early, start_early
+        from harness.cachedir import mesa_cache_dir
+
+        start_early({"mesa_cache": str(mesa_cache_dir())})
+        try:
+            return _main(argv, chosen)
+        finally:
+            discard_early()  # unless the command took it
+    return _main(argv, chosen)
+
+
+def _main(argv: list[str], chosen: str | None) -> int:
     parser = _parser(chosen)
     try:
         args = parser.parse_args(argv)
@@ -69,6 +82,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"harness {args.command}: internal error (not the submission's fault); please report:", file=sys.stderr)
         _error(args.command, traceback.format_exc())
         return EXIT_INTERNAL
+
+
+# Commands whose every output is written, every child ended and no GL context open when main()
+# returns: the `harness` program then exits without Python's teardown of numpy, OpenCV and the
+# rest, 40-50 ms of a `harness check` of 1.5 s (measured on a 2-core machine).
+QUICK_EXIT = {"check", "scenes"}  # not render or reference: their GL context is this process's
+
+
+def entry() -> None:
+    """The ``harness`` program (and ``python -m harness``): :func:`main`, then its exit status."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    if next((a for a in argv if not a.startswith("-")), None) not in QUICK_EXIT:
+        raise SystemExit(code)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed stream or a broken pipe: nothing more to say
+            pass
+    os._exit(code)
 
 
 def _error(command: str, message: object) -> None:

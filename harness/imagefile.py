@@ -165,7 +165,8 @@ def of_frozen(img: np.ndarray, what: str, make: Callable[[np.ndarray], object]) 
         return hit[1]
     value = make(img)
     # the entry goes with the image: its id may be reused only after the image is gone
-    _FROZEN[key] = (weakref.ref(img, lambda _, key=key: _FROZEN.pop(key, None)), value)
+    # (the table bound as a default: at interpreter exit the module's globals are gone before the images)
+    _FROZEN[key] = (weakref.ref(img, lambda _, key=key, table=_FROZEN: table.pop(key, None)), value)
     return value
 
 

@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 from helpers import pair
 
+import harness  # noqa: F401  (before any test module imports numpy: it sets one BLAS thread)
+
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 

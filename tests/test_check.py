@@ -146,9 +146,12 @@ def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suit
     from harness.scene import transforms
 
     monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("HARNESS_NO_BUNDLE", "1")  # the shipped references were made by the unbroken code
     good = transforms.perspective
     monkeypatch.setattr(transforms, "perspective", lambda fov, aspect, n, f: good(fov, 1 / aspect, n, f))
-    small = dataclasses.replace(suite, cases=[suite.case(c) for c in ("landscape-320x240", *suite.calibration)])
+    # fresh copies of the cases: a case makes its matrices once, so the session's predate the patch
+    cases = [dataclasses.replace(suite.case(c)) for c in ("landscape-320x240", *suite.calibration)]
+    small = dataclasses.replace(suite, cases=cases)
     result = Checker(small, renderer).check(*pair(SHADERS / "reference"))
     assert result.status == "error" and not result.passed
     harness_errors = [e for e in result.errors if e.kind == "harness"]

@@ -333,3 +333,31 @@ def test_calibration_is_bounded_for_hundreds_of_unnamed_inputs(tmp_path, checker
     fed = {b["name"]: b["interpretation"] for b in doc["bindings"]}
     assert "not calibrated" in fed["zz299"] and "chosen by calibration" in fed["zz0"]
     assert res["sources"]["fragment"][0] == str(frag)
+
+
+# ---------------------------------------------------------------- the child started before the options
+
+
+def test_the_child_started_with_the_command_line_grades_or_is_ended(tmp_path, monkeypatch, capsys):
+    """`harness check` starts its grading child before it reads its options (start_early); the
+    check then grades in that child (take_early hands it over), and a usage error ends it."""
+    from harness import cli
+    from harness.batch import process
+
+    started, taken = [], []
+    start, take = process.start_early, process.take_early
+
+    def spy_start(options, name="check"):
+        start(options, name)
+        started.append(process._early.proc)
+
+    monkeypatch.setattr(process, "start_early", spy_start)
+    monkeypatch.setattr(process, "take_early", lambda options: taken.append(take(options)) or taken[-1])
+    assert cli.main(["check", str(REF_VERT), str(REF_FRAG), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "passed"
+    assert len(started) == 1 and taken[0] is not None and taken[0].starts == 1  # no second child
+    assert started[0].wait(timeout=30) == 0  # told to quit, it ends on its own
+
+    assert cli.main(["check", str(tmp_path / "missing.vert"), str(REF_FRAG)]) == 2
+    assert len(started) == 2 and started[1].wait(timeout=30) is not None  # ended: nobody took it
+    assert process._early is None

@@ -127,7 +127,8 @@ def test_unreadable_scene_file_names_file_and_case(tmp_path):
 def test_harness_failure_is_exit_3_not_a_student_failure(tmp_path):
     blocker = tmp_path / "cache"
     blocker.write_text("a file where the reference cache folder should be")
-    p = harness("check", *REF, "--json", env={"HARNESS_CACHE_DIR": str(blocker)})
+    # the references must be rendered (not read from the package's bundle) into a cache that cannot be made
+    p = harness("check", *REF, "--json", env={"HARNESS_CACHE_DIR": str(blocker), "HARNESS_NO_BUNDLE": "1"})
     assert p.returncode == 3, (p.stdout[-2000:], p.stderr[-2000:])
     assert "not the submission's fault" in p.stderr or json.loads(p.stdout)["status"] == "error"
 
@@ -150,7 +151,7 @@ def test_bindings_file_overrides_names(tmp_path):
 
 
 def test_second_check_reuses_the_reference_cache_and_a_corrupt_file_is_redone(tmp_path):
-    env = {"HARNESS_CACHE_DIR": str(tmp_path / "cache")}
+    env = {"HARNESS_CACHE_DIR": str(tmp_path / "cache"), "HARNESS_NO_BUNDLE": "1"}  # rendered, not the package's
     assert harness("check", *REF, env=env).returncode == 0
     files = sorted((tmp_path / "cache").rglob("*.exr"))
     assert len(files) == 2 * 40  # analytic and pyrender, every render of the suite

@@ -84,6 +84,8 @@ def test_the_wheel_carries_its_data(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     for data in ("task3.toml", "rubric.toml", "diagnoses.toml"):
         assert f"harness/data/reference_scenes/{data}" in names
+    assert {"harness/data/references/analytic.bin", "harness/data/references/pyrender.bin"} <= set(names)
+    assert [n for n in names if n.startswith("harness/data/references/notes/") and n.endswith(".json")]
     assert {"harness/judge/glsl/hypothesis.vert", "harness/judge/glsl/hypothesis.frag"} <= set(names)
     assert {"harness/report/templates/report.html.j2", "harness/report/templates/sort.js"} <= set(names)
     # the data is the course's top-level reference_scenes/, byte for byte
@@ -113,7 +115,8 @@ def test_installed_harness_grades_from_another_folder_and_writes_nothing_in_site
     assert (out / "index.html").is_file() and (out / rows["reference"]["report"]).is_file()
 
     assert files_under(venv) == before, "the installed harness wrote inside its venv"
-    assert (xdg / "shader-harness" / "references" / "analytic").is_dir()
+    assert (xdg / "shader-harness").is_dir()
+    assert not list(xdg.rglob("*.exr")), "references rendered although the wheel carries them"
     assert not list(work.iterdir()), "nothing is written into the folder it runs from"
 
 

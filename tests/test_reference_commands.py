@@ -63,7 +63,7 @@ def test_reference_exr(cache, tmp_path, source):
     case = SUITE.case("landscape-320x240")
     assert meta["harness:source"] == source and meta["harness:case_hash"] == case.content_hash()
     assert ref.shade.shape == (240, 320)
-    cached = refcache.get_references([case], source, cache)[case.id]  # the command filled the cache
+    cached = refcache.get_references([case], source, cache)[case.id]  # rendered afresh: the command read the bundle
     assert np.array_equal(ref.shade, cached.shade) and np.array_equal(ref.depth, cached.depth)
 
 

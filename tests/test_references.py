@@ -157,7 +157,8 @@ def _transposed_rotation(orig):
 def test_broken_harness_matrix_makes_references_disagree(monkeypatch, refs, attr, breaker, cid, failing):
     _, p = refs
     monkeypatch.setattr(tf, attr, breaker(getattr(tf, attr)))
-    broken = analytic.render_analytic(SUITE.case(cid))  # the analytic reference uses the matrices
+    # a fresh copy of the case: a case makes its matrices once, so SUITE's may predate the patch
+    broken = analytic.render_analytic(dataclasses.replace(SUITE.case(cid)))  # the reference uses them
     m = crosscheck.compare_references(broken, p[cid])
     problems = crosscheck.references_agree(m, SUITE.thresholds)
     named = {metric for metric in crosscheck.METRICS if any(f" {metric} " in x for x in problems)}

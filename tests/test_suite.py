@@ -266,3 +266,23 @@ def test_draws_something_agrees_with_the_analytic_reference():
         seen["empty" if covered == 0 else "tiny" if covered < 4 else "drawn"] += 1
         assert draws_something(case) == (covered > 0), (case, covered)
     assert min(seen.values()) >= 10, seen
+
+
+def test_a_loaded_suite_is_kept_and_a_changed_or_damaged_one_read_again(tmp_path, monkeypatch):
+    """load_suite keeps a checked suite in the cache (suites/), keyed by the file's bytes: the
+    second load reads it from there, a file changed by one byte is read and checked afresh (its
+    mistake still refused), and a damaged kept copy is read again from the file."""
+    monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
+    path = _write(tmp_path, lambda t: t)
+    first = load_suite(path)
+    kept = list((tmp_path / "cache" / "suites").glob("*.pickle"))
+    assert len(kept) == 1
+    again = load_suite(path)
+    assert again is not first and again.path == path and again.content_hash() == first.content_hash()
+    assert [c.id for c in again.cases] == [c.id for c in first.cases] and again.raw == first.raw
+    assert not again.cases[0].view.flags.writeable  # read-only, as when made
+    kept[0].write_bytes(b"not a pickle")
+    assert load_suite(path).content_hash() == first.content_hash()
+    path.write_text(_first("viewport = [256, 256]", "viewport = [0, 256]")(TEXT), encoding="utf-8")
+    with pytest.raises(SceneError, match="viewport"):
+        load_suite(path)

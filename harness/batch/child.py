@@ -3,13 +3,14 @@ tasks the parent sends until told to quit."""
 
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import sys
 import traceback
 
 from harness.batch.messages import receive, send
-from harness.batch.task import DEFAULT_MEMORY_LIMIT, get_checker, grade_task, release_checkers
+from harness.batch.task import DEFAULT_CHECKER, DEFAULT_MEMORY_LIMIT, get_checker, grade_task, release_checkers
 
 
 def set_memory_limit(limit: int | None) -> None:
@@ -23,16 +24,19 @@ def set_memory_limit(limit: int | None) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard if hard != resource.RLIM_INFINITY else limit))
 
 
-def _die_with_parent() -> None:
-    """Linux: SIGKILL this child when the parent dies (a killed batch leaves no hung shader)."""
+def _die_with_parent(signal_number: int = signal.SIGKILL) -> None:
+    """Linux: SIGKILL this child when the parent dies (a killed batch leaves no hung shader);
+    ``signal_number`` 0: no longer."""
     if not sys.platform.startswith("linux"):
         return
     try:
         import ctypes
 
         libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+        libc.prctl(1, signal_number, 0, 0, 0)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
+        return
+    if not signal_number:
         return
     expected = os.environ.get("HARNESS_PARENT_PID")
     if expected and os.getppid() != int(expected):  # the parent died before prctl
@@ -41,11 +45,28 @@ def _die_with_parent() -> None:
 
 def _quick_exit() -> None:
     """Release the GL contexts (Mesa finishes writing its shader cache), then end without
-    Python's teardown of numpy, OpenCV and GL modules: about 0.1 s the parent would wait for."""
+    Python's teardown of numpy, OpenCV and GL modules: about 0.1 s the parent would wait for.
+    Told to quit, the child no longer dies with its parent, which need not wait for this
+    (:meth:`harness.batch.process.WorkerProcess.leave`); an alarm ends it should the driver hang."""
+    _die_with_parent(signal_number=0)
+    signal.alarm(30)
     release_checkers()
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(0)
+
+
+def _preload() -> None:
+    """Import the Checker's modules (numpy, OpenCV, moderngl; no GL is loaded) before the
+    options arrive, in a child started before its parent read its own command line
+    (``$HARNESS_CHILD_PRELOAD``, :func:`harness.batch.process.start_early`). A failure here is
+    met again, and reported, when the Checker is made."""
+    if not os.environ.get("HARNESS_CHILD_PRELOAD"):
+        return
+    try:
+        importlib.import_module(DEFAULT_CHECKER.partition(":")[0])
+    except Exception:
+        pass
 
 
 def child_main() -> int:
@@ -55,6 +76,7 @@ def child_main() -> int:
     os.dup2(2, 1)  # stray prints (libraries, drivers) go to stderr, not into the protocol
     sys.stdout = os.fdopen(1, "w", buffering=1)
     in_fd = 0
+    _preload()
     init, _ = receive(in_fd)
     if not init:
         return 0

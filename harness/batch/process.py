@@ -47,23 +47,32 @@ class WorkerProcess:
         self._log = None
         self._ready = False  # the running child has said "ready"
         self._quitting = False  # ... and has been told to quit
+        self._told = False  # ... and has been sent its options
 
     # -- lifecycle
     def start(self) -> None:
         """A running child that has created its Checker (when options["prewarm"]) and is ready."""
-        if self.proc is None or self.proc.poll() is not None:
-            self.spawn()
+        self.spawn()  # a child not running is started, one not yet told its options is told
         if not self._ready:
             self._await_ready()
 
     def spawn(self) -> None:
-        """Start the child without waiting for it: a caller with work of its own (``harness
-        check`` reading the suite) lets the child load GL meanwhile; :meth:`start` then waits."""
-        if self.proc is not None and self.proc.poll() is None:
-            return
+        """Start the child and send it its options, without waiting for it: a caller with work
+        of its own (``harness check`` reading the suite) lets the child load GL meanwhile;
+        :meth:`start` then waits."""
+        if self.proc is None or self.proc.poll() is not None:
+            self._popen()
+        if not self._told:
+            self._told = True
+            try:
+                send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
+            except OSError:
+                pass  # the child died: noticed when it is waited for
+
+    def _popen(self, early: bool = False) -> None:
         self.kill()
         self.starts += 1
-        self._ready = self._quitting = False
+        self._ready = self._quitting = self._told = False
         if self._log is None:
             self._log = open(self.log_path, "ab") if self.log_path else tempfile.TemporaryFile()
         env = dict(os.environ)
@@ -71,6 +80,10 @@ class WorkerProcess:
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         env.setdefault("PYOPENGL_PLATFORM", "egl")
         env["HARNESS_PARENT_PID"] = str(os.getpid())
+        if early:  # its options come later: it imports the Checker's modules meanwhile
+            env["HARNESS_CHILD_PRELOAD"] = "1"
+        else:
+            env.pop("HARNESS_CHILD_PRELOAD", None)
         mesa = _mesa_cache(self.options)
         if mesa:
             env.setdefault("MESA_SHADER_CACHE_DIR", mesa)
@@ -83,10 +96,6 @@ class WorkerProcess:
             start_new_session=True,
             close_fds=True,
         )
-        try:
-            send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
-        except OSError:
-            pass
 
     def _await_ready(self) -> None:
         msg, why = self._recv(time.monotonic() + self.startup_timeout)
@@ -112,7 +121,11 @@ class WorkerProcess:
             p.wait(timeout=10)
         except subprocess.TimeoutExpired:
             pass
-        for s in (p.stdin, p.stdout):
+        self._forget()
+
+    def _forget(self) -> None:
+        """Close this side's pipes and drop the child (ended, or ending on its own)."""
+        for s in (self.proc.stdin, self.proc.stdout):
             try:
                 s.close()
             except OSError:
@@ -130,6 +143,19 @@ class WorkerProcess:
                 send(p.stdin.fileno(), {"op": "quit"})
             except OSError:
                 pass
+
+    def leave(self) -> None:
+        """Like :meth:`close`, for a child told to :meth:`quit`, without waiting for its exit
+        (its GL teardown, 40-70 ms of a one-shot ``harness check``): told to quit, it no longer
+        dies with this process and ends on its own (:func:`harness.batch.child._quick_exit`)."""
+        p = self.proc
+        if p is None or p.poll() is not None or not self._quitting:
+            self.close()
+            return
+        self._forget()
+        if self._log is not None:
+            self._log.close()
+            self._log = None
 
     def close(self) -> None:
         p = self.proc
@@ -217,6 +243,44 @@ class WorkerProcess:
             return data.decode("utf-8", "replace")
         except (OSError, ValueError):
             return ""
+
+
+_early: WorkerProcess | None = None
+
+
+def start_early(options: dict[str, Any], name: str = "check") -> None:
+    """Start a grading child before the caller knows its options (``harness check``, before it
+    reads its command line): the child imports numpy, OpenCV and moderngl meanwhile, which it
+    does before it reads its options, and waits for them only to set its memory limit and load
+    GL. ``options`` are those the child's environment depends on (``mesa_cache``, ``scratch``).
+    Starting it after the command line was read put about 90 ms more before a check's first
+    step. The caller takes it with :func:`take_early` or ends it with :func:`discard_early`."""
+    global _early
+    discard_early()
+    wp = WorkerProcess(options, name=name)
+    wp._popen(early=True)
+    _early = wp
+
+
+def take_early(options: dict[str, Any]) -> WorkerProcess | None:
+    """The child :func:`start_early` started, to be sent ``options`` by its ``spawn()``; None if
+    there is none, or if its environment is not what these options make."""
+    global _early
+    if _early is not None and _mesa_cache(_early.options) != _mesa_cache(options):
+        discard_early()
+    wp, _early = _early, None
+    if wp is not None:
+        wp.options = dict(options)
+    return wp
+
+
+def discard_early() -> None:
+    """End a child :func:`start_early` started that nobody took (a usage error, ``--help``)."""
+    global _early
+    wp, _early = _early, None
+    if wp is not None:
+        wp.kill()
+        wp.close()
 
 
 def _mesa_cache(options: dict[str, Any]) -> str | None:

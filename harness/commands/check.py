@@ -164,7 +164,7 @@ def _check_report_target(path: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from harness.batch.process import WorkerError, WorkerProcess
+    from harness.batch.process import WorkerError, WorkerProcess, take_early
     from harness.batch.task import verdict
     from harness.cachedir import mesa_cache_dir
 
@@ -189,17 +189,18 @@ def _run(args: argparse.Namespace) -> int:
             bindings=bindings,
             mesa_cache=str(mesa_cache_dir()),
         )
-        wp = WorkerProcess(options, name="check")
+        wp = take_early(options) or WorkerProcess(options, name="check")  # the one the command line started
         done = False
         try:
             wp.spawn()  # the child loads GL and the Checker while this process reads the suite
             _validate_suite(args)
+            _preload_outputs()
             try:
                 res = wp.run(student, entry, timeout)
                 wp.quit()  # it exits while this process writes the outputs
             except WorkerError as e:  # no child could start: the harness's failure, every output written
                 res = {"result": verdict("error", "harness", str(e), options), "notes": [], "sources": None}
-            from harness.result import CheckResult  # numpy came with the suite, while the child started
+            from harness.result import CheckResult
 
             result = CheckResult.from_json(res["result"])
             if not result.sources:  # a time-out or a crash names no files: the ones given
@@ -216,11 +217,9 @@ def _run(args: argparse.Namespace) -> int:
         finally:
             if done:
                 try:
-                    wp.close()  # a clean exit: Mesa finishes writing its shader cache
+                    wp.leave()  # it finishes its clean exit (Mesa's shader cache) on its own
                 except _Interrupted:
-                    pass  # every output is written: a signal now only hurries the child (killed below)
-                finally:
-                    wp.kill()
+                    wp.kill()  # every output is written: a signal now only hurries the child
             else:
                 wp.kill()  # interrupted or failed: the child's whole process group, at once
                 wp.close()
@@ -250,6 +249,15 @@ def _validate_suite(args: argparse.Namespace) -> None:
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
     load_rubric(load_suite(args.suite or DEFAULT_SUITE))
+
+
+def _preload_outputs() -> None:
+    """What writes the child's result, imported while the child grades (on the other core),
+    not after it answers (about 25 ms of a 1.5 s check)."""
+    import harness.report.text  # noqa: F401
+    import harness.report.verdict  # noqa: F401
+    import harness.result  # noqa: F401
+    import harness.submission.source  # noqa: F401
 
 
 def _notes(notes: list[str]) -> list[str]:

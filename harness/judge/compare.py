@@ -63,17 +63,29 @@ class Window:
         H, W = mask.shape
         x, y, w, h = cv2.boundingRect(np.ascontiguousarray(mask).view(np.uint8))
         self.y0, self.x0 = max(y - 1, 0), max(x - 1, 0)
-        y1, x1 = (min(y + h + 1, H), min(x + w + 1, W)) if w else (self.y0, self.x0)
-        self.width = x1 - self.x0
-        crop = np.ascontiguousarray(image[self.y0 : y1, self.x0 : x1], np.float32)
+        self.y1, self.x1 = (min(y + h + 1, H), min(x + w + 1, W)) if w else (self.y0, self.x0)
+        self.width = self.x1 - self.x0
+        crop = np.ascontiguousarray(image[self.y0 : self.y1, self.x0 : self.x1], np.float32)
         self.channels = 1 if crop.ndim == 2 else crop.shape[2]
         parts = (crop, *range_of(crop)) if w else (crop, crop, crop)
-        # (3, channels, pixels): numpy is slow on a short last axis, fast along a long one
-        self.planes = np.stack([part.reshape(-1, self.channels).T for part in parts])
+        # (3, channels, pixels), C-contiguous (np.stack of transposed views is not): numpy is
+        # slow on a short last axis, fast along a long one
+        self.planes = np.empty((3, self.channels, crop.shape[0] * crop.shape[1]), np.float32)
+        for plane, part in zip(self.planes, parts):
+            plane[...] = part.reshape(-1, self.channels).T
+
+    def index(self, pixels: np.ndarray) -> np.ndarray:
+        """Where the True pixels of ``pixels`` (a mask of the whole image, False outside the
+        window) are in the window, in the image's row-major order."""
+        return np.flatnonzero(pixels[self.y0 : self.y1, self.x0 : self.x1])
+
+    def take(self, index: np.ndarray) -> np.ndarray:
+        """(3, channels, n): values, 3x3 minima and 3x3 maxima at the window's ``index``."""
+        return self.planes.take(index, axis=2)
 
     def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """(3, channels, n): values, 3x3 minima and 3x3 maxima at pixels of the mask."""
-        return self.planes.take((rows - self.y0) * self.width + (cols - self.x0), axis=2)
+        """:meth:`take` at pixels of the mask given by their rows and columns in the image."""
+        return self.take((rows - self.y0) * self.width + (cols - self.x0))
 
 
 class PreparedReference:
@@ -229,12 +241,13 @@ class Comparison:
             (np.count_nonzero(cov & rp.dilated_not) + np.count_nonzero(rp.eroded & ~cov)) / max(rp.count, 1)
         )
         self.reference_inner = rp.inner_count
-        rows, cols = np.divmod(np.flatnonzero(st.eroded & rp.eroded), cov.shape[1])
-        self.colour = st.colour_window.at(rows, cols)  # (3, channels, n): values, 3x3 min, max
-        self.shade = rp.shade.at(rows, cols)[:, 0]  # (3, n)
+        both = st.eroded & rp.eroded  # inside both windows: each is indexed in its own
+        mine, theirs = st.colour_window.index(both), rp.shade.index(both)
+        self.colour = st.colour_window.take(mine)  # (3, channels, n): values, 3x3 min, max
+        self.shade = rp.shade.take(theirs)[:, 0]  # (3, n)
         self.depth_p99 = (
-            percentile(fuzzy_at(*st.depth_window.at(rows, cols)[:, 0], *rp.depth.at(rows, cols)[:, 0]), 99)
-            if len(rows)
+            percentile(fuzzy_at(*st.depth_window.take(mine)[:, 0], *rp.depth.take(theirs)[:, 0]), 99)
+            if len(mine)
             else 0.0
         )
 

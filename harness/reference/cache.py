@@ -11,9 +11,15 @@ sees half a file.
 
 A whole suite's references are also kept packed in one file, ``<source>/pack-<key>.bin``:
 every case's arrays, uncompressed, and a CRC-32 of them, the key hashing the harness version and
-every case's id, content hash and EXR bytes. Reading it is one read instead of decoding an EXR
-per case (about 15 ms against 90 ms for the suite); an EXR that changes in any way, a pack of
-the wrong length or with a wrong CRC, and the pack is not used but rebuilt from the EXRs.
+every case's id and content hash and each EXR's size, modification time and inode. Reading it
+is one read instead of decoding an EXR per case (about 15 ms against 90 ms for the suite); an
+EXR rewritten or replaced, a pack of the wrong length or with a wrong CRC, and the pack is not
+used but rebuilt from the EXRs.
+
+Where neither holds a case, the package's own bundle may (:mod:`harness.reference.bundle`: the
+default suite's references, made by the current code, shipped read-only in the wheel). It
+stands in for the user's cache only (``cache_dir`` None), and what it serves is not copied into
+the cache: reading it is about as fast as reading a pack.
 
 ``source='pyrender'`` renders all missing cases in ONE child process
 (``python -m harness.reference.pyrender_child``): pyrender is never imported here, so a warm check (every
@@ -35,6 +41,7 @@ import numpy as np
 
 from harness import __version__
 from harness.cachedir import references_dir
+from harness.reference import bundle
 from harness.reference.exr import BadCacheFile, exr_name, read_reference_exr, write_reference_exr
 from harness.reference.image import RefImage
 
@@ -46,6 +53,8 @@ CHILD_TIMEOUT_PER_CASE_S = 2.0
 
 # References actually rendered (not loaded) by this process, per source; tests count these.
 render_count: dict[str, int] = {s: 0 for s in SOURCES}
+# References served from the package's bundle (neither rendered nor read from the cache), per source.
+bundled_count: dict[str, int] = {s: 0 for s in SOURCES}
 # Cache files found unusable and recomputed, with the reason (case id, reason).
 rejected: list[tuple[str, str]] = []
 
@@ -134,13 +143,17 @@ def _render_pyrender(cases, workdir: Path) -> list[tuple[Path, RefImage]]:
 
 
 def _pack_path(cases, source: str, root: Path) -> Path | None:
-    """The pack's name for exactly these cases and EXR files (None if an EXR is missing)."""
+    """The pack's name for exactly these cases and EXR files (None if an EXR is missing). An EXR
+    is known by its size, modification time (ns) and inode, as Python knows a .pyc's source: a
+    file rewritten in any way, or replaced, makes another name. (Hashing the 8 MB of EXRs, as
+    before, cost 20-25 ms of every check's first read.)"""
     h = hashlib.sha256(json.dumps([__version__, source, [[c.id, c.content_hash()] for c in cases]]).encode())
     for case in cases:
         try:
-            h.update(cache_path(case, source, root).read_bytes())
+            st = cache_path(case, source, root).stat()
         except OSError:
             return None
+        h.update(f"{st.st_size} {st.st_mtime_ns} {st.st_ino};".encode())
     return root / source / f"pack-{h.hexdigest()[:20]}.bin"
 
 
@@ -210,23 +223,35 @@ def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
 
 
 def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool = False) -> dict[str, RefImage]:
-    """References for all cases, from the cache where valid; missing ones computed in one batch
-    (for pyrender: one child process) and stored. Keys are case ids. ``pack``: these cases
-    are a whole suite, read (and kept) as one pack."""
+    """References for all cases, from the cache where valid, else (``cache_dir`` None: the
+    user's cache) from the package's bundle; missing ones computed in one batch (for pyrender:
+    one child process) and stored. Keys are case ids. ``pack``: these cases are a whole suite,
+    read (and kept) as one pack. A named ``cache_dir`` is a cache of its own: what it lacks is
+    rendered into it (``harness reference --no-cache``, tests, ``make references``)."""
     if source not in SOURCES:
         raise ValueError(f"reference source must be one of {SOURCES}, got {source!r}")
+    use_bundle = cache_dir is None and bundle.enabled()
     root = resolve_cache_dir(cache_dir)
     packed = _pack_path(cases, source, root) if pack else None
     if packed is not None and (found := _read_pack(packed, cases)) is not None:
         return found
     result: dict[str, RefImage] = {}
-    missing = []
+    missing, served = [], {}
     for case in cases:
         ref = _load_valid(cache_path(case, source, root), case, source)
         if ref is None:
             missing.append(case)
         else:
             result[case.id] = ref
+    if missing and use_bundle:
+        try:
+            served = bundle.references(missing, source)
+        except bundle.BadBundle as e:  # damaged: not trusted, the cases are rendered
+            rejected.append(("bundle", str(e)))
+            served = {}
+        result.update(served)
+        bundled_count[source] += len(served)
+        missing = [c for c in missing if c.id not in served]
     if missing and source == "analytic":
         for case, ref in zip(missing, _render_analytic(missing)):
             write_reference_exr(cache_path(case, source, root), ref, case, source)
@@ -241,6 +266,8 @@ def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool =
                 render_count[source] += 1
     if pack and missing:  # the EXRs just written change the pack's name
         packed = _pack_path(cases, source, root)
+    if served:  # a pack holds what the cache's EXRs hold, never the bundle's references
+        packed = None
     if packed is not None:
         _write_pack(packed, cases, result)
     return {c.id: result[c.id] for c in cases}
@@ -262,12 +289,14 @@ def get_all_references(cases, sources, cache_dir=None, pack: bool = False) -> di
 
 
 def load_note(key: str, cache_dir=None):
-    """A small JSON result kept beside the references (None if absent or unreadable)."""
+    """A small JSON result kept beside the references (None if absent or unreadable); for the
+    user's cache (``cache_dir`` None), the bundle's note of that key where the cache has none."""
     path = resolve_cache_dir(cache_dir) / "notes" / f"{key}.json"
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return None
+        pass
+    return bundle.load_note(key) if cache_dir is None and bundle.enabled() else None
 
 
 def save_note(key: str, value, cache_dir=None) -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import pickle
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -25,7 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from harness.atomic import atomic_write
+from harness.cachedir import references_dir
 from harness.errors import UsageError
+from harness.scene import solids as solids_module
 from harness.scene import transforms as tf
 from harness.scene.solids import SOLID_NAMES
 
@@ -37,6 +41,11 @@ DEFAULT_SUITE = SCENES_DIR / "task3.toml"
 
 class SceneError(UsageError):
     """A suite file that cannot be used; the message names the file and the case."""
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 @dataclass(frozen=True)
@@ -76,13 +85,15 @@ class RenderCase:
     instances: tuple[Instance, ...]
     tags: tuple[str, ...] = ()
 
-    @property
+    @cached_property
     def view(self) -> np.ndarray:
-        return self.camera.view()
+        """V of eqs. (5)-(6), made once per case (a case is frozen) and read-only: a check
+        reads it some 75 times."""
+        return _frozen(self.camera.view())
 
-    @property
+    @cached_property
     def projection(self) -> np.ndarray:
-        return self.camera.projection(self.width, self.height)
+        return _frozen(self.camera.projection(self.width, self.height))
 
     @property
     def light_position(self) -> np.ndarray:
@@ -516,10 +527,10 @@ def draws_something(case: RenderCase) -> bool:
 
 
 # ---------------------------------------------------------------------- the file
-def _read(path: Path) -> dict:
+def _read(path: Path, data: bytes | None = None) -> dict:
     what = "scene suite"
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8") if data is None else data.decode("utf-8")
     except FileNotFoundError:
         raise SceneError(
             f"{path}: scene file not found; give the suite's .toml file (default {DEFAULT_SUITE})"
@@ -589,9 +600,45 @@ def _thresholds(raw: dict, path: Path) -> dict[str, Threshold]:
 
 def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
     """The suite file, checked before anything is rendered: every problem is a SceneError
-    (exit 2) naming the file, the [[case]] and the key, and saying what to write instead."""
+    (exit 2) naming the file, the [[case]] and the key, and saying what to write instead.
+
+    A suite that loaded once is kept, checked, in the reference cache (``suites/``), keyed by the
+    file's bytes and the code that reads it: reading and checking it costs 50-90 ms, and
+    `harness check` reads it in both its processes (its child then waits for it)."""
     path = Path(path)
-    raw = _read(path)
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return _load(path)  # its message names the problem
+    kept = _kept_path(data)
+    try:
+        suite = pickle.loads(kept.read_bytes())
+        if isinstance(suite, Suite):
+            suite.path = path
+            for case in suite.cases:  # pickle does not keep the matrices read-only
+                for m in ("view", "projection"):
+                    if m in case.__dict__:
+                        _frozen(case.__dict__[m])
+            return suite
+    except Exception:  # absent, unreadable or from other code: read the file
+        pass
+    suite = _load(path, data)
+    try:
+        atomic_write(kept, pickle.dumps(suite, protocol=pickle.HIGHEST_PROTOCOL))
+    except OSError:
+        pass  # a cache that cannot be written only costs time
+    return suite
+
+
+def _kept_path(data: bytes) -> Path:
+    h = hashlib.sha256(data)
+    for module in (__file__, tf.__file__, solids_module.__file__):  # what makes a Suite of the bytes
+        h.update(Path(module).read_bytes())
+    return references_dir() / "suites" / f"{h.hexdigest()[:24]}.pickle"
+
+
+def _load(path: Path, data: bytes | None = None) -> Suite:
+    raw = _read(path, data)
     _known_keys(raw, TOP_KEYS, f"{path}: top level")
     head = _table(raw.get("suite", {}), f"{path}: [suite]", '[suite] then name = "task3"')
     _known_keys(head, SUITE_KEYS, f"{path}: [suite]")

@@ -53,16 +53,24 @@ def look_at(eye, target, up) -> np.ndarray:
     if n < 1e-12:
         raise DegenerateCamera("camera position equals the look-at point")
     w = d / n
-    c = np.cross(up, w)
+    c = _cross(up, w)
     cn = np.linalg.norm(c)
     if cn < 1e-9 * max(1.0, np.linalg.norm(up)):
         raise DegenerateCamera("up vector is collinear with the viewing direction (eq. 5 degenerates)")
     u = c / cn
-    v = np.cross(w, u)
+    v = _cross(w, u)
     V = np.eye(4)
     V[0, :3], V[1, :3], V[2, :3] = u, v, w
     V[:3, 3] = [-eye @ u, -eye @ v, -eye @ w]
     return V
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.cross of two 3-vectors, the same products and differences without its general
+    machinery (ten times slower for one pair; a suite's load computes a hundred)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def translate(tx: float, ty: float, tz: float) -> np.ndarray:
