@@ -180,12 +180,16 @@ def child_inproc() -> dict:
 
 
 def _child(mode: str, env: dict | None = None) -> dict:
+    """The child's figures, and ``process_s``: its wall time as a whole process (interpreter start,
+    imports and exit included), what a whole-process `harness check` is set beside."""
+    t = time.perf_counter()
     p = subprocess.run(
         [PY, str(Path(__file__).resolve()), "--child", mode], capture_output=True, text=True, env=env, cwd=ROOT
     )
+    wall = time.perf_counter() - t
     if p.returncode != 0:
         raise SystemExit(f"benchmark child {mode} failed:\n{p.stderr[-3000:]}")
-    return json.loads(p.stdout.strip().splitlines()[-1])
+    return dict(json.loads(p.stdout.strip().splitlines()[-1]), process_s=wall)
 
 
 # ---------------------------------------------------------------- whole processes
@@ -341,6 +345,7 @@ def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
         "first_case_s": median([f["first_case_s"] for f in floors]),
         "render_s": median([f["render_s"] for f in floors]),
         "import_s": median([f["import_s"] for f in floors]),
+        "process_s": median([f["process_s"] for f in floors]),
         "cases": floors[0]["cases"],
         "renderer": floors[0]["renderer"],
     }
@@ -351,6 +356,10 @@ def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
         f"render+readback {fig['floor']['render_s'] * 1e3:.0f} ms "
         f"(first case {fig['floor']['first_case_s'] * 1e3:.0f} ms); "
         f"import moderngl+numpy {fig['floor']['import_s'] * 1e3:.0f} ms (not counted)"
+    )
+    say(
+        "floor as a whole process (interpreter, imports, the suite read, the above, exit):"
+        f" {fig['floor']['process_s'] * 1e3:5.0f} ms"
     )
 
     warm = [harness_check(env)[0] for _ in range(runs)]
@@ -455,6 +464,10 @@ def main() -> int:
         return 0
     runs = args.runs or (3 if args.quick else 5)
     cold_runs = 1 if args.quick else 3
+    # The harness's bytecode compiled first, as an installed wheel has it: with
+    # PYTHONDONTWRITEBYTECODE set (as on this machine), every module edited since its .pyc was
+    # compiled again in every process, 20-40 ms of a whole-process check.
+    subprocess.run([PY, "-m", "compileall", "-q", str(ROOT / "harness")], check=True, stdout=subprocess.DEVNULL)
     env = _env()
     fig: dict = {
         "python": sys.version.split()[0],
@@ -516,9 +529,15 @@ def main() -> int:
 
     say("\ntargets:")
     if "check_warm_s" in fig:
+        ratio = fig["check_warm_s"] / fig["floor"]["process_s"]
+        fig["check_warm_ratio"] = ratio
         say(
-            f"  warm `harness check` <= 1.5 s:           {fig['check_warm_s']:.2f} s  "
-            f"{'ok' if fig['check_warm_s'] <= 1.5 else 'MISSED'}"
+            f"  warm `harness check` <= 2 x floor (whole processes, issue 15): {fig['check_warm_s']:.2f} s = "
+            f"{ratio:.2f} x {fig['floor']['process_s']:.2f} s  {'ok' if ratio <= 2 else 'MISSED'}"
+        )
+        say(
+            f"  cold `harness check` <= 2 s (issue 15):  {fig['check_cold_s']:.2f} s  "
+            f"{'ok' if fig['check_cold_s'] <= 2 else 'MISSED'}"
         )
         say(
             f"  in-process check <= 3 x floor:           {fig['inproc']['ratio_first']:.2f} x  "
