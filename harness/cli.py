@@ -44,8 +44,7 @@ def _parser(chosen: str | None) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    chosen = next((a for a in argv if not a.startswith("-")), None)
-    chosen = chosen if chosen in COMMANDS else None
+    chosen = _command(argv)
     if chosen == "check":  # its grading child starts now, while this process reads its options
         from harness.batch.process import discard_early, start_early
         from harness.cachedir import mesa_cache_dir
@@ -56,6 +55,12 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             discard_early()  # unless the command took it
     return _main(argv, chosen)
+
+
+def _command(argv: list[str]) -> str | None:
+    """The subcommand named on the command line (its first word not an option), if it is one."""
+    word = next((a for a in argv if not a.startswith("-")), None)
+    return word if word in COMMANDS else None
 
 
 def _main(argv: list[str], chosen: str | None) -> int:
@@ -94,7 +99,7 @@ def entry() -> None:
     """The ``harness`` program (and ``python -m harness``): :func:`main`, then its exit status."""
     argv = sys.argv[1:]
     code = main(argv)
-    if next((a for a in argv if not a.startswith("-")), None) not in QUICK_EXIT:
+    if _command(argv) not in QUICK_EXIT:
         raise SystemExit(code)
     for stream in (sys.stdout, sys.stderr):
         try:

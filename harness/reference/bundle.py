@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.reference.image import RefImage
+from harness.reference.image import BACKGROUND, RefImage
 
 FORMAT = 1
 MAGIC = b"HARNESS-REFS\n"
@@ -49,7 +49,6 @@ CODE_FILES = (
     "scene/transforms.py",
 )
 BUNDLE_DIR = Path(str(files("harness") / "data" / "references"))
-_BACKGROUND = (0.0, 1.0, False)  # shade, depth, coverage where nothing is drawn
 
 
 class BadBundle(Exception):
@@ -78,10 +77,7 @@ def path_of(source: str, folder: Path | None = None) -> Path:
 
 # ------------------------------------------------------------------ one case's bytes
 def _encode(ref: RefImage) -> tuple[tuple[int, int, int, int], bytes]:
-    drawn = ref.coverage | (ref.shade != _BACKGROUND[0]) | (ref.depth != _BACKGROUND[1])
-    rows, cols = np.flatnonzero(drawn.any(1)), np.flatnonzero(drawn.any(0))
-    box = (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1) if len(rows) else (0, 0, 0, 0)
-    y0, y1, x0, x1 = box
+    y0, y1, x0, x1 = box = ref.drawn_box()
     parts = []
     for a in (ref.shade, ref.depth):
         bits = np.ascontiguousarray(a[y0:y1, x0:x1], np.float32).view(np.uint32)
@@ -103,7 +99,7 @@ def _decode(data: bytes, box, height: int, width: int) -> RefImage:
     if len(raw) != size:
         raise BadBundle(f"a case holds {len(raw)} bytes, its box {h}x{w} needs {size}")
     out = []
-    for i, fill in enumerate(_BACKGROUND[:2]):
+    for i, fill in enumerate(BACKGROUND[:2]):
         planes = np.frombuffer(raw, np.uint8, 4 * n, 4 * n * i).reshape(4, n)
         joined = np.empty((n, 4), np.uint8)
         for k in range(4):  # a plane at a time: four times faster than copying planes.T

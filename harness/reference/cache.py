@@ -43,7 +43,7 @@ from harness import __version__
 from harness.cachedir import references_dir
 from harness.reference import bundle
 from harness.reference.exr import BadCacheFile, exr_name, read_reference_exr, write_reference_exr
-from harness.reference.image import RefImage
+from harness.reference.image import BACKGROUND, RefImage
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds `harness`
 SOURCES = ("analytic", "pyrender")
@@ -157,9 +157,6 @@ def _pack_path(cases, source: str, root: Path) -> Path | None:
     return root / source / f"pack-{h.hexdigest()[:20]}.bin"
 
 
-_BACKGROUND = (0.0, 1.0, False)  # shade, depth, coverage where nothing is drawn
-
-
 def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
     """Layout: a (cases, 4) int32 table of boxes (y0, y1, x0, x1), then per case the box's
     shade and depth (float32) and coverage (bytes), then a CRC-32 of all of it. Outside its
@@ -185,7 +182,7 @@ def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
     out, at = {}, head
     for c, (y0, y1, x0, x1), n in zip(cases, boxes.tolist(), areas.tolist()):
         arrays = []
-        for dtype, size, fill in zip((np.float32, np.float32, np.bool_), (4, 4, 1), _BACKGROUND):
+        for dtype, size, fill in zip((np.float32, np.float32, np.bool_), (4, 4, 1), BACKGROUND):
             full = np.zeros((c.height, c.width), dtype)  # calloc: pages of zeros cost nothing
             if fill:
                 full.fill(fill)
@@ -197,18 +194,15 @@ def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
 
 
 def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
-    import cv2
-
     from harness.atomic import atomic_path
 
     boxes, body = [], []
     for c in cases:
         r = refs[c.id]
-        drawn = r.coverage | (r.shade != _BACKGROUND[0]) | (r.depth != _BACKGROUND[1])
-        x, y, w, h = cv2.boundingRect(drawn.view(np.uint8))
-        boxes.append((y, y + h, x, x + w))
+        y0, y1, x0, x1 = box = r.drawn_box()
+        boxes.append(box)
         body += [
-            np.ascontiguousarray(a[y : y + h, x : x + w], dt).tobytes()
+            np.ascontiguousarray(a[y0:y1, x0:x1], dt).tobytes()
             for a, dt in ((r.shade, np.float32), (r.depth, np.float32), (r.coverage, np.bool_))
         ]
     data = np.asarray(boxes, np.int32).tobytes() + b"".join(body)

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+BACKGROUND = (0.0, 1.0, False)  # shade, depth, coverage where nothing is drawn
+
 
 # frozen: data derived from it (the judge's prepared comparison data) stays valid;
 # slots: it holds its three fields and nothing else (and a weak reference slot, for the
@@ -20,6 +22,13 @@ class RefImage:
     shade: np.ndarray  # (H, W) float32, max(n.l, 0); 0 where uncovered; rows top-down
     depth: np.ndarray  # (H, W) float32 window depth in [0, 1]; 1.0 where uncovered
     coverage: np.ndarray  # (H, W) bool
+
+    def drawn_box(self) -> tuple[int, int, int, int]:
+        """(y0, y1, x0, x1) of the pixels that are not background, (0, 0, 0, 0) if none:
+        outside it the reference is background, so the cache's pack and the bundle keep only it."""
+        drawn = self.coverage | (self.shade != BACKGROUND[0]) | (self.depth != BACKGROUND[1])
+        rows, cols = np.flatnonzero(drawn.any(1)), np.flatnonzero(drawn.any(0))
+        return (int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1) if len(rows) else (0, 0, 0, 0)
 
     def expected_colour(self, scale) -> np.ndarray:
         """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi, read-only.
