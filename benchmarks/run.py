@@ -195,8 +195,16 @@ def _child(mode: str, env: dict | None = None) -> dict:
 # ---------------------------------------------------------------- whole processes
 
 
+# The driver settings the harness makes for itself (harness/__init__.py: llvmpipe on the calling
+# thread, LLVM without optimization passes), given to every child, the floor's too: the floor is
+# bare moderngl on the same driver, configured alike.
+DRIVER = {"LP_NUM_THREADS": "0", "GALLIVM_PERF": "nopt"}
+
+
 def _env(**extra) -> dict:
     env = dict(os.environ)
+    for k, v in DRIVER.items():
+        env.setdefault(k, v)
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     for k, v in extra.items():
         if v is None:
@@ -472,7 +480,8 @@ def main() -> int:
     fig: dict = {
         "python": sys.version.split()[0],
         "cpus": os.cpu_count(),
-        "lp_num_threads": os.environ.get("LP_NUM_THREADS", "(default)"),
+        "lp_num_threads": os.environ.get("LP_NUM_THREADS", DRIVER["LP_NUM_THREADS"]),
+        "gallivm_perf": os.environ.get("GALLIVM_PERF", DRIVER["GALLIVM_PERF"]),
     }
 
     def say(msg=""):
@@ -480,7 +489,7 @@ def main() -> int:
 
     say(
         f"shader-harness benchmark: {os.cpu_count()} CPUs, Python {fig['python']}, "
-        f"LP_NUM_THREADS={fig['lp_num_threads']}, {runs} runs per timing (median)"
+        f"LP_NUM_THREADS={fig['lp_num_threads']}, GALLIVM_PERF={fig['gallivm_perf']}, {runs} runs per timing (median)"
     )
 
     # warm-up: Mesa's shader disk cache and the repository's reference cache are filled once
@@ -507,25 +516,36 @@ def main() -> int:
             configs += [(jobs, None, False) for jobs in jobs_list if jobs == 2]  # the target without reports
             fig["batch"] = []
             for jobs, lp, reports in configs:
-                genv = env if lp is None else _env(LP_NUM_THREADS=lp)
-                tries = [
-                    grade(tmp / "subs", tmp / f"out-{jobs}-{lp}-{reports}", jobs, genv, reports)
-                    for _ in range(max(1, args.batch_runs))
-                ]
-                r = sorted(tries, key=lambda t: t["wall_s"])[len(tries) // 2]
-                r["runs_wall_s"] = [t["wall_s"] for t in tries]
-                r["lp_num_threads"] = lp or fig["lp_num_threads"]
-                fig["batch"].append(r)
-                worker = f"{r['worker_peak_rss_mib']:.0f} MiB" if r["worker_peak_rss_mib"] else "n/a"
-                target = _batch_target(jobs, reports)
-                say(
-                    f"  --jobs {jobs}{'' if reports else ' --no-reports'} (LP_NUM_THREADS={r['lp_num_threads']}): "
-                    f"{r['wall_s']:6.1f} s, {r['per_s']:5.2f} submissions/s, "
-                    f"CPU {r['cpu_s']:.1f} s = {r['cpu_ms_per_submission']:.0f} ms per submission"
-                    + (f" (target >= {target:g} /s: {'ok' if r['per_s'] >= target else 'MISSED'})" if target else "")
-                    + f"; {r['passed']}/{r['submissions']} passed, {r['reports']} reports; peak RSS: worker {worker}, "
-                    f"largest process {r['tree_peak_rss_mib']:.0f} MiB"
-                )
+                # Mesa's shader cache (the harness keeps it in its user cache) empty at first, as
+                # for a class whose programs the machine has never compiled, then kept: a rerun
+                mesa = tmp / f"mesa-{jobs}-{lp}-{reports}"
+                genv = _env(MESA_SHADER_CACHE_DIR=str(mesa), **({} if lp is None else {"LP_NUM_THREADS": lp}))
+                out = tmp / f"out-{jobs}-{lp}-{reports}"
+                for when in ("first", "rerun"):
+                    tries = []
+                    for _ in range(max(1, args.batch_runs)):
+                        if when == "first":
+                            shutil.rmtree(mesa, ignore_errors=True)
+                        tries.append(grade(tmp / "subs", out, jobs, genv, reports))
+                    r = sorted(tries, key=lambda t: t["wall_s"])[len(tries) // 2]
+                    r["runs_wall_s"] = [t["wall_s"] for t in tries]
+                    r["lp_num_threads"] = lp or fig["lp_num_threads"]
+                    r["mesa_cache"] = when
+                    fig["batch"].append(r)
+                    worker = f"{r['worker_peak_rss_mib']:.0f} MiB" if r["worker_peak_rss_mib"] else "n/a"
+                    target = _batch_target(jobs, reports)
+                    verdict = ""
+                    if target:
+                        verdict = f" (target >= {target:g} /s: {'ok' if r['per_s'] >= target else 'MISSED'})"
+                    say(
+                        f"  --jobs {jobs}{'' if reports else ' --no-reports'} (LP_NUM_THREADS={r['lp_num_threads']}), "
+                        f"{'Mesa cache empty' if when == 'first' else 'rerun':>16}: "
+                        f"{r['wall_s']:6.1f} s, {r['per_s']:5.2f} submissions/s, "
+                        f"CPU {r['cpu_s']:.1f} s = {r['cpu_ms_per_submission']:.0f} ms per submission"
+                        + verdict
+                        + f"; {r['passed']}/{r['submissions']} passed, {r['reports']} reports; "
+                        f"peak RSS: worker {worker}, largest process {r['tree_peak_rss_mib']:.0f} MiB"
+                    )
 
     say("\ntargets:")
     if "check_warm_s" in fig:
@@ -546,9 +566,11 @@ def main() -> int:
     for b in fig.get("batch", []):
         target = _batch_target(b["jobs"], b["reports_on"])
         if target and b["lp_num_threads"] == fig["lp_num_threads"]:
-            what = "reports included" if b["reports_on"] else "--no-reports"
+            what = ("reports included" if b["reports_on"] else "--no-reports") + (
+                ", Mesa cache empty" if b["mesa_cache"] == "first" else ", rerun"
+            )
             say(
-                f"  batch of {args.batch}, --jobs {b['jobs']}, {what + ':':<17} {b['per_s']:5.2f} /s  "
+                f"  batch of {args.batch}, --jobs {b['jobs']}, {what + ':':<36} {b['per_s']:5.2f} /s  "
                 f"(target >= {target:g} /s) {'ok' if b['per_s'] >= target else 'MISSED'}"
             )
     if args.json:

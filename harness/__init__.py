@@ -33,3 +33,14 @@ __version__ = "0.1.0"
 # and 0.4 ms on one thread; the first check of a process 1.3-1.4 s, and 0.75-0.86 s on one thread.
 # One thread also sums in one order, whatever the machine's core count.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+# llvmpipe (Mesa's CPU driver, the CI's and most students' GL) on its calling thread, and LLVM
+# without its optimization passes: the harness draws some 150 small images per check, where
+# handing each 256x256 draw to rasterizer threads costs more than it gains, and every program a
+# check builds (the student's, the vertex capture, the fragment probes) is compiled at its first
+# draw. Measured on the 2-core CI machine: a check 188 -> 172 ms (threads), a first check of a new
+# program 196 -> 151 ms (LLVM passes; 6-8 programs per check), the 40 renders no slower. Every
+# image of the 77 bundled pairs is bit-identical either way (benchmarks/README.md (7)). A value
+# the user set is kept; other drivers ignore both.
+_os.environ.setdefault("LP_NUM_THREADS", "0")
+_os.environ.setdefault("GALLIVM_PERF", "nopt")

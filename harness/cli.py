@@ -45,16 +45,37 @@ def _parser(chosen: str | None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     chosen = _command(argv)
-    if chosen == "check":  # its grading child starts now, while this process reads its options
+    early = _early_children(chosen, argv)
+    if early:  # grading children start now, while this process reads its options
         from harness.batch.process import discard_early, start_early
         from harness.cachedir import mesa_cache_dir
 
-        start_early({"mesa_cache": str(mesa_cache_dir())})
+        start_early({"mesa_cache": str(mesa_cache_dir())}, name=chosen, count=early)
         try:
             return _main(argv, chosen)
         finally:
-            discard_early()  # unless the command took it
+            discard_early()  # those the command did not take
     return _main(argv, chosen)
+
+
+def _early_children(chosen: str | None, argv: list[str]) -> int:
+    """How many grading children to start before the command line is parsed: one for
+    ``check``; ``--jobs`` for ``grade`` grading here (none with ``--dask``). A guess from the
+    words alone: a child the command does not take is ended."""
+    if chosen == "check":
+        return 1
+    if chosen != "grade" or "--dask" in argv or any(a.startswith("--dask=") for a in argv):
+        return 0
+    jobs = "1"
+    for i, a in enumerate(argv):
+        if a == "--jobs" and i + 1 < len(argv):
+            jobs = argv[i + 1]
+        elif a.startswith("--jobs="):
+            jobs = a.partition("=")[2]
+    try:
+        return min(max(int(jobs), 1), os.cpu_count() or 1, 16)
+    except ValueError:
+        return 0  # parsing will say what is wrong
 
 
 def _command(argv: list[str]) -> str | None:

@@ -7,6 +7,7 @@ import errno
 import json
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -347,9 +348,9 @@ def test_the_child_started_with_the_command_line_grades_or_is_ended(tmp_path, mo
     started, taken = [], []
     start, take = process.start_early, process.take_early
 
-    def spy_start(options, name="check"):
-        start(options, name)
-        started.append(process._early.proc)
+    def spy_start(options, name="check", count=1):
+        start(options, name, count)
+        started.extend(wp.proc for wp in process._early)
 
     monkeypatch.setattr(process, "start_early", spy_start)
     monkeypatch.setattr(process, "take_early", lambda options: taken.append(take(options)) or taken[-1])
@@ -360,4 +361,37 @@ def test_the_child_started_with_the_command_line_grades_or_is_ended(tmp_path, mo
 
     assert cli.main(["check", str(tmp_path / "missing.vert"), str(REF_FRAG)]) == 2
     assert len(started) == 2 and started[1].wait(timeout=30) is not None  # ended: nobody took it
-    assert process._early is None
+    assert not process._early
+
+
+def test_grade_takes_the_children_started_with_the_command_line(tmp_path, monkeypatch, capsys):
+    """`harness grade --jobs 2` starts two children before it reads its options; a batch of one
+    submission takes one (its first grading is in it: no other child started) and ends the other."""
+    from harness import cli
+    from harness.batch import process
+
+    started = []
+    start = process.start_early
+
+    def spy_start(options, name="check", count=1):
+        start(options, name, count)
+        started.extend(wp.proc for wp in process._early)
+
+    monkeypatch.setattr(process, "start_early", spy_start)
+    subs = tmp_path / "subs"
+    (subs / "alice").mkdir(parents=True)
+    for n in ("task3.vert", "task3.frag"):
+        (subs / "alice" / n).write_bytes((REF_VERT.parent / n).read_bytes())
+    out = tmp_path / "out"
+    assert cli.main(["grade", str(subs), "--out", str(out), "--jobs", "2", "--no-reports"]) == 0
+    assert len(started) == 2
+    graded_by = {
+        json.loads(t)["pid"]
+        for (t,) in sqlite3.connect(out / "results.sqlite").execute("SELECT timings_json FROM submissions")
+    }
+    assert graded_by <= {p.pid for p in started}, "the submission was graded in a child started early"
+    assert all(p.wait(timeout=30) is not None for p in started)  # one told to quit, one ended
+    assert not process._early
+    assert cli._early_children("grade", ["grade", "x", "--dask", "tcp://s:8786", "--jobs", "4"]) == 0
+    assert cli._early_children("grade", ["grade", "x", "--jobs=1"]) == 1
+    assert cli._early_children("grade", ["grade", "x", "--jobs", "many"]) == 0

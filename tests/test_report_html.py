@@ -137,6 +137,19 @@ def test_heatmap_black_where_equal_and_bright_where_different():
     assert u8.dtype == np.uint8
 
 
+def test_heatmap_in_the_box_of_what_is_drawn_is_the_whole_heatmap():
+    a, cov_a = sphere(64, 64)
+    b = np.zeros_like(a)
+    cov_b = np.zeros((64, 64), bool)
+    cov_b[20:50, 5:30] = True
+    b[cov_b] = 0.7
+    drawn = cov_a | cov_b
+    np.testing.assert_array_equal(imaging.diff_heatmap(a, b, drawn=drawn), imaging.diff_heatmap(a, b))
+    zero = np.zeros_like(a)
+    empty = imaging.diff_heatmap(zero, zero, drawn=np.zeros((64, 64), bool))
+    np.testing.assert_array_equal(empty, imaging.diff_heatmap(zero, zero))
+
+
 # ------------------------------------------------------------------------------ submission report
 
 

@@ -18,7 +18,7 @@ def _ref(seed: int = 0) -> RefImage:
     return RefImage(shade, np.where(shade > 0, 0.5, 1.0).astype(np.float32), shade > 0)
 
 
-def test_expected_colour_is_kept_read_only_for_the_last_scale():
+def test_expected_colour_is_kept_read_only_for_the_most_asked_and_the_last_scale():
     ref = _ref()
     k = [0.8, 0.6, 0.4]
     a = ref.expected_colour(k)
@@ -28,8 +28,12 @@ def test_expected_colour_is_kept_read_only_for_the_last_scale():
     assert ref.expected_colour(np.array(k)) is a  # the same scale: the same array
     b = ref.expected_colour([0.5, 0.5, 0.5])
     assert b is not a and np.array_equal(b[..., 0], ref.shade * np.float32(0.5))
-    assert ref.expected_colour(k) is not a  # only the last scale is kept
-    np.testing.assert_array_equal(ref.expected_colour(k), a)
+    c = ref.expected_colour([0.25, 0.5, 0.5])  # the scale asked for once goes, not the one asked twice
+    assert ref.expected_colour(k) is a and ref.expected_colour([0.25, 0.5, 0.5]) is c
+    d = ref.expected_colour([0.5, 0.5, 0.5])
+    assert d is not b  # it was evicted
+    np.testing.assert_array_equal(d, b)
+    assert ref.expected_colour(k) is a
 
 
 def test_a_frozen_picture_is_made_once_while_it_lives():

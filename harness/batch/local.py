@@ -7,7 +7,7 @@ import threading
 from pathlib import Path
 
 from harness.batch.options import BatchError, BatchOptions
-from harness.batch.process import WorkerError, WorkerProcess
+from harness.batch.process import WorkerError, WorkerProcess, take_early
 from harness.batch.submissions import entry_for
 from harness.batch.task import verdict
 
@@ -18,7 +18,12 @@ def run_local(todo, opts: BatchOptions, task_opts, record, scratch: Path) -> Non
     for t in todo:
         tasks.put(t)
     results: queue.Queue = queue.Queue()
-    workers = [WorkerProcess(task_opts, scratch / f"worker-{i}.log", name=f"worker-{i}") for i in range(jobs)]
+    # the children the command line started (cli.main), then new ones; an early one logs to a
+    # temporary file, as it started before scratch existed
+    workers = [
+        take_early(task_opts) or WorkerProcess(task_opts, scratch / f"worker-{i}.log", name=f"worker-{i}")
+        for i in range(jobs)
+    ]
     stop = threading.Event()
 
     def loop(wp: WorkerProcess) -> None:

@@ -89,7 +89,7 @@ def task_options(
         "checker": checker,
         "bindings": bindings,
         "scratch": scratch,
-        "mesa_cache": mesa_cache,  # None: Mesa's shader cache goes into scratch
+        "mesa_cache": mesa_cache,  # None: the harness's user cache, else scratch (process._mesa_cache)
     }
 
 

@@ -22,6 +22,7 @@ from typing import Any
 
 from harness.batch.messages import receive, send
 from harness.batch.task import DEFAULT_MEMORY_LIMIT, verdict
+from harness.cachedir import mesa_cache_dir
 
 
 class WorkerError(RuntimeError):
@@ -245,58 +246,70 @@ class WorkerProcess:
             return ""
 
 
-_early: WorkerProcess | None = None
+_early: list[WorkerProcess] = []
 
 
-def start_early(options: dict[str, Any], name: str = "check") -> None:
-    """Start a grading child before the caller knows its options (``harness check``, before it
-    reads its command line): the child imports numpy, OpenCV and moderngl meanwhile, which it
-    does before it reads its options, and waits for them only to set its memory limit and load
-    GL. ``options`` are those the child's environment depends on (``mesa_cache``, ``scratch``).
-    Starting it after the command line was read put about 90 ms more before a check's first
-    step. The caller takes it with :func:`take_early` or ends it with :func:`discard_early`."""
-    global _early
+def start_early(options: dict[str, Any], name: str = "check", count: int = 1) -> None:
+    """Start ``count`` grading children before the caller knows its options (``harness check``
+    and ``harness grade``, before they read their command line): each imports numpy, OpenCV
+    and moderngl meanwhile, which it does before it reads its options, and waits for them only
+    to set its memory limit and load GL. ``options`` are those the child's environment depends
+    on (``mesa_cache``). Starting it after the command line was read put about 90 ms more before
+    a check's first step, 0.1-0.2 s before a batch's. The caller takes them with
+    :func:`take_early` or ends them with :func:`discard_early`."""
     discard_early()
-    wp = WorkerProcess(options, name=name)
-    wp._popen(early=True)
-    _early = wp
+    for _ in range(count):
+        wp = WorkerProcess(options, name=name)
+        wp._popen(early=True)
+        _early.append(wp)
 
 
 def take_early(options: dict[str, Any]) -> WorkerProcess | None:
-    """The child :func:`start_early` started, to be sent ``options`` by its ``spawn()``; None if
-    there is none, or if its environment is not what these options make."""
-    global _early
-    if _early is not None and _mesa_cache(_early.options) != _mesa_cache(options):
+    """A child :func:`start_early` started, to be sent ``options`` by its ``spawn()``; None if
+    there is none left, or if its environment is not what these options make (then none is)."""
+    if _early and _mesa_cache(_early[0].options) != _mesa_cache(options):
         discard_early()
-    wp, _early = _early, None
-    if wp is not None:
-        wp.options = dict(options)
+    if not _early:
+        return None
+    wp = _early.pop(0)
+    wp.options = dict(options)
     return wp
 
 
 def discard_early() -> None:
-    """End a child :func:`start_early` started that nobody took (a usage error, ``--help``)."""
-    global _early
-    wp, _early = _early, None
-    if wp is not None:
+    """End the children :func:`start_early` started that nobody took (a usage error, ``--help``,
+    fewer submissions than jobs)."""
+    while _early:
+        wp = _early.pop()
         wp.kill()
         wp.close()
 
 
 def _mesa_cache(options: dict[str, Any]) -> str | None:
-    """Where the child's Mesa keeps compiled shaders: options["mesa_cache"] (``check``: the
-    user's persistent cache, as llvmpipe's first draw of a program costs 40-60 ms without
-    one), else inside scratch (``grade``: the output folder); never ~/.cache/mesa_shader_cache."""
-    if options.get("mesa_cache"):
-        path = Path(options["mesa_cache"])
-        try:  # Mesa makes only the last folder of the path: without its parents it caches nothing
-            path.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            pass
-        return str(path)
+    """Where the child's Mesa keeps compiled shaders, never ~/.cache/mesa_shader_cache:
+    options["mesa_cache"] where given, else the harness's own cache on the machine the child
+    runs on (:func:`~harness.cachedir.mesa_cache_dir`, shared by ``check`` and ``grade``), else,
+    where that cannot be written, inside scratch (the batch's output folder).
+
+    llvmpipe compiles each program at its first draw: a check draws 6 programs (8 failing: the
+    fragment stage's probes), about 40 ms of CPU per submission without a cache (80-100 ms with
+    LLVM's optimization passes). A batch rerun, a resumed one and a student's check of what a TA
+    grades meet those programs again; inside scratch they were compiled afresh by every run."""
+    for path in (options.get("mesa_cache"), mesa_cache_dir()):
+        if path and _writable_dir(Path(path)):
+            return str(path)
     if options.get("scratch"):
         return str(Path(options["scratch"]) / "mesa-shader-cache")
     return None
+
+
+def _writable_dir(path: Path) -> bool:
+    """Mesa makes only the last folder of the path, and caches nothing where it cannot write."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(path, os.W_OK | os.X_OK)
 
 
 _LOCAL = threading.local()

@@ -235,7 +235,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     from harness.submission.source import decode
     from harness.submission.unpack import Limits, UnpackError
 
-    t0 = time.monotonic()
+    t0, cpu0 = time.monotonic(), time.process_time()
     notes: list[str] = []
     report_files: dict[str, bytes] | None = None
     report_dir: str | None = None
@@ -348,6 +348,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         "discovery_s": round(t_disc, 4),
         "check_s": round(t_check, 4),
         "total_s": round(time.monotonic() - t0, 4),
+        "cpu_s": round(time.process_time() - cpu0, 4),  # the worker's, llvmpipe's threads included
         "pid": os.getpid(),
         "maxrss_kb": _maxrss_kb(),
     }

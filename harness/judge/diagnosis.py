@@ -11,6 +11,9 @@ a correct solution matches the reference; the best one is reported, else ``unexp
 
 from __future__ import annotations
 
+import hashlib
+import json
+import pickle
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,6 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from harness import __version__
+from harness.atomic import atomic_write
+from harness.cachedir import references_dir
 from harness.judge.compare import dilate, erode, robust_lstsq
 from harness.judge.fastnp import dot3 as _dot
 from harness.judge.fastnp import max_columns
@@ -51,6 +57,21 @@ QUANTITIES = {
 }
 SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
 GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
+# what the bases are made of (besides the driver and the cases): a change to any makes them anew
+_PACKAGE = Path(__file__).resolve().parents[1]
+_KEPT_SOURCES = (
+    "judge/diagnosis.py",
+    "judge/compare.py",
+    "judge/fastnp.py",
+    "judge/glsl/hypothesis.vert",
+    "judge/glsl/hypothesis.frag",
+    "program/binding.py",
+    "program/render.py",
+    "scene/solids.py",
+    "scene/suite.py",
+    "scene/transforms.py",
+)
+_KEPT_FILES = 6  # bases files kept (20 MB each): the plain and unnormalized ones of 3 suites or drivers
 FIT_STRIDE = 4  # lighting hypotheses are fitted on every 4th one-face pixel, judged on all
 # hypotheses whose first basis column is eq. (7)'s cosine in the harness's units, so that its
 # fitted coefficient is the submission's c_d E_L / pi (not: a flat colour, a gamma curve)
@@ -81,6 +102,7 @@ class Given:
     normal: str = "world_normal"  # the buffer holding the normal the fragment shader receives
     sign: float = 1.0  # -1: that normal points inwards
     normalized: bool = True  # False: the fragment shader is taken to use it as it comes
+    shared: bool = False  # its buffers need no student (the harness's own): bases kept on disk
 
 
 def _lambert(n: np.ndarray, l: np.ndarray) -> np.ndarray:
@@ -103,8 +125,12 @@ class Diagnoser:
         chosen = self.rubric.diagnosis_cases
         self.cases = [c for c in suite.cases if c.group in chosen or c.id in chosen] or suite.cases
         self._silhouettes: dict[tuple[str, int], np.ndarray] = {}
-        self._basis_cache: dict[str, _Bases] = {}
+        # bases that need no student, plain (key None) or under a shared Given: case id -> bases,
+        # read from disk once per key and kept there (_kept_path)
+        self._kept: dict[tuple | None, dict[str, _Bases]] = {}
+        self._written: dict[tuple | None, int] = {}  # how many cases of a key are on disk
         self._given_cache: dict[tuple, _Bases] = {}  # bases under a Given, its latest key only
+        self._code_hash: str | None = None
 
     @property
     def rubric(self) -> Rubric:
@@ -115,6 +141,7 @@ class Diagnoser:
     def _program(self):
         from harness.program.compile import build_program
 
+        self.renderer.make_current()  # made in this context, not in another one current now
         prog = build_program(
             self.renderer.ctx,
             ShaderSource.from_file(GLSL / "hypothesis.vert"),
@@ -174,9 +201,12 @@ class Diagnoser:
         image order: ``basis[mask[flat]]`` is the full image's ``basis[mask]`` for a mask
         within ``flat``. The full buffers are not kept (a tenth of a worker's memory).
         Under a ``given`` vertex stage the normal hypotheses are left out: its normal is known."""
-        if given is None and case.id in self._basis_cache:
-            return self._basis_cache[case.id]
-        if given is not None:
+        shared = given is None or given.shared
+        if shared:
+            kept = self._kept_bases(None if given is None else given.key)
+            if case.id in kept:
+                return kept[case.id]
+        else:
             if (given.key, case.id) in self._given_cache:
                 return self._given_cache[(given.key, case.id)]
             if any(k[0] != given.key for k in self._given_cache):
@@ -225,11 +255,58 @@ class Diagnoser:
         for g in GAMMAS:
             bases[f"gamma/{g:.3f}"] = [cos**g]
         found = _Bases(bases, flat, p, n)
-        if given is None:
-            self._basis_cache[case.id] = found
+        if shared:
+            kept[case.id] = found
         else:
             self._given_cache[(given.key, case.id)] = found
         return found
+
+    # ------------------------------------------------------------------ the bases kept on disk
+    def _kept_path(self, key: tuple | None) -> Path:
+        """The suite's bases on this driver, plain or under a Given whose buffers are the
+        harness's own, need no student: kept in the reference cache, made once per machine
+        instead of once per process (the plain ones 270 ms, those for a normal left unnormalized
+        220 ms, of the first image diagnosis of a process, a student's ``harness check``
+        included; 20 MB each, read in 16 ms). The key: the driver, the cases, the Given, and the
+        source of everything the bases are made with."""
+        if self._code_hash is None:
+            h = hashlib.sha256()
+            for name in _KEPT_SOURCES:
+                h.update((_PACKAGE / name).read_bytes())
+            self._code_hash = h.hexdigest()
+        doc = [__version__, np.__version__, self.renderer.renderer, [c.content_hash() for c in self.cases]]
+        h = hashlib.sha256(json.dumps([doc, self._code_hash, repr(key)]).encode())
+        return references_dir() / "diagnosis" / f"bases-{h.hexdigest()[:24]}.pickle"
+
+    def _kept_bases(self, key: tuple | None) -> dict[str, _Bases]:
+        if key not in self._kept:
+            try:
+                kept = pickle.loads(self._kept_path(key).read_bytes())
+            except Exception:  # absent, damaged or foreign: made again, at the cost of time only
+                kept = {}
+            if not isinstance(kept, dict) or not all(isinstance(b, _Bases) for b in kept.values()):
+                kept = {}
+            self._kept[key] = kept
+            self._written[key] = len(kept)
+        return self._kept[key]
+
+    def _keep(self, key: tuple | None) -> None:
+        """Write the bases of ``key`` where cases were made since they were read or written."""
+        kept = self._kept.get(key, {})
+        if len(kept) <= self._written.get(key, 0):
+            return
+        if not all(b.flat.any() for b in kept.values()):
+            return  # a case with no pixel to judge: the renders failed, nothing to keep
+        path = self._kept_path(key)
+        try:
+            atomic_write(path, pickle.dumps(kept, protocol=pickle.HIGHEST_PROTOCOL))
+            self._written[key] = len(kept)
+            # an older harness's, suite's or driver's bases are not deleted by name: the newest few stay
+            older = sorted(path.parent.glob("bases-*.pickle"), key=lambda q: q.stat().st_mtime, reverse=True)
+            for q in older[_KEPT_FILES:]:
+                q.unlink(missing_ok=True)
+        except OSError:
+            pass  # a cache that cannot be written only costs time
 
     def lighting(self, images: dict[str, Image], tolerance: float, given: Given | None = None) -> list[Hypothesis]:
         """Fit every lighting hypothesis to the student's colours on one-face pixels (drawn
@@ -256,6 +333,8 @@ class Diagnoser:
                 cols.setdefault(key, []).append(np.stack([f[sub] for f in fs], 1))
             for key, f in self._fitted_bases(c, mask, given).items():
                 cols.setdefault(key, []).append(f)
+        if given is None or given.shared:
+            self._keep(None if given is None else given.key)
         if not ids:
             return []
         y = np.concatenate(ys)

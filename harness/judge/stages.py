@@ -453,7 +453,7 @@ class VertexEvidence:
             # a right normal the fragment shader may forget to normalize, beside another mistake
             from harness.judge.diagnosis import Given
 
-            given = Given(("unnormalized",), diagnoser.buffers, "world_normal", 1.0, False)
+            given = Given(("unnormalized",), diagnoser.buffers, "world_normal", 1.0, False, shared=True)
             s = self._fit(diagnoser, images, given, "your normal as handed on, left unnormalized")
             if s.visible and s.explained:
                 s.normalization = True

@@ -84,6 +84,9 @@ def _read(fbo: moderngl.Framebuffer, W: int, H: int) -> Image:
     return Image(colour, depth, depth < 1.0)
 
 
+_MAX_VALUES = 50_000  # cached input values per Renderer (a suite's 40 cases need about 1,000)
+
+
 class Renderer:
     """One GL context with framebuffers and solid meshes kept between submissions."""
 
@@ -92,12 +95,21 @@ class Renderer:
         self.renderer = renderer_string(self.ctx)
         self._fbos: dict[tuple[int, int], moderngl.Framebuffer] = {}
         self._meshes: dict[str, dict[str, moderngl.Buffer]] = {}
+        self._values: dict[tuple, tuple] = {}  # (case id, instance, role, ...) -> (case, value, bytes)
 
     def _fbo(self, w: int, h: int) -> moderngl.Framebuffer:
+        """Float RGB colour where the driver renders to it, else RGBA (GL does not require RGB32F
+        to be renderable): reading RGB back from RGB is a copy, from RGBA a conversion per pixel
+        (llvmpipe: 0.02 against 0.09 ms for 256x256). Alpha is never read."""
         if (w, h) not in self._fbos:
-            colour = self.ctx.renderbuffer((w, h), components=4, dtype="f4")
             depth = self.ctx.depth_renderbuffer((w, h))
-            self._fbos[(w, h)] = self.ctx.framebuffer([colour], depth)
+            colour = self.ctx.renderbuffer((w, h), components=3, dtype="f4")
+            try:
+                self._fbos[(w, h)] = self.ctx.framebuffer([colour], depth)
+            except moderngl.Error:  # incomplete: RGB is not renderable here
+                colour.release()
+                colour = self.ctx.renderbuffer((w, h), components=4, dtype="f4")
+                self._fbos[(w, h)] = self.ctx.framebuffer([colour], depth)
         return self._fbos[(w, h)]
 
     def _mesh(self, name: str) -> dict[str, moderngl.Buffer]:
@@ -135,6 +147,45 @@ class Renderer:
                 keep.append(buf)
                 content.append((buf, f"{comps}{kind}", inp.name))
         return self.ctx.vertex_array(prog, content, mode=moderngl.TRIANGLES), n
+
+    def _value(
+        self, case: RenderCase, index: int, role: str, interp: str, inp: Input
+    ) -> tuple[np.ndarray | None, bytes | None]:
+        """A role's value for one instance of ``case``, cut to ``inp``'s shape, and the bytes a
+        plain uniform is written: the same for every program and every render of the case, so
+        made once per Renderer (a check sets some 300 instances' inputs; their matrices, inverses
+        and conversions were a tenth of its time). Entries hold their case, so its id is not
+        reused while they live."""
+        key = (id(case), index, role, interp, inp.kind, inp.gl_type, inp.matrix_shape, inp.components, inp.array_size)
+        hit = self._values.get(key)
+        if hit is not None and hit[0] is case:
+            return hit[1], hit[2]
+        inst, cam = case.instances[index], case.camera
+        frame = Frame(
+            inst.model,
+            case.view,
+            case.projection,
+            np.asarray(cam.eye, float),
+            np.asarray(cam.target, float),
+            case.width,
+            case.height,
+            cam.near,
+            cam.far,
+        )
+        value = role_value(role, interp, frame)
+        raw = None
+        if value is None and inp.kind != "block-member":
+            # a program keeps its uniforms: an earlier render's value must go
+            value = np.zeros((4, 4) if inp.matrix_shape else 4)
+        if value is not None:
+            value = _fit(value, inp)
+            value.flags.writeable = False
+            if inp.kind != "block-member":
+                raw = _default_block_bytes(value, inp)
+        if len(self._values) >= _MAX_VALUES:  # cases made for one render (render_arrays) pile up
+            self._values.clear()
+        self._values[key] = (case, value, raw)
+        return value, raw
 
     def make_current(self) -> None:
         """This context current: another one (a second Renderer in the process, as a command run
@@ -225,7 +276,6 @@ class Renderer:
         until the ``with`` block ends."""
         ctx = self.ctx  # current: made so by its callers (_target, capture)
         chosen = {**binding.chosen, **(chosen or {})}
-        W, H = case.width, case.height
         blocks = block_sizes(prog)
         block_bufs = {}
         for k, (bname, size) in enumerate(sorted(blocks.items())):
@@ -239,19 +289,7 @@ class Renderer:
         keep: list = []
 
         def each() -> Iterator[tuple[int, moderngl.VertexArray, int]]:
-            V, P = case.view, case.projection
             for index, inst in enumerate(case.instances):
-                frame = Frame(
-                    inst.model,
-                    V,
-                    P,
-                    np.asarray(case.camera.eye, float),
-                    np.asarray(case.camera.target, float),
-                    W,
-                    H,
-                    case.camera.near,
-                    case.camera.far,
-                )
                 staged = {b: bytearray(s) for b, s in blocks.items()}
                 for inp in binding.inputs:
                     if inp.kind == "attribute":
@@ -259,17 +297,13 @@ class Renderer:
                     if inp.name in extra:
                         continue
                     role = binding.roles[inp.name]
-                    value = role_value(role.role, chosen.get(inp.name, role.interpretations[0]), frame)
+                    value, raw = self._value(case, index, role.role, chosen.get(inp.name, role.interpretations[0]), inp)
                     if value is None:
-                        if inp.kind == "block-member":
-                            continue  # block buffers start from zero bytes every draw
-                        # a program keeps its uniforms: an earlier render's value must go
-                        value = np.zeros((4, 4) if inp.matrix_shape else 4)
-                    value = _fit(value, inp)
+                        continue  # a block member: block buffers start from zero bytes every draw
                     if inp.kind == "block-member":
                         _write_block_member(staged[inp.block], value, inp)
                     else:
-                        prog[inp.name].write(_default_block_bytes(value, inp))
+                        prog[inp.name].write(raw)
                 for b, data in staged.items():
                     block_bufs[b].write(bytes(data))
                 vao, n = self._vao(prog, binding, inst.solid, keep)

@@ -33,23 +33,31 @@ class RefImage:
     def expected_colour(self, scale) -> np.ndarray:
         """(H, W, 3) expected RGB for a per-channel scale c_d E_L / pi, read-only.
 
-        The last one made of each reference is kept (beside it, while it lives) and handed out
-        again for the same scale: in a batch whose c_d and E_L are the harness's, every
-        student's report shows the same expected pictures, and being the same read-only array
-        each time, the report makes their thumbnails and PNGs once per worker
-        (:func:`harness.imagefile.of_frozen`)."""
+        Two are kept of each reference (beside it, while it lives) and handed out again for the
+        same scale: the one asked for most and the latest. In a batch whose c_d and E_L are the
+        harness's, every student's report shows the same expected pictures, and being the same
+        read-only array each time, the report makes their thumbnails and PNGs once per worker
+        (:func:`harness.imagefile.of_frozen`); a student whose colours are their own (a
+        hard-coded c_d: 20 of the benchmark's 50) no longer evicts them for the next one."""
         k = np.asarray(scale, dtype=np.float32)
         key = k.tobytes()
         kept = _EXPECTED.get(self)
-        if kept is not None and kept[0] == key:
-            return kept[1]
+        if kept is None:
+            kept = _EXPECTED[self] = {}
+        hit = kept.get(key)
+        if hit is not None:
+            hit[1] += 1
+            return hit[0]
         out = np.empty(self.shade.shape + (len(k),), np.float32)
         for c, kc in enumerate(k):  # a channel at a time: numpy is slow broadcasting a short last axis
             np.multiply(self.shade, kc, out=out[..., c])
         out.flags.writeable = False
-        _EXPECTED[self] = (key, out)
+        if len(kept) >= _KEPT_SCALES:  # the least asked for goes; of those, the oldest
+            del kept[min(kept, key=lambda s: kept[s][1])]
+        kept[key] = [out, 1]
         return out
 
 
-# reference -> (scale as float32 bytes, its expected colour): the last scale asked of each
-_EXPECTED: weakref.WeakKeyDictionary[RefImage, tuple[bytes, np.ndarray]] = weakref.WeakKeyDictionary()
+# reference -> {scale as float32 bytes: [its expected colour, times asked for]}
+_EXPECTED: weakref.WeakKeyDictionary[RefImage, dict[bytes, list]] = weakref.WeakKeyDictionary()
+_KEPT_SCALES = 2

@@ -126,9 +126,27 @@ def _colormap_lut(name: str, n: int = 16384) -> np.ndarray:
     return _LUTS[name]
 
 
-def diff_heatmap(a: np.ndarray, b: np.ndarray, full_scale: float = HEATMAP_FULL_SCALE) -> np.ndarray:
-    """Heatmap of ``|a - b|`` (largest channel): black = equal, yellow >= ``full_scale``."""
-    return colormap(difference(a, b), full_scale)
+def diff_heatmap(
+    a: np.ndarray, b: np.ndarray, full_scale: float = HEATMAP_FULL_SCALE, drawn: np.ndarray | None = None
+) -> np.ndarray:
+    """Heatmap of ``|a - b|`` (largest channel): black = equal, yellow >= ``full_scale``.
+
+    ``drawn``: an ``(H, W)`` mask outside which both images are zero (a render's clear colour,
+    a reference's background): the difference is computed in its box only, a quarter of a case's
+    image or less, and the rest is the colour of 0. The same pixels as without it."""
+    if drawn is None or a.shape[:2] != b.shape[:2] or drawn.shape != a.shape[:2]:
+        return colormap(difference(a, b), full_scale)
+    import cv2
+
+    x, y, w, h = cv2.boundingRect(np.ascontiguousarray(drawn, dtype=bool).view(np.uint8))
+    H, W = drawn.shape
+    out = np.empty((H, W * 3), np.float32)
+    # the colour of 0 row by row: broadcast over a (H, W, 3) array it took 15 times as long
+    out[:] = np.tile(colormap(np.zeros((1, 1), np.float32), full_scale)[0, 0], W)
+    out = out.reshape(H, W, 3)
+    if w:
+        out[y : y + h, x : x + w] = colormap(difference(a[y : y + h, x : x + w], b[y : y + h, x : x + w]), full_scale)
+    return out
 
 
 @functools.lru_cache(maxsize=4)

@@ -393,7 +393,12 @@ def _figures(ims: CaseImages, save: Save) -> list[Figure]:
     heat = None
     if ims.student is not None and ims.analytic is not None:
         try:
-            heat = imaging.diff_heatmap(ims.student, ims.analytic)
+            # outside both silhouettes both are 0: the framebuffer is cleared to 0 and written only
+            # where a fragment passes the depth test (coverage); a reference's shade is 0 there
+            drawn = None
+            if ims.coverage_student is not None and ims.coverage_reference is not None:
+                drawn = ims.coverage_student | ims.coverage_reference
+            heat = imaging.diff_heatmap(ims.student, ims.analytic, drawn=drawn)
         except Exception:
             heat = None
     return [
