@@ -287,6 +287,43 @@ def test_check_keeps_mesa_cache_out_of_home(tmp_path):
     assert mesa.is_dir() and any(q.is_file() for q in mesa.rglob("*")), "Mesa cached nothing in the harness's folder"
 
 
+def test_grade_keeps_mesa_cache_with_check_and_falls_back_to_scratch(tmp_path, monkeypatch):
+    """A batch compiles into the harness's own Mesa cache, the one `check` uses (a rerun compiles
+    nothing again); where that cannot be written, into the run's scratch folder, never into
+    ~/.cache/mesa_shader_cache."""
+    from harness.batch import process
+    from harness.cachedir import references_dir
+
+    home, xdg = tmp_path / "home", tmp_path / "xdg"
+    home.mkdir()
+    subs = tmp_path / "subs"
+    (subs / "alice").mkdir(parents=True)
+    for n in ("task3.vert", "task3.frag"):
+        (subs / "alice" / n).write_bytes((REF_VERT.parent / n).read_bytes())
+    env_clean = {k: v for k, v in os.environ.items() if k != "MESA_SHADER_CACHE_DIR"}
+    env = {"HOME": str(home), "XDG_CACHE_HOME": str(xdg), "HARNESS_CACHE_DIR": str(references_dir().resolve())}
+    p = subprocess.run(
+        [sys.executable, "-m", "harness", "grade", str(subs), "--out", str(tmp_path / "out"), "--no-reports"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**env_clean, **env},
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr[-2000:]
+    mesa = xdg / "shader-harness" / "mesa"
+    assert mesa.is_dir() and any(q.is_file() for q in mesa.rglob("*")), "Mesa cached nothing in the harness's folder"
+    assert not (home / ".cache" / "mesa_shader_cache").exists()
+
+    blocked = tmp_path / "not-a-folder"
+    blocked.write_text("a file where the cache folder would be")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocked))
+    assert process._mesa_cache({"scratch": str(tmp_path / "scratch")}) == str(
+        tmp_path / "scratch" / "mesa-shader-cache"
+    )
+    assert process._mesa_cache({}) is None
+
+
 # ---------------------------------------------------------------- bounded calibration
 
 

@@ -32,6 +32,7 @@ def run_local(todo, opts: BatchOptions, task_opts, record, scratch: Path) -> Non
             try:
                 sub, h = tasks.get_nowait()
             except queue.Empty:
+                wp.quit()  # nothing left for it: its exit overlaps the other workers' last tasks
                 return
             try:
                 entry = entry_for(sub, False, opts.limits)
@@ -81,12 +82,13 @@ def run_local(todo, opts: BatchOptions, task_opts, record, scratch: Path) -> Non
                 fatal = res["result"]["errors"][0]["message"]
     finally:
         stop.set()
+        interrupted = any(t.is_alive() for t in threads)
         for w in workers:
-            if any(t.is_alive() for t in threads):
+            if interrupted:
                 w.kill()  # interrupted: end the children at once
         for t in threads:
             t.join(timeout=30)
         for w in workers:
-            w.close()
+            w.leave()  # told to quit, each finishes its GL teardown alone (0.1 s) while outputs are written
     if fatal:
         raise BatchError(fatal)
