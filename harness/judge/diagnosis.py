@@ -297,8 +297,8 @@ class Diagnoser:
             return
         if not all(b.flat.any() for b in kept.values()):
             return  # a case with no pixel to judge: the renders failed, nothing to keep
-        path = self._kept_path(key)
         try:
+            path = self._kept_path(key)
             atomic_write(path, pickle.dumps(kept, protocol=pickle.HIGHEST_PROTOCOL))
             self._written[key] = len(kept)
             # an older harness's, suite's or driver's bases are not deleted by name: the newest few stay
