@@ -266,7 +266,9 @@ def test_report_moves_across_file_systems(tmp_path, monkeypatch):
     assert calls[1].parent == target.parent and not calls[1].exists()  # the copy was moved, not left
 
 
-def test_check_keeps_mesa_cache_out_of_home(tmp_path):
+def _in_own_home(tmp_path: Path, *args: str) -> None:
+    """`python -m harness ARGS` with a home and a cache folder of its own: it passes, and Mesa
+    compiled into the harness's folder, never into ~/.cache/mesa_shader_cache."""
     from harness.cachedir import references_dir
 
     home, xdg = tmp_path / "home", tmp_path / "xdg"
@@ -274,7 +276,7 @@ def test_check_keeps_mesa_cache_out_of_home(tmp_path):
     env = {"HOME": str(home), "XDG_CACHE_HOME": str(xdg), "HARNESS_CACHE_DIR": str(references_dir().resolve())}
     env_clean = {k: v for k, v in os.environ.items() if k != "MESA_SHADER_CACHE_DIR"}
     p = subprocess.run(
-        [sys.executable, "-m", "harness", "check", str(REF_VERT), str(REF_FRAG)],
+        [sys.executable, "-m", "harness", *args],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -287,33 +289,26 @@ def test_check_keeps_mesa_cache_out_of_home(tmp_path):
     assert mesa.is_dir() and any(q.is_file() for q in mesa.rglob("*")), "Mesa cached nothing in the harness's folder"
 
 
+def _one_submission(tmp_path: Path) -> Path:
+    """A class folder holding one student, alice, who handed in the reference pair."""
+    subs = tmp_path / "subs"
+    (subs / "alice").mkdir(parents=True)
+    for n in ("task3.vert", "task3.frag"):
+        (subs / "alice" / n).write_bytes((REF_VERT.parent / n).read_bytes())
+    return subs
+
+
+def test_check_keeps_mesa_cache_out_of_home(tmp_path):
+    _in_own_home(tmp_path, "check", str(REF_VERT), str(REF_FRAG))
+
+
 def test_grade_keeps_mesa_cache_with_check_and_falls_back_to_scratch(tmp_path, monkeypatch):
     """A batch compiles into the harness's own Mesa cache, the one `check` uses (a rerun compiles
     nothing again); where that cannot be written, into the run's scratch folder, never into
     ~/.cache/mesa_shader_cache."""
     from harness.batch import process
-    from harness.cachedir import references_dir
 
-    home, xdg = tmp_path / "home", tmp_path / "xdg"
-    home.mkdir()
-    subs = tmp_path / "subs"
-    (subs / "alice").mkdir(parents=True)
-    for n in ("task3.vert", "task3.frag"):
-        (subs / "alice" / n).write_bytes((REF_VERT.parent / n).read_bytes())
-    env_clean = {k: v for k, v in os.environ.items() if k != "MESA_SHADER_CACHE_DIR"}
-    env = {"HOME": str(home), "XDG_CACHE_HOME": str(xdg), "HARNESS_CACHE_DIR": str(references_dir().resolve())}
-    p = subprocess.run(
-        [sys.executable, "-m", "harness", "grade", str(subs), "--out", str(tmp_path / "out"), "--no-reports"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        env={**env_clean, **env},
-        timeout=300,
-    )
-    assert p.returncode == 0, p.stderr[-2000:]
-    mesa = xdg / "shader-harness" / "mesa"
-    assert mesa.is_dir() and any(q.is_file() for q in mesa.rglob("*")), "Mesa cached nothing in the harness's folder"
-    assert not (home / ".cache" / "mesa_shader_cache").exists()
+    _in_own_home(tmp_path, "grade", str(_one_submission(tmp_path)), "--out", str(tmp_path / "out"), "--no-reports")
 
     blocked = tmp_path / "not-a-folder"
     blocked.write_text("a file where the cache folder would be")
@@ -415,10 +410,7 @@ def test_grade_takes_the_children_started_with_the_command_line(tmp_path, monkey
         started.extend(wp.proc for wp in process._early)
 
     monkeypatch.setattr(process, "start_early", spy_start)
-    subs = tmp_path / "subs"
-    (subs / "alice").mkdir(parents=True)
-    for n in ("task3.vert", "task3.frag"):
-        (subs / "alice" / n).write_bytes((REF_VERT.parent / n).read_bytes())
+    subs = _one_submission(tmp_path)
     out = tmp_path / "out"
     assert cli.main(["grade", str(subs), "--out", str(out), "--jobs", "2", "--no-reports"]) == 0
     assert len(started) == 2

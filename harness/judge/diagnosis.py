@@ -25,7 +25,7 @@ import numpy as np
 
 from harness import __version__
 from harness.atomic import atomic_write
-from harness.cachedir import references_dir
+from harness.cachedir import code_hash, references_dir
 from harness.judge.compare import dilate, erode, robust_lstsq
 from harness.judge.fastnp import dot3 as _dot
 from harness.judge.fastnp import max_columns
@@ -58,7 +58,6 @@ QUANTITIES = {
 SPECULAR_EXPONENTS = (4, 8, 16, 32, 64, 128)
 GAMMAS = (1 / 2.4, 1 / 2.2, 1 / 2.0, 1 / 1.8, 1.8, 2.2)
 # what the bases are made of (besides the driver and the cases): a change to any makes them anew
-_PACKAGE = Path(__file__).resolve().parents[1]
 _KEPT_SOURCES = (
     "judge/diagnosis.py",
     "judge/compare.py",
@@ -130,7 +129,6 @@ class Diagnoser:
         self._kept: dict[tuple | None, dict[str, _Bases]] = {}
         self._written: dict[tuple | None, int] = {}  # how many cases of a key are on disk
         self._given_cache: dict[tuple, _Bases] = {}  # bases under a Given, its latest key only
-        self._code_hash: str | None = None
 
     @property
     def rubric(self) -> Rubric:
@@ -269,13 +267,8 @@ class Diagnoser:
         220 ms, of the first image diagnosis of a process, a student's ``harness check``
         included; 20 MB each, read in 16 ms). The key: the driver, the cases, the Given, and the
         source of everything the bases are made with."""
-        if self._code_hash is None:
-            h = hashlib.sha256()
-            for name in _KEPT_SOURCES:
-                h.update((_PACKAGE / name).read_bytes())
-            self._code_hash = h.hexdigest()
         doc = [__version__, np.__version__, self.renderer.renderer, [c.content_hash() for c in self.cases]]
-        h = hashlib.sha256(json.dumps([doc, self._code_hash, repr(key)]).encode())
+        h = hashlib.sha256(json.dumps([doc, code_hash(_KEPT_SOURCES), repr(key)]).encode())
         return references_dir() / "diagnosis" / f"bases-{h.hexdigest()[:24]}.pickle"
 
     def _kept_bases(self, key: tuple | None) -> dict[str, _Bases]:

@@ -26,16 +26,15 @@ surfaces then compress to about a seventh), coverage bit-packed.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import zlib
-from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
 
+from harness import cachedir
 from harness.reference.image import BACKGROUND, RefImage
 
 FORMAT = 1
@@ -60,15 +59,9 @@ def enabled() -> bool:
     return not os.environ.get("HARNESS_NO_BUNDLE")
 
 
-@cache
 def code_hash() -> str:
     """Hash of the reference-making code as installed (read as package files, wheel or checkout)."""
-    h = hashlib.sha256()
-    root = files("harness")
-    for rel in CODE_FILES:
-        text = root.joinpath(*rel.split("/")).read_bytes()
-        h.update(rel.encode() + b"\0" + len(text).to_bytes(8, "little") + text)
-    return h.hexdigest()[:20]
+    return cachedir.code_hash(CODE_FILES)[:20]
 
 
 def path_of(source: str, folder: Path | None = None) -> Path:

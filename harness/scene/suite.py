@@ -27,9 +27,8 @@ from typing import Any
 import numpy as np
 
 from harness.atomic import atomic_write
-from harness.cachedir import references_dir
+from harness.cachedir import code_hash, references_dir
 from harness.errors import UsageError
-from harness.scene import solids as solids_module
 from harness.scene import transforms as tf
 from harness.scene.solids import SOLID_NAMES
 
@@ -632,8 +631,7 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
 
 def _kept_path(data: bytes) -> Path:
     h = hashlib.sha256(data)
-    for module in (__file__, tf.__file__, solids_module.__file__):  # what makes a Suite of the bytes
-        h.update(Path(module).read_bytes())
+    h.update(code_hash(("scene/suite.py", "scene/transforms.py", "scene/solids.py")).encode())  # what reads them
     return references_dir() / "suites" / f"{h.hexdigest()[:24]}.pickle"
 
 
