@@ -150,7 +150,7 @@ def test_students_named_like_the_harness_outputs(fake, tmp_path, capsys):
         "gradescope",
         ".lock",
     }, os.listdir(out)
-    assert set(os.listdir(out / "index-assets")) <= {"sort.js", "histogram.png", "check-failures.png"}
+    assert set(os.listdir(out / "index-assets")) <= {"sort.js", "histogram.svg", "check-failures.svg"}
     assert sorted(os.listdir(out / "gradescope")) == ids
     assert sorted(os.listdir(out / "students")) == ids
     table = csv_rows(out)

@@ -6,6 +6,7 @@ report_fixtures); time-outs, crashes and harness errors are built as harness.bat
 from __future__ import annotations
 
 import re
+import xml.etree.ElementTree as ET
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -393,9 +394,11 @@ def test_class_index(tmp_path, real):
     assert hrefs == ["alice/index.html", "bob/index.html", "carol/index.html", "dave/index.html", "erin/index.html"]
     for h in hrefs:
         assert (tmp_path / h).is_file()
-    for img in page.all("img"):
-        assert (tmp_path / img["src"]).is_file()
-        assert imagefile.read_image(tmp_path / img["src"]).shape[1] > 300
+    for img in page.all("img"):  # the charts: SVG that draws and neither runs nor loads anything
+        svg = ET.parse(tmp_path / img["src"]).getroot()
+        assert svg.tag == "{http://www.w3.org/2000/svg}svg" and int(svg.get("width")) > 300
+        assert not [e for e in svg.iter() if e.tag.endswith(("script", "image", "foreignObject", "a"))]
+        assert not [k for e in svg.iter() for k in e.attrib if k.endswith("href") or k.startswith("on")]
     assert (tmp_path / "index-assets" / "sort.js").is_file()
     text = page.text
     assert entries[2].result.main_diagnosis.message in text

@@ -36,7 +36,6 @@ import csv
 import io
 import re
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -170,7 +169,6 @@ def run(args: argparse.Namespace) -> int:
                 bar.set_postfix_str(f"{for_terminal(o.student)}: {for_terminal(o.row.status)}", refresh=False)
 
         t0 = time.monotonic()
-        preload = _preload_charts() if opts.reports else None
         try:
             outcomes = grade_batch(subs, opts, on_done=done)
         except BatchError as e:
@@ -178,14 +176,12 @@ def run(args: argparse.Namespace) -> int:
                 bar.close()
             for line in terminal_lines(e):  # a worker's log tail may follow: each line escaped and marked
                 print(f"harness grade: {line}", file=sys.stderr)
-            _join(preload)
             write_outputs(out, reports=not args.no_reports)  # the rows that did land are not lost
             return EXIT_INTERNAL
         finally:
             if bar is not None:
                 bar.close()
         elapsed = time.monotonic() - t0
-        _join(preload)
         stored = write_outputs(out, reports=not args.no_reports)
     graded = {o.student for o in outcomes}
     print_summary(outcomes, elapsed, out, others=sum(1 for r in stored if r.student not in graded))
@@ -195,21 +191,6 @@ def run(args: argparse.Namespace) -> int:
         (Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL) for o in outcomes),
         default=EXIT_PASS,
     )
-
-
-def _preload_charts() -> threading.Thread:
-    """Load matplotlib for the class index's charts in a thread while the workers grade: at the
-    end of the batch it would cost a second or more on one core, with the other idle."""
-    from harness.report.charts import preload
-
-    t = threading.Thread(target=preload, name="harness-preload-charts", daemon=True)
-    t.start()
-    return t
-
-
-def _join(thread: threading.Thread | None) -> None:
-    if thread is not None:
-        thread.join(timeout=60)  # the class index imports the same modules: no sooner done without it
 
 
 def _message(row) -> str:

@@ -22,7 +22,7 @@ from pathlib import Path
 from urllib.parse import quote
 
 from harness.atomic import atomic_write
-from harness.report.charts import failure_png, histogram_png
+from harness.report.charts import failure_svg, histogram_svg
 from harness.report.csp import INDEX_CSP
 from harness.report.format import fmt_points
 from harness.report.sanitize import clean, shorten
@@ -166,17 +166,17 @@ def write_class_index(entries: list[IndexEntry], out_dir: str | Path) -> Path:
     assets.mkdir(parents=True, exist_ok=True)
     atomic_write(assets / "sort.js", asset_text("sort.js").encode())
     graded = [e.result for e in entries if _graded(e.result)]
-    histogram_png(graded, assets / "histogram.png")
+    atomic_write(assets / "histogram.svg", histogram_svg(graded).encode())
     rates = check_failure_rates(entries)
-    failure_png(rates, assets / "check-failures.png")
+    atomic_write(assets / "check-failures.svg", failure_svg(rates).encode())
     n_err = len(entries) - len(graded)
     page = render(
         "index.html.j2",
         title="Class results — shader-harness",
         csp=INDEX_CSP,
         script=f"{ASSETS}/sort.js",
-        histogram=f"{ASSETS}/histogram.png",
-        failures=f"{ASSETS}/check-failures.png",
+        histogram=f"{ASSETS}/histogram.svg",
+        failures=f"{ASSETS}/check-failures.svg",
         count=len(entries),
         stats=_stats(entries),
         score_counts=_score_counts(graded),
