@@ -17,7 +17,6 @@ moderngl cannot ask, so a few GL functions are called through ctypes (:class:`_G
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import re
 import time
 import weakref
@@ -28,8 +27,10 @@ from functools import cache
 import moderngl
 import numpy as np
 
+from harness.program import glcalls
 from harness.program.binding import Binding, assign_roles
 from harness.program.compile import prepare
+from harness.program.glcalls import GLUnavailable
 from harness.program.introspect import GL_TYPES, Input, inputs_of
 from harness.program.render import Renderer
 from harness.scene.solids import solid
@@ -127,24 +128,18 @@ _MAX_INTERLEAVED_COMPONENTS = 0x8C8A
 
 
 class _GL:
-    """The dozen GL entry points the output query needs, through ``eglGetProcAddress`` on the
-    current (moderngl's EGL) context. PyOpenGL would do, but costs about a second per process
-    (import and first call), several times a whole check."""
+    """The dozen GL entry points the output query needs (:mod:`harness.program.glcalls`)."""
 
     def __init__(self):
-        try:
-            egl = ctypes.CDLL("libEGL.so.1")  # the library moderngl's EGL backend loads
-        except OSError:
-            egl = ctypes.CDLL(ctypes.util.find_library("EGL") or "libEGL.so")
-        gpa = egl.eglGetProcAddress
-        gpa.restype, gpa.argtypes = ctypes.c_void_p, [ctypes.c_char_p]
         u, i, p_i, s = ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_int), ctypes.c_char_p
 
         def fn(gl_name: str, restype, *argtypes):
-            address = gpa(gl_name.encode())
-            if not address:
-                raise CaptureError(f"{gl_name} is not available: cannot ask which outputs the vertex shader has")
-            return ctypes.CFUNCTYPE(restype, *argtypes)(address)
+            try:
+                return glcalls.function(gl_name, restype, *argtypes)
+            except GLUnavailable:
+                raise CaptureError(
+                    f"{gl_name} is not available: cannot ask which outputs the vertex shader has"
+                ) from None
 
         self.CreateShader = fn("glCreateShader", u, u)
         self.ShaderSource = fn("glShaderSource", None, u, i, ctypes.POINTER(s), p_i)

@@ -1,14 +1,19 @@
 """What a linked program asks for: active attributes, uniforms and uniform-block members.
 
 moderngl gives attribute and default-block uniform locations; uniform-block member offsets,
-strides and ``row_major`` flags come from PyOpenGL on the same (current) context.
+strides and ``row_major`` flags from three GL queries on the same (current) context
+(:mod:`harness.program.glcalls`).
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 from dataclasses import dataclass
 
 import moderngl
+
+from harness.program import glcalls
 
 GL_TYPES = {
     0x1404: "int",
@@ -72,37 +77,57 @@ class Input:
         return (int(t[3]), int(t[-1])) if "x" in t else (int(t[3]),) * 2
 
 
+GL_ACTIVE_UNIFORMS, GL_ACTIVE_UNIFORM_MAX_LENGTH = 0x8B86, 0x8B87
+GL_UNIFORM_BLOCK_INDEX, GL_UNIFORM_OFFSET, GL_UNIFORM_ARRAY_STRIDE = 0x8A3A, 0x8A3B, 0x8A3C
+GL_UNIFORM_MATRIX_STRIDE, GL_UNIFORM_IS_ROW_MAJOR = 0x8A3D, 0x8A3E
+
+
+@functools.cache
+def _queries() -> tuple:
+    """glGetProgramiv, glGetActiveUniform, glGetActiveUniformsiv (:mod:`harness.program.glcalls`)."""
+    u, i, p = ctypes.c_uint, ctypes.c_int, ctypes.POINTER
+    return (
+        glcalls.function("glGetProgramiv", None, u, u, p(i)),
+        glcalls.function("glGetActiveUniform", None, u, u, i, p(i), p(i), p(u), ctypes.c_char_p),
+        glcalls.function("glGetActiveUniformsiv", None, u, i, p(u), u, p(i)),
+    )
+
+
 def _block_members(prog: moderngl.Program) -> list[Input]:
-    from OpenGL import GL
-
-    out = []
+    get_program_iv, get_active_uniform, get_active_uniforms_iv = _queries()
     glo = prog.glo
-    n = GL.glGetProgramiv(glo, GL.GL_ACTIVE_UNIFORMS)
+    value = ctypes.c_int(0)
+
+    def program(pname: int) -> int:
+        get_program_iv(glo, pname, ctypes.byref(value))
+        return value.value
+
+    def uniform(i: int, pname: int) -> int:
+        get_active_uniforms_iv(glo, 1, ctypes.byref(ctypes.c_uint(i)), pname, ctypes.byref(value))
+        return value.value
+
     block_names = {prog[k].index: k for k in prog if isinstance(prog[k], moderngl.UniformBlock)}
-    for i in range(n):
-        name, size, typ = GL.glGetActiveUniform(glo, i)
-        idx = (GL.GLuint * 1)(i)
-
-        def q(pname, idx=idx):
-            v = (GL.GLint * 1)()
-            GL.glGetActiveUniformsiv(glo, 1, idx, pname, v)
-            return int(v[0])
-
-        block = q(GL.GL_UNIFORM_BLOCK_INDEX)
+    name_size = max(program(GL_ACTIVE_UNIFORM_MAX_LENGTH), 1)
+    name_buf = ctypes.create_string_buffer(name_size)
+    length, size, typ = ctypes.c_int(), ctypes.c_int(), ctypes.c_uint()
+    out = []
+    for i in range(program(GL_ACTIVE_UNIFORMS)):
+        block = uniform(i, GL_UNIFORM_BLOCK_INDEX)
         if block < 0:
             continue
-        name = name.decode() if isinstance(name, bytes) else name
+        get_active_uniform(glo, i, name_size, ctypes.byref(length), ctypes.byref(size), ctypes.byref(typ), name_buf)
+        name = name_buf.raw[: length.value].decode("utf-8", "replace")
         out.append(
             Input(
                 name=name[:-3] if name.endswith("[0]") else name,
                 kind="block-member",
-                gl_type=GL_TYPES.get(int(typ), hex(int(typ))),
-                array_size=int(size),
+                gl_type=GL_TYPES.get(typ.value, hex(typ.value)),
+                array_size=size.value,
                 block=block_names.get(block, str(block)),
-                offset=q(GL.GL_UNIFORM_OFFSET),
-                array_stride=q(GL.GL_UNIFORM_ARRAY_STRIDE),
-                matrix_stride=q(GL.GL_UNIFORM_MATRIX_STRIDE),
-                row_major=bool(q(GL.GL_UNIFORM_IS_ROW_MAJOR)),
+                offset=uniform(i, GL_UNIFORM_OFFSET),
+                array_stride=uniform(i, GL_UNIFORM_ARRAY_STRIDE),
+                matrix_stride=uniform(i, GL_UNIFORM_MATRIX_STRIDE),
+                row_major=bool(uniform(i, GL_UNIFORM_IS_ROW_MAJOR)),
             )
         )
     return out
