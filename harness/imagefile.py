@@ -51,7 +51,10 @@ def to_uint8(img: np.ndarray) -> np.ndarray:
     a = as_hwc(img)
     if a.dtype == np.uint8:
         return a
-    return (np.clip(to_float(a), 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)  # to_float: NaN is 0
+    t = np.clip(to_float(a), 0.0, 1.0)  # to_float: NaN is 0
+    t *= 255.0  # in place: the same float32 arithmetic as clip(a) * 255 + 0.5, without temporaries
+    t += 0.5
+    return t.astype(np.uint8)
 
 
 def read_image(path: str | Path) -> np.ndarray:
@@ -120,7 +123,8 @@ def _png_bytes(img: np.ndarray) -> bytes:
     import cv2
 
     data = np.ascontiguousarray(to_uint8(img))
-    key = (data.shape, hashlib.blake2b(data.data, digest_size=16).digest())
+    # SHA-1 of the pixels: a cache key (not a signature), twice as fast as BLAKE2b where the CPU has SHA instructions
+    key = (data.shape, hashlib.sha1(data.data, usedforsecurity=False).digest())
     encoded = _PNG_CACHE.pop(key, None)  # a report repeats images (references at the same scale)
     if encoded is None:
         c = data.shape[2]

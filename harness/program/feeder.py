@@ -26,6 +26,7 @@ layer rule keeps ``judge`` out of ``program``.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import re
@@ -548,10 +549,12 @@ def _cosine(n: np.ndarray, x: np.ndarray, eye: np.ndarray) -> np.ndarray:
     return np.maximum(0.0, np.sum(_unit(n) * _unit(eye - x), axis=-1))
 
 
+@functools.cache
 def make_probe(seed: int = 3) -> Probe:
     """The probe: positions spread over a 55° cone in front of an off-axis camera at distances
     0.5 to 8, normals at every angle to the light (12 % turned away, 20 % within 15° of it, for
-    the specular lobes), each cell a patch 10 % of its distance across."""
+    the specular lobes), each cell a patch 10 % of its distance across. Made once per process
+    (4 ms; every student's is the same), its arrays read-only."""
     W, H = PROBE_SIZE
     nx, ny = W // PROBE_CELL, H // PROBE_CELL
     k = nx * ny
@@ -616,7 +619,7 @@ def make_probe(seed: int = 3) -> Probe:
     case = RenderCase(
         "probe", "the fragment shader on chosen inputs", "probe", 0, W, H, camera, (Instance("cube", np.eye(4)),)
     )
-    return Probe(
+    probe = Probe(
         case,
         arrays,
         np.concatenate(rows),
@@ -627,6 +630,9 @@ def make_probe(seed: int = 3) -> Probe:
         target,
         np.concatenate(gs),
     )
+    for a in (*arrays.values(), probe.rows, probe.cols, probe.x, probe.n, eye, target, probe.gouraud):
+        a.flags.writeable = False
+    return probe
 
 
 # ------------------------------------------------------------------ the harness's G-buffer
