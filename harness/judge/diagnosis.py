@@ -335,6 +335,7 @@ class Diagnoser:
         counts = np.bincount(case_of, minlength=len(ids))
         norm = np.maximum(np.percentile(y, 95, axis=0), 1e-6)
         live = norm > 0.02 * norm.max()
+        every_live = bool(live.all())
         out: dict[str, Hypothesis] = {}
         for key, parts in cols.items():
             if len(parts) != len(ids):
@@ -344,8 +345,12 @@ class Diagnoser:
             coef = robust_lstsq(A[::FIT_STRIDE], y[::FIT_STRIDE], tolerance, fast=True)
             if A.shape[1] > 1 and (coef[1][live] <= 0.02 * norm[live]).any():
                 continue  # an ambient or specular term must add light to count
-            err = max_columns((np.abs(y - A @ coef) / norm)[:, live])
-            bad = np.bincount(case_of, weights=(err > tolerance).astype(float), minlength=len(ids)) / counts
+            r = A @ coef  # |y - A coef| / norm in place: the same arithmetic without four temporaries
+            np.subtract(y, r, out=r)
+            np.abs(r, out=r)
+            r /= norm
+            err = max_columns(r if every_live else r[:, live])
+            bad = np.bincount(case_of[err > tolerance], minlength=len(ids)) / counts
             code = key.split("/")[0]
             h = _summarise(code, dict(zip(ids, bad.tolist())))
             h.detail = key if "/" in key else ""
