@@ -221,11 +221,9 @@ def _timed(cmd: list[str], env: dict) -> tuple[float, int, str]:
     return time.perf_counter() - t, p.returncode, (p.stdout + p.stderr).decode("utf-8", "replace")
 
 
-def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int, float]:
-    """Run cmd, returning wall seconds, exit status, the peak RSS in KiB of the largest process of
-    its tree (the process or any child it waited for: wait4 reports max(own, children's)) and the
-    CPU seconds (user + system) of that tree: on a shared machine they vary far less than the
-    wall-clock time."""
+def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int]:
+    """Run cmd, returning wall seconds, exit status and the peak RSS in KiB of the largest process
+    of its tree (the process or any child it waited for: wait4 reports max(own, children's))."""
     t = time.perf_counter()
     p = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     err_chunks = []
@@ -236,7 +234,7 @@ def _peak_rss(cmd: list[str], env: dict) -> tuple[float, int, int, float]:
     wall = time.perf_counter() - t
     th.join()
     p.returncode = os.waitstatus_to_exitcode(status)
-    return wall, p.returncode, ru.ru_maxrss, ru.ru_utime + ru.ru_stime
+    return wall, p.returncode, ru.ru_maxrss
 
 
 def harness_check(env: dict) -> tuple[float, int, str]:
@@ -298,14 +296,16 @@ def grade(batch: Path, out: Path, jobs: int, env: dict, with_reports: bool = Tru
     cmd = [PY, "-m", "harness", "grade", str(batch), "--out", str(out), "--jobs", str(jobs)]
     if not with_reports:
         cmd.append("--no-reports")
-    wall, rc, tree_rss, cpu = _peak_rss(cmd, env)
+    wall, rc, tree_rss = _peak_rss(cmd, env)
     n = passed = 0
     worker_rss = []
+    cpu = 0.0  # the workers' own per task: a worker is not waited for (it quits alone), so its CPU is not the tree's
     with sqlite3.connect(out / "results.sqlite") as db:
         for status, timings in db.execute("SELECT status, timings_json FROM submissions"):
             n += 1
             passed += status == "passed"
             t = json.loads(timings)
+            cpu += float(t.get("cpu_s") or 0.0)
             if t.get("maxrss_kb"):
                 worker_rss.append(int(t["maxrss_kb"]))
     reports = sum(1 for _ in out.glob("students/*/index.html"))
@@ -541,7 +541,7 @@ def main() -> int:
                         f"  --jobs {jobs}{'' if reports else ' --no-reports'} (LP_NUM_THREADS={r['lp_num_threads']}), "
                         f"{'Mesa cache empty' if when == 'first' else 'rerun':>16}: "
                         f"{r['wall_s']:6.1f} s, {r['per_s']:5.2f} submissions/s, "
-                        f"CPU {r['cpu_s']:.1f} s = {r['cpu_ms_per_submission']:.0f} ms per submission"
+                        f"tasks' CPU {r['cpu_s']:.1f} s = {r['cpu_ms_per_submission']:.0f} ms per submission"
                         + verdict
                         + f"; {r['passed']}/{r['submissions']} passed, {r['reports']} reports; "
                         f"peak RSS: worker {worker}, largest process {r['tree_peak_rss_mib']:.0f} MiB"

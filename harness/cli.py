@@ -48,9 +48,8 @@ def main(argv: list[str] | None = None) -> int:
     early = _early_children(chosen, argv)
     if early:  # grading children start now, while this process reads its options
         from harness.batch.process import discard_early, start_early
-        from harness.cachedir import mesa_cache_dir
 
-        start_early({"mesa_cache": str(mesa_cache_dir())}, name=chosen, count=early)
+        start_early({}, name=chosen, count=early)  # Mesa's cache: the harness's own (process._mesa_cache)
         try:
             return _main(argv, chosen)
         finally:

@@ -371,20 +371,28 @@ def test_calibration_is_bounded_for_hundreds_of_unnamed_inputs(tmp_path, checker
 # ---------------------------------------------------------------- the child started before the options
 
 
-def test_the_child_started_with_the_command_line_grades_or_is_ended(tmp_path, monkeypatch, capsys):
-    """`harness check` starts its grading child before it reads its options (start_early); the
-    check then grades in that child (take_early hands it over), and a usage error ends it."""
-    from harness import cli
+def _spy_early(monkeypatch) -> list:
+    """The processes of every child start_early starts from now on, in order."""
     from harness.batch import process
 
-    started, taken = [], []
-    start, take = process.start_early, process.take_early
+    started, start = [], process.start_early
 
     def spy_start(options, name="check", count=1):
         start(options, name, count)
         started.extend(wp.proc for wp in process._early)
 
     monkeypatch.setattr(process, "start_early", spy_start)
+    return started
+
+
+def test_the_child_started_with_the_command_line_grades_or_is_ended(tmp_path, monkeypatch, capsys):
+    """`harness check` starts its grading child before it reads its options (start_early); the
+    check then grades in that child (take_early hands it over), and a usage error ends it."""
+    from harness import cli
+    from harness.batch import process
+
+    started, taken = _spy_early(monkeypatch), []
+    take = process.take_early
     monkeypatch.setattr(process, "take_early", lambda options: taken.append(take(options)) or taken[-1])
     assert cli.main(["check", str(REF_VERT), str(REF_FRAG), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["status"] == "passed"
@@ -402,14 +410,7 @@ def test_grade_takes_the_children_started_with_the_command_line(tmp_path, monkey
     from harness import cli
     from harness.batch import process
 
-    started = []
-    start = process.start_early
-
-    def spy_start(options, name="check", count=1):
-        start(options, name, count)
-        started.extend(wp.proc for wp in process._early)
-
-    monkeypatch.setattr(process, "start_early", spy_start)
+    started = _spy_early(monkeypatch)
     subs = _one_submission(tmp_path)
     out = tmp_path / "out"
     assert cli.main(["grade", str(subs), "--out", str(out), "--jobs", "2", "--no-reports"]) == 0

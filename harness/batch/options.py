@@ -74,7 +74,6 @@ def task_options(
     limits: Limits = DEFAULT_LIMITS,
     checker: str | None = None,
     bindings: dict[str, str] | None = None,
-    mesa_cache: str | None = None,
 ) -> dict[str, Any]:
     """The options a task receives (plain data), for a batch and for a single check alike
     (``suite`` None: the default suite, found by the child)."""
@@ -88,8 +87,7 @@ def task_options(
         "limits": {k: getattr(limits, k) for k in Limits.__dataclass_fields__},
         "checker": checker,
         "bindings": bindings,
-        "scratch": scratch,
-        "mesa_cache": mesa_cache,  # None: the harness's user cache, else scratch (process._mesa_cache)
+        "scratch": scratch,  # also for Mesa's cache where the harness's user cache cannot be written
     }
 
 

@@ -254,9 +254,10 @@ def start_early(options: dict[str, Any], name: str = "check", count: int = 1) ->
     and ``harness grade``, before they read their command line): each imports numpy, OpenCV
     and moderngl meanwhile, which it does before it reads its options, and waits for them only
     to set its memory limit and load GL. ``options`` are those the child's environment depends
-    on (``mesa_cache``). Starting it after the command line was read put about 90 ms more before
-    a check's first step, 0.1-0.2 s before a batch's. The caller takes them with
-    :func:`take_early` or ends them with :func:`discard_early`."""
+    on (``scratch``, where Mesa's cache goes if the user's cannot be written). Starting it after
+    the command line was read put about 90 ms more before a check's first step, 0.1-0.2 s before
+    a batch's. The caller takes them with :func:`take_early` or ends them with
+    :func:`discard_early`."""
     discard_early()
     for _ in range(count):
         wp = WorkerProcess(options, name=name)
@@ -286,18 +287,17 @@ def discard_early() -> None:
 
 
 def _mesa_cache(options: dict[str, Any]) -> str | None:
-    """Where the child's Mesa keeps compiled shaders, never ~/.cache/mesa_shader_cache:
-    options["mesa_cache"] where given, else the harness's own cache on the machine the child
-    runs on (:func:`~harness.cachedir.mesa_cache_dir`, shared by ``check`` and ``grade``), else,
-    where that cannot be written, inside scratch (the batch's output folder).
+    """Where the child's Mesa keeps compiled shaders, never ~/.cache/mesa_shader_cache: the
+    harness's own cache on the machine the child runs on (:func:`~harness.cachedir.mesa_cache_dir`,
+    shared by ``check`` and ``grade``), else, where that cannot be written, inside
+    ``options["scratch"]`` (the batch's output folder).
 
     llvmpipe compiles each program at its first draw: a check draws 6 programs (8 failing: the
     fragment stage's probes), about 40 ms of CPU per submission without a cache (80-100 ms with
     LLVM's optimization passes). A batch rerun, a resumed one and a student's check of what a TA
     grades meet those programs again; inside scratch they were compiled afresh by every run."""
-    for path in (options.get("mesa_cache"), mesa_cache_dir()):
-        if path and _writable_dir(Path(path)):
-            return str(path)
+    if _writable_dir(mesa_cache_dir()):
+        return str(mesa_cache_dir())
     if options.get("scratch"):
         return str(Path(options["scratch"]) / "mesa-shader-cache")
     return None

@@ -166,8 +166,6 @@ def _check_report_target(path: str) -> None:
 def _run(args: argparse.Namespace) -> int:
     from harness.batch.process import WorkerError, WorkerProcess, take_early
     from harness.batch.task import verdict
-    from harness.cachedir import mesa_cache_dir
-
     timeout, memory = parse_limits(args)
     entry = _entry(args.paths)
     student = Path(args.paths[0]).stem
@@ -187,7 +185,6 @@ def _run(args: argparse.Namespace) -> int:
             scratch=scratch,
             checker=os.environ.get(CHECKER_ENV) or None,
             bindings=bindings,
-            mesa_cache=str(mesa_cache_dir()),
         )
         wp = take_early(options) or WorkerProcess(options, name="check")  # the one the command line started
         done = False

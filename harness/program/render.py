@@ -74,20 +74,6 @@ def _write_block_member(buf: bytearray, value: np.ndarray, inp: Input) -> None:
         buf[at : at + len(raw)] = raw
 
 
-def _read(fbo: moderngl.Framebuffer, colour_buf: np.ndarray, depth_buf: np.ndarray) -> Image:
-    """Float colour and depth, rows flipped to top-down. RGB only: GL drops alpha (3x faster
-    than dropping it here). Read into the framebuffer's own buffers, kept between renders, and
-    copied flipped from there: a fresh buffer per read was a megabyte of new pages each time,
-    the flipped copy the only one a render needs (0.45 against 0.7 ms a render)."""
-    fbo.read_into(colour_buf, components=3, dtype="f4")
-    fbo.read_into(depth_buf, components=1, attachment=-1, dtype="f4")
-    colour = colour_buf[::-1].copy()
-    depth = depth_buf[::-1].copy()
-    if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
-        colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
-    return Image(colour, depth, depth < 1.0)
-
-
 _MAX_VALUES = 50_000  # cached input values per Renderer (a suite's 40 cases need about 1,000)
 
 
@@ -118,11 +104,21 @@ class Renderer:
         return self._fbos[(w, h)]
 
     def _read(self, fbo: moderngl.Framebuffer, case: RenderCase) -> Image:
-        size = (case.width, case.height)
-        if size not in self._read_bufs:
-            w, h = size
-            self._read_bufs[size] = (np.empty((h, w, 3), np.float32), np.empty((h, w), np.float32))
-        return _read(fbo, *self._read_bufs[size])
+        """Float colour and depth, rows flipped to top-down. RGB only: GL drops alpha (3x faster
+        than dropping it here). Read into buffers kept per size, and copied flipped from there:
+        a fresh buffer per read was a megabyte of new pages each time, the flipped copy the only
+        one a render needs (0.45 against 0.7 ms a render)."""
+        w, h = case.width, case.height
+        if (w, h) not in self._read_bufs:
+            self._read_bufs[(w, h)] = (np.empty((h, w, 3), np.float32), np.empty((h, w), np.float32))
+        colour_buf, depth_buf = self._read_bufs[(w, h)]
+        fbo.read_into(colour_buf, components=3, dtype="f4")
+        fbo.read_into(depth_buf, components=1, attachment=-1, dtype="f4")
+        colour = colour_buf[::-1].copy()
+        depth = depth_buf[::-1].copy()
+        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
+            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
+        return Image(colour, depth, depth < 1.0)
 
     def _mesh(self, name: str) -> dict[str, moderngl.Buffer]:
         if name not in self._meshes:
