@@ -166,6 +166,7 @@ def _check_report_target(path: str) -> None:
 def _run(args: argparse.Namespace) -> int:
     from harness.batch.process import WorkerError, WorkerProcess, take_early
     from harness.batch.task import verdict
+
     timeout, memory = parse_limits(args)
     entry = _entry(args.paths)
     student = Path(args.paths[0]).stem
