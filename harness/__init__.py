@@ -3,7 +3,7 @@
 The subpackages are the pipeline's stages, in the order a submission meets them. A stage
 imports only from the stages it is allowed to (``tests/test_layers.py`` checks it):
 
-    base         result, status, errors, atomic, imagefile, cachedir   what every stage shares
+    base         result, status, errors, atomic, imagefile, cachedir, allocator   what every stage shares
     scene        transforms, solids, suite                  pure mathematics and scene data, no GL
     submission   source, unpack, discovery, cpp, includes   files of a hand-in, no GL
     program      compile, introspect, naming, binding, render  the student's program on GL
@@ -44,3 +44,8 @@ _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # the user set is kept; other drivers ignore both.
 _os.environ.setdefault("LP_NUM_THREADS", "0")
 _os.environ.setdefault("GALLIVM_PERF", "nopt")
+
+# The C allocator keeps what the process frees (harness/allocator.py): before any image is made.
+from harness.allocator import keep_freed_memory as _keep_freed_memory  # noqa: E402
+
+_keep_freed_memory()

@@ -51,7 +51,11 @@ def to_uint8(img: np.ndarray) -> np.ndarray:
     a = as_hwc(img)
     if a.dtype == np.uint8:
         return a
-    t = np.clip(to_float(a), 0.0, 1.0)  # to_float: NaN is 0
+    if a.dtype == np.float32:  # fmax/fmin skip NaN: NaN is 0, +-inf 1 and 0, as through to_float, without its scan
+        t = np.fmax(a, 0.0)
+        np.fmin(t, 1.0, out=t)
+    else:
+        t = np.clip(to_float(a), 0.0, 1.0)  # to_float: NaN is 0
     t *= 255.0  # in place: the same float32 arithmetic as clip(a) * 255 + 0.5, without temporaries
     t += 0.5
     return t.astype(np.uint8)

@@ -208,7 +208,7 @@ def test_renders_are_eq7_exactly(renderer, suite, identified, folder):
             worst = max(worst, float(np.max(np.abs(got - _eq7(s.x, s.n, np.asarray(case.camera.eye), scale)))))
         im = feeder.render_probe(probe)
         expected = _eq7(probe.x, probe.n, probe.eye, scale)
-        probe_worst = float(np.max(np.abs(im.colour[probe.rows, probe.cols] - expected)))
+        probe_worst = float(np.max(np.abs(im.colour - expected)))  # read at the probe's pixels
     finally:
         feeder.release()
     limit = 2e-5 if folder == "variants/derivative-normals" else 2e-6
@@ -319,6 +319,43 @@ def test_render_arrays_leaves_render_as_it_was(renderer, suite, identified):
         feeder.release()
         prog.release()
     assert np.array_equal(before.colour, after.colour) and np.array_equal(before.depth, after.depth)
+
+
+def test_reads_at_pixels_are_the_render_at_those_pixels(renderer, suite, identified):
+    """Renderer.render_at and the probe read at their pixels give exactly what the whole image
+    holds there: colour (NaN and infinities mapped alike), coverage (discards included)."""
+    vs = (SHADERS / "reference" / "task3.vert").read_text()
+    fs = """#version 330 core
+in vec3 worldPosition;
+in vec3 worldNormal;
+out vec4 c;
+void main() {
+    if (worldPosition.x > 0.3) discard;
+    float z = worldPosition.y - worldPosition.y;  // 0, but not known to the compiler
+    c = vec4(worldPosition.z > 0.2 ? z / z : worldNormal.x / z, worldNormal.y, 1.0 / z, 1.0);
+}
+"""
+    prog = renderer.ctx.program(vertex_shader=vs, fragment_shader=fs)
+    feeder = _feeder(renderer, identified, SHADERS / "reference")
+    try:
+        binding = assign_roles(inputs_of(prog))
+        case = suite.case("cube-basic")
+        rows, cols = np.divmod(np.arange(0, case.width * case.height, 7), case.width)
+        whole = renderer.render(prog, binding, case)
+        got = renderer.render_at(prog, binding, case, rows, cols)
+        probe = make_probe()
+        probe_switch = {f"{PREFIX}probe": 1}
+        full = renderer.render_arrays(feeder.program, feeder.binding, probe.case, probe.arrays, extra=probe_switch)
+        at = feeder.render_probe(probe)
+    finally:
+        feeder.release()
+        prog.release()
+    assert not np.isnan(whole.colour).any() and (whole.colour == 1e3).any()  # the mapping was exercised
+    assert 0 < whole.coverage[rows, cols].sum() < len(rows)  # and so were discards
+    assert np.array_equal(got.colour, whole.colour[rows, cols])
+    assert np.array_equal(got.covered, whole.coverage[rows, cols])
+    assert np.array_equal(at.colour, full.colour[probe.rows, probe.cols])
+    assert np.array_equal(at.covered, full.coverage[probe.rows, probe.cols])
 
 
 def test_glsl_120_gets_attribute_and_varying(renderer, suite):

@@ -22,6 +22,7 @@ BASE = {
     "harness.atomic",
     "harness.imagefile",
     "harness.cachedir",
+    "harness.allocator",
 }
 # stage -> the stages it may import (base is always allowed)
 ALLOWED = {

@@ -79,3 +79,23 @@ def test_png_is_lossless(tmp_path):
     p = tmp_path / "a.png"
     p.write_bytes(imagefile.png_bytes(img))
     np.testing.assert_array_equal(imagefile.to_uint8(imagefile.read_image(p)), imagefile.to_uint8(img))
+
+
+def test_pictures_of_an_image_with_nan_and_infinities_are_those_of_its_to_float():
+    """Thumbnail, difference and 8-bit conversion scan their result instead of their input for
+    NaN and infinities: the same pixels as through to_float (NaN 0, infinities +-1e30), shrunk,
+    enlarged or not resized at all."""
+    rng = np.random.default_rng(3)
+    for shape, long_side in (((64, 48, 3), 36), ((16, 12, 3), 144), ((48, 36, 3), 48)):
+        img = rng.random(shape, dtype=np.float32)
+        other = rng.random(shape, dtype=np.float32)
+        for bad in (np.nan, np.inf, -np.inf):
+            a = img.copy()
+            a[5, 7, 1] = bad
+            clean = imagefile.to_float(a).copy()
+            assert np.isfinite(clean).all()
+            np.testing.assert_array_equal(imaging.thumbnail(a, long_side), imaging.thumbnail(clean, long_side))
+            np.testing.assert_array_equal(imaging.difference(a, other), imaging.difference(clean, other))
+            np.testing.assert_array_equal(imaging.difference(other, a), imaging.difference(other, clean))
+            expected = (np.clip(clean, 0.0, 1.0) * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+            np.testing.assert_array_equal(imagefile.to_uint8(a), expected)

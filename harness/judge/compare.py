@@ -213,11 +213,12 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
 
 def fit_scale(comparisons: list[Comparison], tolerance: float = 0.02) -> np.ndarray:
     """Per-channel k with colour ~ k * shade over the compared pixels of every case, robustly."""
-    shade = np.concatenate([c.shade[0] for c in comparisons]).astype(np.float64)
+    # concatenated straight into float64 (the same values): one pass over some 400,000 pixels, not two
+    shade = np.concatenate([c.shade[0] for c in comparisons], dtype=np.float64)
     if not (shade > 0).any():
         return np.zeros(3)
     channels = [
-        np.concatenate([c.colour[0, j] for c in comparisons]).astype(np.float64)
+        np.concatenate([c.colour[0, j] for c in comparisons], dtype=np.float64)
         for j in range(comparisons[0].colour.shape[1])
     ]
     return _robust_scale(shade, channels, tolerance)

@@ -969,22 +969,23 @@ def _run(
     rubric: Rubric,
 ) -> None:
     t = time.perf_counter()
-    images = {c.id: feeder.render(c) for c in cases}
+    surfaces = {c.id: surface(feeder.renderer, c) for c in cases}
+    # read at the samples only: every case's inner pixels, and the probe's
+    images = {c.id: feeder.render_at(c, surfaces[c.id].rows, surfaces[c.id].cols) for c in cases}
     pr: Probe | None = make_probe() if probe else None
     probe_image = feeder.render_probe(pr) if pr is not None else None
     result.timings["render"] = time.perf_counter() - t
-    # the samples: every case's inner pixels, and the probe
     t = time.perf_counter()
     parts, missing = [], []
     for c in cases:
-        s = surface(feeder.renderer, c)
+        s = surfaces[c.id]
         im = images[c.id]
-        ok = im.coverage[s.rows, s.cols]
+        ok = im.covered
         n = int(ok.sum())
         missing.append(len(ok) - n)  # samples the fragment shader discarded
         parts.append(
             (
-                im.colour[s.rows[ok], s.cols[ok]].astype(np.float64),
+                im.colour[ok].astype(np.float64),
                 s.n[ok],
                 s.x[ok],
                 np.tile(np.asarray(c.camera.eye, float), (n, 1)),
@@ -999,7 +1000,7 @@ def _run(
         n = len(pr.rows)
         parts.append(
             (
-                probe_image.colour[pr.rows, pr.cols].astype(np.float64),
+                probe_image.colour.astype(np.float64),
                 pr.n,
                 pr.x,
                 np.tile(pr.eye, (n, 1)),

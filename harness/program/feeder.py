@@ -43,7 +43,7 @@ from harness.cachedir import references_dir
 from harness.program.binding import HARNESS_SCALE, Binding, Role, assign_roles
 from harness.program.compile import prepare
 from harness.program.introspect import inputs_of
-from harness.program.render import Image, Renderer
+from harness.program.render import Image, Renderer, Samples
 from harness.scene.suite import Camera, Instance, RenderCase
 from harness.submission.source import ShaderSource
 
@@ -391,9 +391,14 @@ class Feeder:
         """One case, the fragment shader on exact inputs (the solids as a render draws them)."""
         return self.renderer.render(self.program, self.binding, case)
 
-    def render_probe(self, probe: Probe) -> Image:
-        return self.renderer.render_arrays(
-            self.program, self.binding, probe.case, probe.arrays, extra={PROBE_SWITCH: 1}
+    def render_at(self, case: RenderCase, rows: np.ndarray, cols: np.ndarray) -> Samples:
+        """:meth:`render` at some pixels only (rows top-down)."""
+        return self.renderer.render_at(self.program, self.binding, case, rows, cols)
+
+    def render_probe(self, probe: Probe) -> Samples:
+        """The probe at its own pixels."""
+        return self.renderer.render_arrays(  # type: ignore[return-value]  # read at ``at``: Samples
+            self.program, self.binding, probe.case, probe.arrays, extra={PROBE_SWITCH: 1}, at=(probe.rows, probe.cols)
         )
 
     @property

@@ -29,6 +29,21 @@ class Image:
     coverage: np.ndarray  # (H, W) bool
 
 
+@dataclass
+class Samples:
+    """A render read at some pixels only (:meth:`Renderer.render_at`)."""
+
+    colour: np.ndarray  # (n, 3) float32, as :attr:`Image.colour` holds them at those pixels
+    covered: np.ndarray  # (n,) bool, as :attr:`Image.coverage`
+
+
+def _finite(colour: np.ndarray) -> np.ndarray:
+    """Colour with NaN as 0 and infinities as +-1e3 (a student's shader can write them)."""
+    if np.isfinite(colour).all():  # the usual case: nan_to_num copies and scans three times
+        return colour
+    return np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
+
+
 def create_context() -> moderngl.Context:
     return moderngl.create_standalone_context(backend="egl", require=330)
 
@@ -103,22 +118,32 @@ class Renderer:
                 self._fbos[(w, h)] = self.ctx.framebuffer([colour], depth)
         return self._fbos[(w, h)]
 
-    def _read(self, fbo: moderngl.Framebuffer, case: RenderCase) -> Image:
-        """Float colour and depth, rows flipped to top-down. RGB only: GL drops alpha (3x faster
-        than dropping it here). Read into buffers kept per size, and copied flipped from there:
-        a fresh buffer per read was a megabyte of new pages each time, the flipped copy the only
-        one a render needs (0.45 against 0.7 ms a render)."""
+    def _read_back(self, fbo: moderngl.Framebuffer, case: RenderCase) -> tuple[np.ndarray, np.ndarray]:
+        """Float colour and depth, rows bottom-up as GL has them, in buffers kept per size (a
+        fresh buffer per read was a megabyte of new pages each time): valid until the next read.
+        RGB only: GL drops alpha (3x faster than dropping it here)."""
         w, h = case.width, case.height
         if (w, h) not in self._read_bufs:
             self._read_bufs[(w, h)] = (np.empty((h, w, 3), np.float32), np.empty((h, w), np.float32))
         colour_buf, depth_buf = self._read_bufs[(w, h)]
         fbo.read_into(colour_buf, components=3, dtype="f4")
         fbo.read_into(depth_buf, components=1, attachment=-1, dtype="f4")
-        colour = colour_buf[::-1].copy()
+        return colour_buf, depth_buf
+
+    def _read(self, fbo: moderngl.Framebuffer, case: RenderCase) -> Image:
+        """The image, copied flipped to top-down from the kept buffers: the only copy a render
+        needs (0.45 against 0.7 ms a render with a fresh buffer)."""
+        colour_buf, depth_buf = self._read_back(fbo, case)
+        colour = _finite(colour_buf[::-1].copy())
         depth = depth_buf[::-1].copy()
-        if not np.isfinite(colour).all():  # rare: nan_to_num copies and scans three times
-            colour = np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
         return Image(colour, depth, depth < 1.0)
+
+    def _read_at(self, fbo: moderngl.Framebuffer, case: RenderCase, rows: np.ndarray, cols: np.ndarray) -> Samples:
+        """:meth:`_read`'s values at (rows top-down, cols), gathered from the kept buffers
+        without the whole image's copies."""
+        colour_buf, depth_buf = self._read_back(fbo, case)
+        up = case.height - 1 - np.asarray(rows)
+        return Samples(_finite(colour_buf[up, cols]), depth_buf[up, cols] < 1.0)
 
     def _mesh(self, name: str) -> dict[str, moderngl.Buffer]:
         if name not in self._meshes:
@@ -221,11 +246,28 @@ class Renderer:
         chosen: dict[str, str] | None = None,
         extra: dict[str, int] | None = None,
     ) -> Image:
+        return self._render(prog, binding, case, chosen, extra, lambda fbo: self._read(fbo, case))
+
+    def render_at(
+        self,
+        prog: moderngl.Program,
+        binding: Binding,
+        case: RenderCase,
+        rows: np.ndarray,
+        cols: np.ndarray,
+        chosen: dict[str, str] | None = None,
+        extra: dict[str, int] | None = None,
+    ) -> Samples:
+        """:meth:`render` read only at some pixels (rows top-down), the same values: the fragment
+        stage reads 400 pixels of each case (0.3 ms a render less)."""
+        return self._render(prog, binding, case, chosen, extra, lambda fbo: self._read_at(fbo, case, rows, cols))
+
+    def _render(self, prog, binding, case, chosen, extra, read):
         fbo = self._target(case)
         with self.instances(prog, binding, case, chosen, extra) as each:
             for _, vao, n in each:
                 vao.render(vertices=n)
-            return self._read(fbo, case)
+            return read(fbo)
 
     def render_arrays(
         self,
@@ -235,12 +277,14 @@ class Renderer:
         arrays: dict[str, np.ndarray],
         chosen: dict[str, str] | None = None,
         extra: dict[str, int] | None = None,
-    ) -> Image:
+        at: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Image | Samples:
         """Triangles of the harness's own vertex data instead of a solid: ``arrays`` maps an
         attribute name to its (N, c) float32 values per vertex (names the program does not use
         are left out). Framebuffer, state, uniforms and blocks are those of a render of
         ``case``'s first instance, so a probe of the fragment shader (chosen inputs per vertex)
-        sees exactly what a render would set. :meth:`render` is unchanged by it."""
+        sees exactly what a render would set. :meth:`render` is unchanged by it. Read only at
+        ``at`` (rows top-down, cols) where given, as :meth:`render_at`."""
         ctx = self.ctx
         fbo = self._target(case)
         first = replace(case, instances=case.instances[:1])
@@ -262,7 +306,7 @@ class Renderer:
                         vao.render(vertices=count)
                     finally:
                         vao.release()
-                return self._read(fbo, case)
+                return self._read(fbo, case) if at is None else self._read_at(fbo, case, *at)
         finally:
             for buf in buffers:
                 buf.release()

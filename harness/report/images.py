@@ -63,10 +63,15 @@ def thumbnail(img: np.ndarray, long_side: int = THUMB_LONG_SIDE) -> np.ndarray:
 
 
 def _thumbnail(img: np.ndarray, long_side: int) -> np.ndarray:
-    a = to_rgb(to_float(img))
+    a = to_rgb(as_hwc(img))
     h, w, _ = a.shape
     tw, th = thumb_size(w, h, long_side)
-    out = _resize(a, tw, th)
+    out = _resize(a, tw, th) if a.dtype == np.float32 and (w, h) != (tw, th) else None
+    # every pixel of a float image reaches the thumbnail when it shrinks (an area average; an
+    # enlarged one's pixels are copied or not shown): finite there, finite everywhere it shows,
+    # so the full image's scan in to_float is done on the thumbnail, a third of its size
+    if out is None or not np.isfinite(out).all():
+        out = _resize(to_rgb(to_float(img)), tw, th)
     if not is_frozen(img) or is_frozen(out):
         return out
     return frozen(out if out.base is None else out.copy())  # the thumbnail of a frozen image is frozen
@@ -89,10 +94,19 @@ def difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
     ``b`` is resampled to ``a``'s size when the sizes differ (that is itself reported elsewhere).
     """
+    fa, fb = to_rgb(as_hwc(a)), to_rgb(as_hwc(b))
+    if fa.dtype == fb.dtype == np.float32 and fa.shape == fb.shape:
+        out = _max_abs_difference(fa, fb)
+        if np.isfinite(out).all():  # a NaN or infinity in either image would be here too
+            return out  # to_float's scans of both, a channel each, done on the difference
     fa = to_rgb(to_float(a))
     fb = to_rgb(to_float(b))
     if fa.shape != fb.shape:
         fb = _resize(fb, fa.shape[1], fa.shape[0])
+    return _max_abs_difference(fa, fb)
+
+
+def _max_abs_difference(fa: np.ndarray, fb: np.ndarray) -> np.ndarray:
     # a channel at a time (numpy's arithmetic and reductions over a short last axis are slow)
     out = np.abs(fa[:, :, 0] - fb[:, :, 0])
     for c in range(1, fa.shape[2]):
