@@ -135,3 +135,35 @@ def test_crosscheck_takes_references_prepared_or_plain(refs):
     assert crosscheck.disagreements(prepared, PreparedReferences(dict(refs)), SUITE.thresholds) == {}
     with pytest.raises(ValueError):
         crosscheck.compare_references(a, RefImage(a.shade[:10], a.depth[:10], a.coverage[:10]))
+
+
+def test_robust_scale_in_blocks_is_the_whole_arrays_arithmetic():
+    """The scale fit's residuals are computed a block at a time: the same k, bit for bit, as
+    the formula over whole arrays, over several blocks and a partial last one, outliers included."""
+    rng = np.random.default_rng(7)
+    n = 3 * compare._BLOCK + 1234
+    s = rng.random(n)
+    k_true = np.array([0.61, 0.52, 0.38])
+    channels = [kj * s + rng.normal(0, 0.003, n) for kj in k_true]
+    channels[1][: n // 5] += 0.3  # a fifth of the pixels wrong in one channel: the refits drop them
+
+    def whole(tolerance=0.02):
+        norm = [max(float(y.max()), -float(y.min()), 1e-9) for y in channels]
+
+        def fit(w):
+            sw = s if w is None else s * w
+            ss = float(sw @ s)
+            return np.array([float(sw @ y) / ss for y in channels])
+
+        def residual(k):
+            return np.max([np.abs(y - s * kj) / nj for y, kj, nj in zip(channels, k, norm)], axis=0)
+
+        k = fit(None)
+        r = residual(k)
+        k = fit(r <= compare.percentile(r, 50))
+        keep = residual(k) <= tolerance
+        return fit(keep) if np.count_nonzero(keep) >= 0.3 * n else k
+
+    got = compare._robust_scale(s, channels, 0.02)
+    assert np.array_equal(got, whole()), (got, whole())
+    np.testing.assert_allclose(got, k_true, rtol=2e-3)

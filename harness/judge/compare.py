@@ -177,11 +177,14 @@ def robust_lstsq(A: np.ndarray, y: np.ndarray, tolerance: float, fast: bool = Fa
     return coef
 
 
+_BLOCK = 32768  # float64 values: 256 KiB a buffer
+
+
 def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -> np.ndarray:
     """:func:`robust_lstsq` of channel ~ k * s in closed form, k = (s.y) / (s.s), one channel
     at a time: the pixels a refit leaves out get weight 0 instead of being copied out."""
     norm = [max(float(y.max()), -float(y.min()), 1e-9) for y in channels]
-    worst, t = np.empty_like(s), np.empty_like(s)  # reused buffers
+    worst, block = np.empty_like(s), np.empty(min(len(s), _BLOCK))  # reused buffers
 
     def fit(w: np.ndarray | None) -> np.ndarray:
         sw = s if w is None else s * w
@@ -189,15 +192,20 @@ def _robust_scale(s: np.ndarray, channels: list[np.ndarray], tolerance: float) -
         return np.array([float(sw @ y) / ss if ss > 0 else 0.0 for y in channels])
 
     def residual(k: np.ndarray) -> np.ndarray:  # max over channels of |y - k s| / norm
-        for j, (y, kj, nj) in enumerate(zip(channels, k, norm)):
-            np.multiply(s, kj, out=t)
-            np.subtract(y, t, out=t)
-            np.abs(t, out=t)
-            np.divide(t, nj, out=t)
-            if j:
-                np.maximum(worst, t, out=worst)
-            else:
-                worst[:] = t
+        # a block at a time, the same arithmetic: its 15 passes stay in the CPU's cache (a
+        # submission's 380,000 pixels: 3.4 against 2.5 ms alone)
+        for a in range(0, len(s), _BLOCK):
+            w = worst[a : a + _BLOCK]
+            t, sb = block[: len(w)], s[a : a + _BLOCK]
+            for j, (y, kj, nj) in enumerate(zip(channels, k, norm)):
+                np.multiply(sb, kj, out=t)
+                np.subtract(y[a : a + _BLOCK], t, out=t)
+                np.abs(t, out=t)
+                np.divide(t, nj, out=t)
+                if j:
+                    np.maximum(w, t, out=w)
+                else:
+                    w[:] = t
         return worst
 
     k = fit(None)
