@@ -5,9 +5,9 @@ comparisons, the fragment stage's renders). glibc's malloc gives freed memory ba
 (``trim``) and serves large arrays from fresh mappings (``mmap``, a threshold it adjusts as it
 goes), so many a new array is new pages, each a page fault and a page of zeros: 4,800 faults per
 submission of the benchmark batch, 9,000 to 14,000 per check of one pair checked again and again.
-Kept, freed memory serves the next array: in one process grading the benchmark's 50 submissions
-(reports on), 240,000 page faults -> 58,000 and 0.8-1.3 % less time, a pair's check checked again
-and again 116 against 147 ms; a worker's peak RSS the same (570-580 MB). ``benchmarks/README.md``
+Kept, freed memory serves the next array: in one process grading the benchmark's 50 submissions,
+240,000 page faults -> 58,000; a pair checked again and again, 9,000-12,000 faults a check -> 20
+and 126-136 -> 103-119 ms; a worker's peak RSS the same (560-600 MiB). ``benchmarks/README.md``
 (9) has the figures.
 """
 
