@@ -7,9 +7,10 @@ multisampling. Coverage comes from the depth buffer (students set alpha freely).
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -35,6 +36,9 @@ class Samples:
 
     colour: np.ndarray  # (n, 3) float32, as :attr:`Image.colour` holds them at those pixels
     covered: np.ndarray  # (n,) bool, as :attr:`Image.coverage`
+
+
+_Read = TypeVar("_Read", Image, Samples)
 
 
 def _finite(colour: np.ndarray) -> np.ndarray:
@@ -262,7 +266,15 @@ class Renderer:
         stage reads 400 pixels of each case (0.3 ms a render less)."""
         return self._render(prog, binding, case, chosen, extra, lambda fbo: self._read_at(fbo, case, rows, cols))
 
-    def _render(self, prog, binding, case, chosen, extra, read):
+    def _render(
+        self,
+        prog: moderngl.Program,
+        binding: Binding,
+        case: RenderCase,
+        chosen: dict[str, str] | None,
+        extra: dict[str, int] | None,
+        read: Callable[[moderngl.Framebuffer], _Read],
+    ) -> _Read:
         fbo = self._target(case)
         with self.instances(prog, binding, case, chosen, extra) as each:
             for _, vao, n in each:
