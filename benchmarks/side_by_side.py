@@ -3,9 +3,10 @@
 This machine's speed drifts by 10 % and more between minutes, so two gradings one after the
 other compare badly (about ±5 %). Graded at once, each `harness grade --jobs 1` pinned to a core
 of its own, both see the same machine: an A/A pair agrees to within about 0.5 %. The cores are
-swapped between rounds. Each grading gets a Mesa shader cache of its own, empty (a first
-grading), or with `--rerun` filled by one grading first. BEFORE and AFTER are checkouts (e.g.
-`git worktree add /tmp/before <commit>`); AFTER defaults to this tree.
+swapped between rounds. Each tree gets a harness cache of its own (references, G-buffers),
+filled by one grading of each first, and each round a Mesa shader cache of its own, empty (a
+first grading) or, with `--rerun`, the one that grading left. BEFORE and AFTER are checkouts
+(e.g. `git worktree add /tmp/before <commit>`); AFTER defaults to this tree.
 
     python benchmarks/side_by_side.py /tmp/before --rounds 4 --no-reports
 """
@@ -27,9 +28,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run import DRIVER, ROOT, make_batch  # noqa: E402
 
 
-def _start(tree: Path, batch: Path, out: Path, mesa: Path, core: int, reports: bool) -> subprocess.Popen:
+def _start(tree: Path, tmp: Path, name: str, core: int, reports: bool) -> subprocess.Popen:
+    """``tree``'s grading of the batch in ``tmp``, pinned to ``core``, with caches of its own."""
+    out = tmp / f"out-{name}"
     shutil.rmtree(out, ignore_errors=True)
-    env = {**os.environ, **DRIVER, "PYTHONPATH": str(tree), "MESA_SHADER_CACHE_DIR": str(mesa)}
+    batch = tmp / "batch"
+    env = {
+        **os.environ,
+        **DRIVER,
+        "PYTHONPATH": str(tree),
+        "MESA_SHADER_CACHE_DIR": str(tmp / f"mesa-{name}"),
+        "HARNESS_CACHE_DIR": str(tmp / f"cache-{name}"),  # the two trees' reference packs apart
+    }
     cmd = [sys.executable, "-m", "harness", "grade", str(batch), "--out", str(out), "--jobs", "1"]
     return subprocess.Popen(
         cmd + ([] if reports else ["--no-reports"]),
@@ -55,7 +65,7 @@ def main() -> int:
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--batch", type=int, default=50, help="submissions (default 50)")
     ap.add_argument("--no-reports", action="store_true")
-    ap.add_argument("--rerun", action="store_true", help="each tree's Mesa cache filled by one grading first")
+    ap.add_argument("--rerun", action="store_true", help="keep the Mesa caches the warm-up gradings filled (a rerun)")
     args = ap.parse_args()
     if len(os.sched_getaffinity(0)) < 2:
         raise SystemExit("side_by_side needs 2 cores: one for each tree")
@@ -64,25 +74,17 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="side-by-side-") as tmp:
         tmp = Path(tmp)
         make_batch(tmp / "batch", args.batch)
-        mesa = {k: tmp / f"mesa-{k}" for k in trees}
-        if args.rerun:
-            procs = [
-                _start(t, tmp / "batch", tmp / f"out-{k}", mesa[k], c, not args.no_reports)
-                for (k, t), c in zip(trees.items(), cores)
-            ]
-            for p in procs:
-                p.wait()
+        warm = [_start(t, tmp, k, c, not args.no_reports) for (k, t), c in zip(trees.items(), cores)]
+        for p in warm:  # references made, and for --rerun the Mesa caches filled
+            p.wait()
         ratios = []
         for r in range(args.rounds):
             order = cores if r % 2 == 0 else cores[::-1]
             if not args.rerun:
-                for m in mesa.values():
-                    shutil.rmtree(m, ignore_errors=True)
+                for k in trees:
+                    shutil.rmtree(tmp / f"mesa-{k}", ignore_errors=True)
             t0 = time.perf_counter()
-            procs = {
-                k: _start(t, tmp / "batch", tmp / f"out-{k}", mesa[k], c, not args.no_reports)
-                for (k, t), c in zip(trees.items(), order)
-            }
+            procs = {k: _start(t, tmp, k, c, not args.no_reports) for (k, t), c in zip(trees.items(), order)}
             walls: dict[str, float] = {}
             while len(walls) < len(procs):  # each one's own end, whichever ends first
                 for k, p in procs.items():
