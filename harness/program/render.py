@@ -7,10 +7,9 @@ multisampling. Coverage comes from the depth buffer (students set alpha freely).
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import TypeVar
 
 import numpy as np
 
@@ -36,9 +35,6 @@ class Samples:
 
     colour: np.ndarray  # (n, 3) float32, as :attr:`Image.colour` holds them at those pixels
     covered: np.ndarray  # (n,) bool, as :attr:`Image.coverage`
-
-
-_Read = TypeVar("_Read", Image, Samples)
 
 
 def _finite(colour: np.ndarray) -> np.ndarray:
@@ -250,7 +246,8 @@ class Renderer:
         chosen: dict[str, str] | None = None,
         extra: dict[str, int] | None = None,
     ) -> Image:
-        return self._render(prog, binding, case, chosen, extra, lambda fbo: self._read(fbo, case))
+        with self._drawn(prog, binding, case, chosen, extra) as fbo:
+            return self._read(fbo, case)
 
     def render_at(
         self,
@@ -264,22 +261,24 @@ class Renderer:
     ) -> Samples:
         """:meth:`render` read only at some pixels (rows top-down), the same values: the fragment
         stage reads 400 pixels of each case (0.3 ms a render less)."""
-        return self._render(prog, binding, case, chosen, extra, lambda fbo: self._read_at(fbo, case, rows, cols))
+        with self._drawn(prog, binding, case, chosen, extra) as fbo:
+            return self._read_at(fbo, case, rows, cols)
 
-    def _render(
+    @contextmanager
+    def _drawn(
         self,
         prog: moderngl.Program,
         binding: Binding,
         case: RenderCase,
         chosen: dict[str, str] | None,
         extra: dict[str, int] | None,
-        read: Callable[[moderngl.Framebuffer], _Read],
-    ) -> _Read:
+    ) -> Iterator[moderngl.Framebuffer]:
+        """Every instance of ``case`` drawn; the framebuffer, to be read while its buffers live."""
         fbo = self._target(case)
         with self.instances(prog, binding, case, chosen, extra) as each:
             for _, vao, n in each:
                 vao.render(vertices=n)
-            return read(fbo)
+            yield fbo
 
     def render_arrays(
         self,
