@@ -538,6 +538,23 @@ USAGE: list[Usage] = [
 ]
 
 
+@dataclass(frozen=True)
+class Run:
+    """A whole command line against hostile surroundings (an output path, a signal, a full disk,
+    a closed stdout, …): ``argv(d)`` prepares ``d`` and returns the arguments after ``harness``;
+    the run must exit with one of ``exits``, print no traceback, and have ``fragment`` in its
+    stderr (case-insensitive); ``verify(d, proc)``, where given, asserts what else must hold (a
+    file left untouched, the outputs written). ``run(d, cmd, env)`` replaces the plain
+    ``subprocess.run`` where the case needs a signal or another environment."""
+
+    name: str
+    argv: Callable[[Path], list[str]]
+    exits: tuple[int, ...]
+    fragment: str = ""
+    verify: Callable[[Path, object], None] | None = None
+    run: Callable[[Path, list[str], dict[str, str]], object] | None = None
+
+
 def build(folder: Path) -> Path:
     """Every hand-in of SUBMISSIONS under ``folder``; returns it."""
     folder.mkdir(parents=True, exist_ok=True)

@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hostile_corpus import SUBMISSIONS, USAGE, build
+from hostile_all import RUNS, SUBMISSIONS, USAGE, build
 
 pytestmark = pytest.mark.slow
 
@@ -147,6 +147,22 @@ def test_a_usage_mistake_is_exit_2_with_what_to_fix(tmp_path, case):
     after = {k: v for k, v in tree(tmp_path).items() if not k.startswith("tmp")}
     new = {k for k in set(after) - set(before) if k != "o" and not k.startswith("o/")}  # grade's own --out
     assert not new, sorted(new)
+
+
+@pytest.mark.parametrize("case", RUNS, ids=[r.name for r in RUNS])
+def test_a_hostile_run_ends_as_it_must(tmp_path, case):
+    argv = case.argv(tmp_path)
+    env = sandbox_env(tmp_path)
+    cmd = [sys.executable, "-m", "harness", *argv]
+    if case.run is not None:
+        p = case.run(tmp_path, cmd, env)
+    else:
+        p = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode in case.exits, (p.returncode, p.stdout[-1500:], p.stderr[-1500:])
+    assert "Traceback" not in (p.stdout or "") + (p.stderr or ""), p.stderr[-3000:]
+    assert case.fragment.lower() in (p.stderr or "").lower(), p.stderr[-1500:]
+    if case.verify is not None:
+        case.verify(tmp_path, p)
 
 
 def test_two_hundred_hand_ins_killed_and_resumed_give_the_same_results(tmp_path):
