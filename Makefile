@@ -29,8 +29,20 @@ run: setup
 # One process, one GL context for the whole session (tests/conftest.py). A command run in-process
 # makes a context of its own; every entry point makes the harness's context current again
 # (Renderer.make_current; tests/test_capture.py has the case that once broke later files).
+#
+# Then two passes that catch what this machine alone would hide:
+# - the tests of the references made elsewhere (the bundle, `harness reference`) again with llvmpipe
+#   at 128-bit vectors (it picks 256 where the CPU has AVX2), so that a bit-for-bit assumption about
+#   values made on another machine fails here first, not on a user's machine;
+# - as root, the tests marked `permissions` (tests/test_hostile.py and every test of an unreadable or
+#   unwritable file) again without the capabilities that let root read and write anything
+#   (setpriv, util-linux): root ignores permission bits, and so hides the bugs those tests look for.
+CROSS_MACHINE := tests/test_bundle.py tests/test_reference_commands.py tests/test_references.py
+DROP_CAPS := setpriv --inh-caps=-dac_override,-dac_read_search --bounding-set=-dac_override,-dac_read_search
 test: system-test setup lint
 	$(BIN)/python -m pytest -q tests
+	LP_NATIVE_VECTOR_WIDTH=128 $(BIN)/python -m pytest -q -p no:cacheprovider $(CROSS_MACHINE)
+	if [ "$$(id -u)" = 0 ]; then $(DROP_CAPS) $(BIN)/python -m pytest -q -p no:cacheprovider -m permissions tests; fi
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup

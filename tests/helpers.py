@@ -13,6 +13,45 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SHADERS = ROOT / "shaders"
 
+# A reference made on another machine (the bundle shipped in harness/data/references/, made where
+# `make references` ran) against one rendered here: llvmpipe's code, and with it pyrender's float32
+# values, depends on the CPU. Measured on an AMD EPYC (AVX-512) against the bundle of d24d1cb, all
+# 40 renders, llvmpipe at 128 and 256 bits alike: pyrender's shade differs by at most 4.8e-7 (4 ulp
+# of 1.0) on 8 % of the pixels, its depth by at most 1.2e-6, its coverage nowhere; the analytic ray
+# cast (float64, one BLAS thread) not at all. The tolerance is 4x the largest difference, still
+# 10,000x below the 0.02 shade threshold of a case (reference_scenes/task3.toml), so any change of
+# the code that makes references fails it. Coverage must be equal: llvmpipe rasterizes in fixed point.
+REFERENCE_ATOL = {"shade": 2e-6, "depth": 5e-6}
+
+
+def _permissions_apply() -> bool:
+    """Whether this process is refused a file it may not read: not as root with its capabilities
+    (CI runs the permission tests again under setpriv without them: Makefile's DROP_CAPS)."""
+    import tempfile
+
+    with tempfile.NamedTemporaryFile() as f:
+        os.chmod(f.name, 0)
+        try:
+            open(f.name, "rb").close()
+        except PermissionError:
+            return True
+        return False
+
+
+PERMISSIONS_APPLY = _permissions_apply()
+NO_PERMISSIONS = "this process reads a chmod 000 file (root with CAP_DAC_OVERRIDE): `make test` runs it under setpriv"
+
+
+def assert_same_reference(fresh, shipped, what: str = "") -> None:
+    """A reference rendered here equals one made elsewhere within :data:`REFERENCE_ATOL`."""
+    import numpy as np
+
+    assert np.array_equal(fresh.coverage, shipped.coverage), f"{what}: coverage differs"
+    for field, atol in REFERENCE_ATOL.items():
+        a, b = getattr(fresh, field), getattr(shipped, field)
+        assert a.dtype == b.dtype and a.shape == b.shape, (what, field, a.dtype, b.dtype, a.shape, b.shape)
+        np.testing.assert_allclose(a, b, rtol=0, atol=atol, err_msg=f"{what}: {field}")
+
 
 def pair(folder: Path):
     """The (vertex, fragment) ShaderSources of a shader pair folder."""

@@ -9,6 +9,7 @@ import shutil
 
 import numpy as np
 import pytest
+from helpers import assert_same_reference
 
 from harness.reference import bundle
 from harness.reference import cache as refcache
@@ -58,10 +59,11 @@ def test_shipped_crosscheck_note_is_current(renderer):
 
 
 def test_a_fresh_analytic_render_equals_the_bundled_one():
-    # measured: bit-identical (shade, depth and coverage) on every case, where it was built
+    # bit-identical where it was built and on the machines measured so far, but numpy's float64
+    # functions take other SIMD paths on other CPUs: within the measured tolerance, as pyrender's
     bundled = bundle.references(FEW, "analytic")
     for case in FEW:
-        assert _same(render_analytic(case), bundled[case.id]), case.id
+        assert_same_reference(render_analytic(case), bundled[case.id], case.id)
 
 
 def test_a_cold_cache_renders_nothing_and_writes_nothing(empty_cache, renderer):

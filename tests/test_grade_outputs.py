@@ -22,6 +22,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from helpers import NO_PERMISSIONS, PERMISSIONS_APPLY
 
 from harness.batch.options import BatchOptions
 from harness.batch.run import grade_batch, options_hash
@@ -214,7 +215,8 @@ def test_an_unreadable_file_fails_that_student_only(fake, tmp_path, monkeypatch,
     assert not Status.of(row.status).harness_fault  # the student's to fix
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root reads a chmod 000 file")
+@pytest.mark.permissions
+@pytest.mark.skipif(not PERMISSIONS_APPLY, reason=NO_PERMISSIONS)
 def test_a_chmod_000_zip_fails_that_student_only(fake, tmp_path):
     subs = tmp_path / "subs"
     student(subs, "alice")

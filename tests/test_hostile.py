@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 from hostile_all import RUNS, SUBMISSIONS, USAGE, build
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.permissions]
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMEOUT = "20"  # seconds per submission: the endless shader hits it; 200 unnamed uniforms take about 4 s

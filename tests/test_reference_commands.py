@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 import pytest
+from helpers import assert_same_reference
 
 from harness.cli import main
 from harness.judge.compare import dilate
@@ -63,8 +64,9 @@ def test_reference_exr(cache, tmp_path, source):
     case = SUITE.case("landscape-320x240")
     assert meta["harness:source"] == source and meta["harness:case_hash"] == case.content_hash()
     assert ref.shade.shape == (240, 320)
-    cached = refcache.get_references([case], source, cache)[case.id]  # rendered afresh: the command read the bundle
-    assert np.array_equal(ref.shade, cached.shade) and np.array_equal(ref.depth, cached.depth)
+    # rendered afresh here, where the command read the bundle made on another machine
+    cached = refcache.get_references([case], source, cache)[case.id]
+    assert_same_reference(cached, ref, f"{source} {case.id}")
 
 
 def test_reference_png_is_8_bit_grey_shade(cache, tmp_path):
