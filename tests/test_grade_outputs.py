@@ -26,7 +26,7 @@ import pytest
 from harness.batch.options import BatchOptions
 from harness.batch.run import grade_batch, options_hash
 from harness.batch.store import Store
-from harness.batch.submissions import find_submissions
+from harness.batch.submissions import find_submissions, student_id
 from harness.cli import main
 from harness.errors import UsageError
 from harness.status import Status
@@ -240,16 +240,18 @@ def test_a_folder_name_that_is_not_utf8(fake, tmp_path, capsys):
     rc, stdout, err = cli(capsys, subs, "--out", out)
     assert rc == 0, stdout + err
     table = csv_rows(out)  # read as UTF-8: the escaped form
-    assert sorted(table) == ["alice", "bob", "caf"], table  # the id: [A-Za-z0-9._-] as ever
-    assert table["caf"]["source"].endswith("subs/caf\\xff\\xfe"), table["caf"]["source"]
+    caf = student_id(os.fsdecode(b"caf\xff\xfe"))  # the safe form and a hash of the bytes
+    assert caf.startswith("caf~") and len(caf) == len("caf~") + 10, caf
+    assert sorted(table) == ["alice", "bob", caf], table
+    assert table[caf]["source"].endswith("subs/caf\\xff\\xfe"), table[caf]["source"]
     assert all(r["status"] == "passed" for r in table.values())
     with Store(out) as st:
-        assert st.get("caf").source == table["caf"]["source"]
+        assert st.get(caf).source == table[caf]["source"]
         assert "\\xfeshader.frag" in json.dumps(st.get("bob").result)
     for s in table:
         assert (out / "gradescope" / s / "results.json").is_file()
         assert (out / "students" / s / "index.html").is_file()
-    assert "caf " in stdout and "3 submissions: 3 passed" in stdout
+    assert f"{caf} " in stdout and "3 submissions: 3 passed" in stdout
 
 
 # ---------------------------------------------------------------- 4. two runs on one --out

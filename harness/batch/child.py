@@ -10,7 +10,15 @@ import sys
 import traceback
 
 from harness.batch.messages import receive, send
-from harness.batch.task import DEFAULT_CHECKER, DEFAULT_MEMORY_LIMIT, get_checker, grade_task, release_checkers
+from harness.batch.stop import disk_full
+from harness.batch.task import (
+    DEFAULT_CHECKER,
+    DEFAULT_MEMORY_LIMIT,
+    get_checker,
+    grade_task,
+    release_checkers,
+    verdict,
+)
 
 
 def set_memory_limit(limit: int | None) -> None:
@@ -104,10 +112,20 @@ def child_main() -> int:
             _quick_exit()
         try:
             res = grade_task(msg["student"], msg["entry"], options)
-            send(out_fd, {"op": "result", "data": res})
         except MemoryError:
             send(out_fd, {"op": "oom"})
             return 1  # the process may be in a bad state: let the parent start a fresh one
+        except Exception as e:  # its scratch folder could not be made (a full disk): a verdict
+            why = f"{type(e).__name__}: {e}"
+            res = {
+                "student": msg["student"],
+                "result": verdict("error", "harness", f"the grading process failed: {why}", options),
+                "notes": [traceback.format_exc()],
+                "report_files": None,
+                "timings": {},
+                "disk_full": f"the scratch folder for {msg['student']}" if disk_full(e) else None,
+            }
+        send(out_fd, {"op": "result", "data": res})
 
 
 if __name__ == "__main__":

@@ -49,6 +49,9 @@ class WorkerProcess:
         self._ready = False  # the running child has said "ready"
         self._quitting = False  # ... and has been told to quit
         self._told = False  # ... and has been sent its options
+        # kill() and _forget() run in the worker's thread and, when the batch is interrupted, in
+        # the main thread at the same time: one at a time, each on the child it found
+        self._lock = threading.RLock()
 
     # -- lifecycle
     def start(self) -> None:
@@ -65,10 +68,12 @@ class WorkerProcess:
             self._popen()
         if not self._told:
             self._told = True
+            p = self.proc
             try:
-                send(self.proc.stdin.fileno(), {"op": "init", "options": self.options})
-            except OSError:
-                pass  # the child died: noticed when it is waited for
+                if p is not None:
+                    send(p.stdin.fileno(), {"op": "init", "options": self.options})
+            except (OSError, ValueError):
+                pass  # the child died (or was killed by another thread): noticed when it is waited for
 
     def _popen(self, early: bool = False) -> None:
         self.kill()
@@ -107,6 +112,10 @@ class WorkerProcess:
         self._ready = True
 
     def kill(self) -> None:
+        with self._lock:
+            self._kill()
+
+    def _kill(self) -> None:
         p = self.proc
         if p is None:
             return
@@ -126,13 +135,17 @@ class WorkerProcess:
 
     def _forget(self) -> None:
         """Close this side's pipes and drop the child (ended, or ending on its own)."""
-        for s in (self.proc.stdin, self.proc.stdout):
+        with self._lock:
+            p, self.proc = self.proc, None
+            self._ready = self._quitting = False
+        if p is None:  # dropped already (by the other thread)
+            return
+        for s in (p.stdin, p.stdout):
             try:
-                s.close()
+                if s is not None:
+                    s.close()
             except OSError:
                 pass
-        self.proc = None
-        self._ready = self._quitting = False
 
     def quit(self) -> None:
         """Tell the child to exit, without waiting: it exits (Python's and Mesa's clean-up, about
@@ -142,7 +155,7 @@ class WorkerProcess:
             self._quitting = True
             try:
                 send(p.stdin.fileno(), {"op": "quit"})
-            except OSError:
+            except (OSError, ValueError):
                 pass
 
     def leave(self) -> None:
@@ -178,16 +191,21 @@ class WorkerProcess:
         Raises WorkerError only when no child can be started at all.
         """
         self.start()
-        assert self.proc is not None
+        proc = self.proc  # this child, even if another thread kills and drops it meanwhile
+        if proc is None:
+            raise WorkerError("grading worker stopped before its task (the batch is ending)")
         log_mark = self._log.tell() if self._log else 0
         t0 = time.monotonic()
         try:
-            send(self.proc.stdin.fileno(), {"op": "grade", "student": student, "entry": entry})
-        except OSError:
-            pass  # the child died: noticed below
-        msg, why = self._recv(t0 + timeout)
+            send(proc.stdin.fileno(), {"op": "grade", "student": student, "entry": entry})
+        except (OSError, ValueError):
+            pass  # the child died (its pipe closed, or closed by a kill): noticed below
+        try:
+            msg, why = receive(proc.stdout.fileno(), t0 + timeout)
+        except (OSError, ValueError):
+            msg, why = None, "exited"
         elapsed = time.monotonic() - t0
-        timings = {"total_s": round(elapsed, 4), "pid": self.proc.pid if self.proc else None}
+        timings = {"total_s": round(elapsed, 4), "pid": proc.pid}
         if msg is not None and msg.get("op") == "result":
             return msg["data"]
         if why == "timeout":
@@ -202,11 +220,10 @@ class WorkerProcess:
             return {"student": student, "result": doc, "notes": [], "report_files": None, "timings": timings}
         # the child died
         code = None
-        if self.proc is not None:
-            try:
-                code = self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                pass
+        try:
+            code = proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            pass
         tail = self._log_tail(log_mark)
         self.kill()
         if msg is not None and msg.get("op") == "oom":
@@ -231,7 +248,13 @@ class WorkerProcess:
 
     # -- plumbing
     def _recv(self, deadline: float) -> tuple[Any, str]:
-        return (None, "not running") if self.proc is None else receive(self.proc.stdout.fileno(), deadline)
+        p = self.proc
+        if p is None:
+            return None, "not running"
+        try:
+            return receive(p.stdout.fileno(), deadline)
+        except (OSError, ValueError):  # its pipe closed by a kill in another thread
+            return None, "exited"
 
     def _log_tail(self, mark: int = 0) -> str:
         if self._log is None:

@@ -41,6 +41,7 @@ from harness.batch.cluster import run_dask
 from harness.batch.local import run_local
 from harness.batch.names import readable_name
 from harness.batch.options import BatchOptions
+from harness.batch.stop import DiskFull, deferred, disk_full
 from harness.batch.store import DB_NAME, Row, Store
 from harness.batch.submissions import Submission, UnreadableSubmission, content_hash, refused
 from harness.batch.task import DEFAULT_CHECKER, verdict
@@ -116,6 +117,8 @@ def lock_output(out: str | Path, wait: bool = False, on_wait: Callable[[str], No
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
+        if disk_full(e):
+            raise DiskFull(f"the output folder {readable_name(str(out))}") from None
         raise UsageError(
             f"--out {out}: cannot create the output folder ({e.strerror}); give a folder you can write"
         ) from None
@@ -134,6 +137,8 @@ def lock_output(out: str | Path, wait: bool = False, on_wait: Callable[[str], No
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0), 0o644)
     except OSError as e:
+        if disk_full(e):
+            raise DiskFull(f"{readable_name(str(path))}") from None
         raise UsageError(
             f"--out {out}: cannot write in the output folder ({e.strerror}); give a folder you can write"
         ) from None
@@ -151,10 +156,13 @@ def lock_output(out: str | Path, wait: bool = False, on_wait: Callable[[str], No
             if on_wait is not None:
                 on_wait(f"waiting for the other `harness grade` run ({other}) on {out} to finish")
             fcntl.flock(f, fcntl.LOCK_EX)
-        f.seek(0)
-        f.truncate()
-        f.write(f"{os.getpid()}\n")
-        f.flush()
+        try:  # the pid is for the other run's message only: a full disk does not stop this one here
+            f.seek(0)
+            f.truncate()
+            f.write(f"{os.getpid()}\n")
+            f.flush()
+        except OSError:
+            pass
         _HELD[key] = [f, 1]
         try:
             yield out
@@ -205,12 +213,17 @@ def _make_scratch(out: Path) -> Path:
     """This run's own scratch folder, ``OUT/.work/<pid>-<random>``. A folder there whose run
     has died (killed before it could clean up) is removed: the lock says no other run is here."""
     work = out / WORK_DIR
-    work.mkdir(exist_ok=True)
-    for d in work.iterdir():
-        pid = d.name.partition("-")[0]
-        if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
-            shutil.rmtree(d, ignore_errors=True)
-    return Path(tempfile.mkdtemp(prefix=f"{os.getpid()}-", dir=work))
+    try:
+        work.mkdir(exist_ok=True)
+        for d in work.iterdir():
+            pid = d.name.partition("-")[0]
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+                shutil.rmtree(d, ignore_errors=True)
+        return Path(tempfile.mkdtemp(prefix=f"{os.getpid()}-", dir=work))
+    except OSError as e:
+        if disk_full(e):
+            raise DiskFull(f"the scratch folder {WORK_DIR}/") from None
+        raise
 
 
 # ---------------------------------------------------------------- the batch
@@ -275,12 +288,20 @@ def _grade(
     store = Store(out)
 
     def record(sub: Submission, h: str, res: dict[str, Any]) -> None:
+        with deferred():  # a signal waits until the row is stored (or not at all): never half a row
+            _record(sub, h, res)
+
+    def _record(sub: Submission, h: str, res: dict[str, Any]) -> None:
+        if res.get("disk_full"):  # the child could not write: the batch stops, this row is not stored
+            raise DiskFull(res["disk_full"])
         notes = list(res.get("notes") or [])
         report_path = None
         if opts.reports:
             try:
                 report_path = _write_report_files(out, scratch, sub.student, res)
             except Exception as e:  # one report never stops the batch: the row says why it is missing
+                if disk_full(e):  # ... but a full disk stops it: every later one would fail too
+                    raise DiskFull(f"{sub.student}'s report in {STUDENTS_DIR}/") from None
                 notes.append(f"the report could not be written: {type(e).__name__}: {e}")
         row = store.put(
             sub.student,

@@ -10,6 +10,7 @@ when, so a test can tell that nothing was regraded.
 from __future__ import annotations
 
 import json
+import math
 import sqlite3
 import time
 from dataclasses import dataclass
@@ -17,7 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from harness.batch.names import readable, readable_name
+from harness.batch.stop import DiskFull, disk_full
 from harness.errors import UsageError
+from harness.result import CheckResult, ErrorInfo
 from harness.status import Status
 
 SCHEMA_VERSION = 1
@@ -87,6 +90,8 @@ class Store:
             self.db.execute("INSERT OR IGNORE INTO meta VALUES ('schema_version', ?)", (str(SCHEMA_VERSION),))
         except sqlite3.DatabaseError as e:  # another file, or damaged: the TA's to move, never guessed at
             self.db.close()
+            if disk_full(e):
+                raise DiskFull(DB_NAME) from None
             raise UsageError(
                 f"{self.path}: not a readable results store ({e}); move it away to start afresh, "
                 "or choose another --out"
@@ -128,17 +133,8 @@ class Store:
         notes, timings = readable(notes), readable(timings)
         diag = main_diagnosis_code(result)
         now = time.time()
-        with self.db:  # BEGIN ... COMMIT
-            self.db.execute("BEGIN IMMEDIATE")
-            self.db.execute(
-                f"INSERT INTO submissions ({_COLUMNS}) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,1) "
-                "ON CONFLICT(student) DO UPDATE SET source=excluded.source, content_hash=excluded.content_hash, "
-                "harness_version=excluded.harness_version, suite_hash=excluded.suite_hash, "
-                "options_hash=excluded.options_hash, status=excluded.status, passed=excluded.passed, "
-                "score=excluded.score, max_score=excluded.max_score, main_diagnosis=excluded.main_diagnosis, "
-                "result_json=excluded.result_json, notes_json=excluded.notes_json, "
-                "timings_json=excluded.timings_json, report_path=excluded.report_path, "
-                "graded_at=excluded.graded_at, attempts=submissions.attempts + 1",
+        try:
+            self._write(
                 (
                     student,
                     source,
@@ -156,9 +152,28 @@ class Store:
                     json.dumps(timings, sort_keys=True),
                     report_path,
                     now,
-                ),
+                )
             )
+        except sqlite3.Error as e:
+            if disk_full(e):  # the row is not stored (its transaction rolled back); the earlier ones are
+                raise DiskFull(f"{DB_NAME} (the row of {student})") from None
+            raise
         return self.get(student)  # type: ignore[return-value]
+
+    def _write(self, values: tuple) -> None:
+        with self.db:  # BEGIN ... COMMIT
+            self.db.execute("BEGIN IMMEDIATE")
+            self.db.execute(
+                f"INSERT INTO submissions ({_COLUMNS}) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,1) "
+                "ON CONFLICT(student) DO UPDATE SET source=excluded.source, content_hash=excluded.content_hash, "
+                "harness_version=excluded.harness_version, suite_hash=excluded.suite_hash, "
+                "options_hash=excluded.options_hash, status=excluded.status, passed=excluded.passed, "
+                "score=excluded.score, max_score=excluded.max_score, main_diagnosis=excluded.main_diagnosis, "
+                "result_json=excluded.result_json, notes_json=excluded.notes_json, "
+                "timings_json=excluded.timings_json, report_path=excluded.report_path, "
+                "graded_at=excluded.graded_at, attempts=submissions.attempts + 1",
+                values,
+            )
 
     def get(self, student: str) -> Row | None:
         cur = self.db.execute(f"SELECT {_COLUMNS} FROM submissions WHERE student = ?", (student,))
@@ -185,25 +200,83 @@ class Store:
         return None
 
 
+def _text(v: Any) -> str:
+    if isinstance(v, bytes):  # a column written by something else than this module
+        return readable_name(v.decode("utf-8", "surrogateescape"))
+    return "" if v is None else str(v)
+
+
+def _number(v: Any) -> float | None:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _json(v: Any, kind: type) -> Any:
+    doc = json.loads(_text(v))
+    if not isinstance(doc, kind):
+        raise ValueError(f"a {type(doc).__name__}, not a {kind.__name__}")
+    return doc
+
+
 def _row(r) -> Row:
+    """The stored row as a :class:`Row`. A row damaged in the file (a result that is not JSON, or
+    not a result; a score that is not a number) is that student's error row, the harness's fault
+    (status ``error``, so ``--resume`` grades it again), never a reason to lose the class."""
+    student = _text(r[0])
+    damaged: list[str] = []
+    try:
+        result = _json(r[11], dict)
+        CheckResult.from_json(result)  # every output rebuilds it: it must be one
+    except Exception as e:
+        damaged.append(f"result_json: {type(e).__name__}: {str(e)[:120]}")
+        result = None
+    notes: list[Any] = []
+    timings: dict[str, Any] = {}
+    try:
+        notes = _json(r[12], list)
+    except Exception as e:
+        damaged.append(f"notes_json: {type(e).__name__}")
+    try:
+        timings = _json(r[13], dict)
+    except Exception as e:
+        damaged.append(f"timings_json: {type(e).__name__}")
+    score, max_score, graded_at = _number(r[8]), _number(r[9]), _number(r[15])
+    if score is None or max_score is None:
+        damaged.append("score: not a number")
+    attempts = int(_number(r[16]) or 1)
+    status = _text(r[6])
+    diagnosis = None if r[10] is None else _text(r[10])
+    if result is None or score is None or max_score is None:
+        message = (
+            f"the stored result of {student} in {DB_NAME} is damaged ({'; '.join(damaged)}); "
+            "not the student's fault: `harness grade --resume` grades this submission again"
+        )
+        result = CheckResult(passed=False, status=Status.ERROR, errors=[ErrorInfo("harness", message)]).to_json()
+        status, score, max_score, diagnosis = Status.ERROR.value, 0.0, 0.0, "harness"
+        notes = [*notes, message] if isinstance(notes, list) else [message]
+    elif damaged:
+        notes = [*notes, f"damaged in {DB_NAME}, left out: {'; '.join(damaged)}"]
     return Row(
-        r[0],
-        r[1],
-        r[2],
-        r[3],
-        r[4],
-        r[5],
-        r[6],
-        bool(r[7]),
-        r[8],
-        r[9],
-        r[10],
-        json.loads(r[11]),
-        json.loads(r[12]),
-        json.loads(r[13]),
-        r[14],
-        r[15],
-        r[16],
+        student,
+        _text(r[1]),
+        _text(r[2]),
+        _text(r[3]),
+        _text(r[4]),
+        _text(r[5]),
+        status,
+        bool(r[7]) and status != Status.ERROR.value,
+        score,
+        max_score,
+        diagnosis,
+        result,
+        notes,
+        timings,
+        None if r[14] is None else _text(r[14]),
+        graded_at or 0.0,
+        attempts,
     )
 
 

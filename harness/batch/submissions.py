@@ -7,6 +7,7 @@ import hashlib
 import os
 import re
 import stat
+import unicodedata
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +34,7 @@ from harness.submission.unpack import (
 
 @dataclass
 class Submission:
-    student: str  # safe for file names: [A-Za-z0-9._-]
+    student: str  # safe for file names: [A-Za-z0-9._~-], never starting with "-" (student_id)
     kind: str  # zip / dir / files / refused
     paths: list[Path]
     problem: str | None = None  # why it is refused before grading (kind == "refused")
@@ -44,13 +45,46 @@ class Submission:
         return ", ".join(readable_name(str(p)) for p in self.paths)
 
 
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+HASH_MARK = "~"  # in an id only where the harness made it: no name kept as it is holds one
+_KIND_ORDER = ("dir", "zip", "files", "refused")  # who keeps a shared id: an extracted folder first
+
+
 def safe_student_id(name: str) -> str:
-    s = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "student"  # undecodable bytes too
+    """``name`` made [A-Za-z0-9._-] (runs of anything else, undecodable bytes too, one ``_``),
+    never starting with ``.``, ``_`` or ``-`` (a folder ``-rf`` under gradescope/ would be an
+    option to ``rm *`` there), at most 100 characters. Lossy: see :func:`student_id`."""
+    s = _UNSAFE.sub("_", name).strip("._").lstrip("-").lstrip("._") or "student"
     return s[:100]
+
+
+def student_id(base: str) -> str:
+    """The id of the student whose entry is named ``base`` (its stem for a ZIP or loose files),
+    a function of the name alone, so a rerun, or a later run with late hand-ins, gives the same
+    id. A name that is safe as it is keeps it; any other gets the safe form and a hash of its
+    bytes (``a b`` -> ``a_b~3f9c0e12ab``), so two names never share an id: ``a b`` and ``a_b``,
+    ``caf\\xff`` and ``caf\\xfe``, ``_alice`` and ``alice`` stay two students."""
+    plain = safe_student_id(base)
+    if plain == base:
+        return plain
+    digest = hashlib.sha256(os.fsencode(base)).hexdigest()[:10]
+    return f"{plain[:80]}{HASH_MARK}{digest}"
+
+
+@dataclass
+class _Entry:
+    base: str  # what the id comes from: a folder's name, a ZIP's or loose files' stem
+    tag: str  # what tells it from another entry of the same base: "dir", "zip", "files", "rar", ...
+    sub: Submission
+    shown: str  # the entry as the notes name it
 
 
 def _stem(name: str) -> str:
     return name.split(".", 1)[0] if not name.startswith(".") else name
+
+
+def _rest(name: str, stem: str, default: str) -> str:
+    return name[len(stem) + 1 :] if len(name) > len(stem) + 1 else default
 
 
 OUTPUT_FILES = ("results.sqlite",)  # what marks an output folder of `harness grade` (with MARKER)
@@ -75,24 +109,27 @@ def find_submissions(
     output folder (``out``, or any folder holding a store or a report marker) is never a
     student. ``out`` inside a student's entry is a UsageError: its files would be graded as
     the student's, or the student dropped. Paths are kept as found (to open them); what is
-    shown of them (``source``, notes, messages) is :func:`readable_name`'s escaped form, and
-    the student id is [A-Za-z0-9._-] (:func:`safe_student_id`).
+    shown of them (``source``, notes, messages) is :func:`readable_name`'s escaped form.
+
+    One entry is one student, and two entries are never one: loose files sharing a stem are
+    one entry whatever they are (a FIFO ``alice.vert`` beside ``alice.frag`` makes the entry
+    refused, not two rows); ids come from :func:`student_id`, distinct for distinct names; two
+    entries of one stem (``alice.zip`` beside a folder ``alice``) are graded apart, the folder
+    keeping the id and the other marked by its kind (``alice~zip``), with a note; names that
+    look alike when shown (equal but for case, Unicode normalisation or escaped bytes) get a
+    note too. Ids depend only on the names in the folder: a rerun gives the same ones.
     """
     root = Path(root)
     if not root.is_dir():
         raise FileNotFoundError(f"{root} is not a folder of submissions")
     out_abs = Path(out).resolve() if out is not None else None
-    subs: dict[str, Submission] = {}
-    loose: dict[str, list[Path]] = {}
+    entries: list[_Entry] = []
+    loose: dict[str, list[Path]] = {}  # raw stem -> its shader files, whatever kind of file each is
+    problems: dict[str, str] = {}  # raw stem -> why its loose files cannot be graded
     cpp: dict[str, list[Path]] = {}
 
-    def add(sid: str, sub: Submission) -> None:
-        base, n = sid, 2
-        while sid in subs:
-            sid = f"{base}-{n}"
-            n += 1
-        sub.student = sid
-        subs[sid] = sub
+    def add(base: str, tag: str, sub: Submission, shown: str) -> None:
+        entries.append(_Entry(base, tag, sub, shown))
 
     def skip(name: str, why: str) -> None:
         if skipped is not None:
@@ -104,7 +141,7 @@ def find_submissions(
         raise UsageError(
             f"--out {readable_name(str(out))} is the submissions folder itself; give an output folder outside it"
         )
-    for p in sorted(root.iterdir(), key=lambda x: x.name):
+    for p in sorted(root.iterdir(), key=lambda x: os.fsencode(x.name)):
         name = p.name
         shown = readable_name(name)
         try:
@@ -126,43 +163,89 @@ def find_submissions(
         if name.startswith(".") or name in ("__MACOSX", "Thumbs.db", "desktop.ini"):
             skip(name, "a hidden or system file, not a submission")
             continue
-        if stat.S_ISLNK(st.st_mode):
-            add(
-                safe_student_id(_stem(name)),
-                Submission("", "refused", [p], f"{shown} is a symbolic link; hand in the real file or folder"),
-            )
+        suffix = p.suffix.lower()
+        stem = _stem(name)
+        shader = suffix in STAGE_EXTENSIONS or suffix in GENERIC_EXTENSIONS
+        if not stat.S_ISDIR(st.st_mode) and (shader or suffix in CPP_EXTENSIONS):
+            (loose if shader else cpp).setdefault(stem, []).append(p)
+            if stat.S_ISLNK(st.st_mode):
+                problems.setdefault(stem, f"{shown} is a symbolic link; hand in the real file or folder")
+            elif (note := special_file_note(shown, st.st_mode)) is not None:
+                problems.setdefault(stem, f"{note.removesuffix('; skipped')}; hand in a ZIP archive or a folder")
+        elif stat.S_ISLNK(st.st_mode):
+            why = f"{shown} is a symbolic link; hand in the real file or folder"
+            add(stem, _rest(name, stem, "link"), Submission("", "refused", [p], why), shown)
         elif stat.S_ISDIR(st.st_mode):
             if is_output_folder(p):
                 skip(name, "an output folder of shader-harness (it holds results.sqlite or a report), not a student")
                 continue
-            add(safe_student_id(name), Submission("", "dir", [p]))
+            add(name, "dir", Submission("", "dir", [p]), shown + "/")
         elif (note := special_file_note(shown, st.st_mode)) is not None:
-            add(
-                safe_student_id(_stem(name)),
-                Submission("", "refused", [p], f"{note.removesuffix('; skipped')}; hand in a ZIP archive or a folder"),
-            )
+            why = f"{note.removesuffix('; skipped')}; hand in a ZIP archive or a folder"
+            add(stem, _rest(name, stem, "special"), Submission("", "refused", [p], why), shown)
         elif name.lower().endswith(".zip"):
-            add(safe_student_id(name[:-4]), Submission("", "zip", [p]))
-        elif p.suffix.lower() in STAGE_EXTENSIONS or p.suffix.lower() in GENERIC_EXTENSIONS:
-            loose.setdefault(safe_student_id(_stem(name)), []).append(p)
-        elif p.suffix.lower() in CPP_EXTENSIONS:
-            cpp.setdefault(safe_student_id(_stem(name)), []).append(p)
+            add(name[:-4], name[-3:], Submission("", "zip", [p]), shown)
         elif name.lower().endswith(ARCHIVE_SUFFIXES):
-            add(
-                safe_student_id(_stem(name)),
-                Submission("", "refused", [p], f"{shown}: this archive format is not accepted; hand in a ZIP archive"),
-            )
+            why = f"{shown}: this archive format is not accepted; hand in a ZIP archive"
+            add(stem, _rest(name, stem, "archive"), Submission("", "refused", [p], why), shown)
         else:
             skip(name, "not a submission (a ZIP archive, a folder or shader files)")
-    for sid, files in cpp.items():  # alice.cpp beside alice.vert is alice's; main.cpp alone is no one's
-        if sid in loose:
-            loose[sid] += files
+    for stem, files in cpp.items():  # alice.cpp beside alice.vert is alice's; main.cpp alone is no one's
+        if stem in loose:
+            loose[stem] += files
         else:
             for p in files:
                 skip(p.name, "a C++ file on its own is not a submission; put it in the student's folder or ZIP")
-    for sid, files in sorted(loose.items()):
-        add(sid, Submission("", "files", sorted(files)))
-    return [subs[k] for k in sorted(subs)]
+    for stem, files in loose.items():
+        files = sorted(files, key=lambda q: os.fsencode(q.name))
+        shown = readable_name(stem) + ".*"
+        if stem in problems:
+            add(stem, "files", Submission("", "refused", files, problems[stem]), shown)
+        else:
+            add(stem, "files", Submission("", "files", files), shown)
+    return _assign_ids(entries, notes)
+
+
+def _assign_ids(entries: list[_Entry], notes: list[str] | None) -> list[Submission]:
+    """Each entry's id (:func:`student_id`); entries that share one (two of one stem) graded apart."""
+    by_id: dict[str, list[_Entry]] = {}
+    for e in entries:
+        by_id.setdefault(student_id(e.base), []).append(e)
+    taken = set(by_id)
+    subs: list[Submission] = []
+    for sid, group in by_id.items():
+        group.sort(key=lambda e: (_KIND_ORDER.index(e.sub.kind), os.fsencode(e.tag), os.fsencode(e.shown)))
+        group[0].sub.student = sid
+        for e in group[1:]:
+            new = f"{sid}{HASH_MARK}{safe_student_id(e.tag)}"
+            n = 2
+            while new in taken:  # the same tag twice (a hash collision): numbered, in name order
+                new = f"{sid}{HASH_MARK}{safe_student_id(e.tag)}{HASH_MARK}{n}"
+                n += 1
+            taken.add(new)
+            e.sub.student = new
+        if len(group) > 1 and notes is not None:
+            names = ", ".join(e.shown for e in group)
+            ids = ", ".join(e.sub.student for e in group)
+            notes.append(
+                f"{names}: {len(group)} entries of one name, graded apart as {ids}; "
+                "if they are one student's hand-in, keep one of them"
+            )
+        subs += [e.sub for e in group]
+    if notes is not None:
+        looks: dict[str, list[_Entry]] = {}
+        for e in entries:
+            group = looks.setdefault(unicodedata.normalize("NFKC", readable_name(e.base)).casefold(), [])
+            if all(o.base != e.base for o in group):  # one entry per name: the others are noted above
+                group.append(e)
+        for group in looks.values():
+            if len(group) > 1:
+                pairs = ", ".join(f"{e.shown} as {e.sub.student}" for e in group)
+                notes.append(
+                    f"names that look alike (they differ only in case, accents' encoding or bytes that "
+                    f"do not show) are kept apart: {pairs}"
+                )
+    return sorted(subs, key=lambda s: s.student)
 
 
 class UnreadableSubmission(Exception):

@@ -18,6 +18,8 @@ import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from harness.batch.stop import disk_full
+
 if TYPE_CHECKING:
     from harness.submission.source import ShaderSource
 
@@ -240,6 +242,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     report_files: dict[str, bytes] | None = None
     report_dir: str | None = None
     limits = Limits(**options.get("limits", {}))
+    full: str | None = None
     with tempfile.TemporaryDirectory(prefix="harness-", dir=options.get("scratch")) as tmp:
         tmp = Path(tmp)
         sources = None
@@ -293,6 +296,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 options,
             )
             notes.append(traceback.format_exc())
+            if disk_full(e):  # the batch stops: this row is not stored (harness.batch.stop)
+                full = f"unpacking {student}'s submission in the scratch folder"
         t_disc = time.monotonic() - t0
         result = None
         if sources is not None:
@@ -344,6 +349,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             except Exception as e:
                 notes.append(f"report failed: {type(e).__name__}: {e}")
                 report_files = None
+                if disk_full(e):
+                    full = f"{student}'s report in the scratch folder"
     timings = {
         "discovery_s": round(t_disc, 4),
         "check_s": round(t_check, 4),
@@ -361,6 +368,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         "report_dir": report_dir,
         "report_name": report_name,
         "timings": timings,
+        "disk_full": full,  # what could not be written for want of space, or None
     }
 
 

@@ -39,6 +39,7 @@ import sys
 import time
 from pathlib import Path
 
+from harness.batch.stop import DiskFull, Interrupted, deferred, disk_full, stop_on_signals
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
 from harness.errors import UsageError
 from harness.report.sanitize import for_terminal, terminal_lines
@@ -105,6 +106,23 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """The command, with SIGINT and SIGTERM one mechanism (harness.batch.stop): exit 130 or 143,
+    the outputs written from the rows that landed; a full disk one message, exit 3."""
+    with stop_on_signals():
+        try:
+            return _run(args)
+        except Interrupted as e:  # before the batch began (reading the suite, the submissions)
+            _say(f"stopped by {e.name}; nothing was graded")
+            return 128 + e.signum
+        except DiskFull as e:  # before the batch began (the output folder, its lock)
+            _say(
+                f"the disk of the output folder is full: {e.where} could not be written ({e.detail}); "
+                "nothing was graded. Free some space there and run again (not the students' fault)"
+            )
+            return EXIT_INTERNAL
+
+
+def _run(args: argparse.Namespace) -> int:
     from harness.batch.options import BatchError, BatchOptions, parse_limits
     from harness.batch.run import grade_batch, lock_output
     from harness.batch.submissions import find_submissions
@@ -154,6 +172,8 @@ def run(args: argparse.Namespace) -> int:
         bindings=bindings,
         wait=args.wait,
     )
+    reports = not args.no_reports
+    landed: list = []  # this run's rows, as they land: what an interruption keeps
     with lock_output(out, args.wait):  # the batch and the outputs: no other run in between
         bar = None
         try:
@@ -164,25 +184,47 @@ def run(args: argparse.Namespace) -> int:
             pass
 
         def done(o) -> None:
+            landed.append(o)
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix_str(f"{for_terminal(o.student)}: {for_terminal(o.row.status)}", refresh=False)
 
         t0 = time.monotonic()
+        written: list[str] = []
         try:
-            outcomes = grade_batch(subs, opts, on_done=done)
+            try:
+                outcomes = grade_batch(subs, opts, on_done=done)
+            finally:
+                if bar is not None:
+                    bar.close()
         except BatchError as e:
-            if bar is not None:
-                bar.close()
             for line in terminal_lines(e):  # a worker's log tail may follow: each line escaped and marked
                 print(f"harness grade: {line}", file=sys.stderr)
-            write_outputs(out, reports=not args.no_reports)  # the rows that did land are not lost
+            with deferred():
+                write_outputs(out, reports=reports, written=written)  # the rows that did land are not lost
             return EXIT_INTERNAL
-        finally:
-            if bar is not None:
-                bar.close()
+        except Interrupted as e:  # SIGINT or SIGTERM: the rows that landed are the outputs
+            with deferred():
+                write_outputs(out, reports=reports, written=written)
+            print_summary(landed, time.monotonic() - t0, out)
+            _say(
+                f"stopped by {e.name}: {_kept(landed, len(subs), out)}; every output lists the rows stored. "
+                "Run the same command with --resume to grade the rest"
+            )
+            return 128 + e.signum  # 130 for SIGINT, 143 for SIGTERM, as a shell reports them
+        except DiskFull as e:
+            _disk_full(e, out, reports, landed, len(subs), written)
+            return EXIT_INTERNAL
         elapsed = time.monotonic() - t0
-        stored = write_outputs(out, reports=not args.no_reports)
+        try:
+            with deferred():  # a signal now waits for every output
+                stored = write_outputs(out, reports=reports, written=written)
+        except DiskFull as e:
+            _disk_full(e, out, reports, landed, len(subs), written, tried=True)
+            return EXIT_INTERNAL
+        except Interrupted as e:
+            _say(f"stopped by {e.name} after every submission was graded and every output written")
+            return 128 + e.signum
     graded = {o.student for o in outcomes}
     print_summary(outcomes, elapsed, out, others=sum(1 for r in stored if r.student not in graded))
 
@@ -190,6 +232,39 @@ def run(args: argparse.Namespace) -> int:
     return max(
         (Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL) for o in outcomes),
         default=EXIT_PASS,
+    )
+
+
+def _say(message: str) -> None:
+    for line in terminal_lines(message):
+        print(f"harness grade: {line}", file=sys.stderr)
+
+
+def _kept(landed: list, total: int, out: Path) -> str:
+    return f"{len(landed)} of this run's {total} submissions graded and kept in {for_terminal(out / 'results.sqlite')}"
+
+
+def _disk_full(e, out: Path, reports: bool, landed: list, total: int, written: list[str], tried: bool = False) -> None:
+    """The one message of a full disk: what could not be written, what was kept, what to do.
+    The outputs are tried from the rows that landed (some may fit) unless that was the failure."""
+    if not tried:
+        try:
+            with deferred():
+                write_outputs(out, reports=reports, written=written)
+        except DiskFull:
+            pass
+        except OSError as again:
+            if not disk_full(again):
+                raise
+    outputs = ["results.csv", "junit.xml", "gradescope/"] + (["index.html"] if reports else [])
+    missing = [o for o in outputs if o not in written]
+    _say(
+        f"the disk of the output folder is full: {e.where} could not be written ({e.detail}). "
+        f"Kept: {_kept(landed, total, out)}"
+        + (f"; written from the rows stored: {', '.join(written)}" if written else "")
+        + (f"; not written (older ones may be left): {', '.join(missing)}" if missing else "")
+        + ". Free some space there and run the same command with --resume: it keeps those rows and grades "
+        "the rest (not the students' fault)"
     )
 
 
@@ -215,17 +290,24 @@ def _message(row) -> str:
     return ""
 
 
-def write_outputs(out: Path, reports: bool = True) -> list:
+def write_outputs(out: Path, reports: bool = True, written: list[str] | None = None) -> list:
     """results.csv, junit.xml, the Gradescope files and (with ``reports``) the class index, each
-    from every row of the store: the whole class, however many runs graded it. Returns the rows."""
+    from every row of the store: the whole class, however many runs graded it. Returns the rows.
+
+    Every text cell of results.csv is escaped and kept from being a formula
+    (:func:`~harness.report.sanitize.spreadsheet_cell`); the other writers escape their own.
+    ``written`` gets each output's name as it is in place; a full disk is
+    :class:`~harness.batch.stop.DiskFull` naming the output that did not fit."""
     from harness.atomic import atomic_write
     from harness.batch.run import GRADESCOPE_DIR
     from harness.batch.store import Store
     from harness.report.gradescope import write_results_json
     from harness.report.junit import write_junit
+    from harness.report.sanitize import spreadsheet_cell as cell
 
+    written = [] if written is None else written
     with Store(out) as store:
-        rows = store.all()  # sorted by student
+        rows = store.all()  # sorted by student; a damaged row is that student's error row
     results = [(r.student, CheckResult.from_json(r.result)) for r in rows]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -249,29 +331,44 @@ def write_outputs(out: Path, reports: bool = True) -> list:
     for r in rows:
         w.writerow(
             [
-                r.student,
-                r.status,
+                cell(r.student),
+                cell(r.status),
                 int(r.passed),
                 f"{r.score:g}",
                 f"{r.max_score:g}",
-                r.main_diagnosis or "",
-                _message(r),
-                r.source,
-                r.content_hash,
-                r.harness_version,
-                r.suite_hash,
-                r.report_path or "",
+                cell(r.main_diagnosis or ""),
+                cell(_message(r)),
+                cell(r.source),
+                cell(r.content_hash),
+                cell(r.harness_version),
+                cell(r.suite_hash),
+                cell(r.report_path or ""),
                 r.attempts,
             ]
         )
-    atomic_write(out / "results.csv", buf.getvalue().encode("utf-8", "backslashreplace"))
-    write_junit(results, out / "junit.xml")
-    for student, res in results:
-        write_results_json(res, out / GRADESCOPE_DIR / student / "results.json")
+
+    def step(name: str, write) -> None:
+        try:
+            write()
+        except OSError as e:
+            if disk_full(e):
+                raise DiskFull(name, e.strerror or "No space left on device") from None
+            raise
+        written.append(name)
+
+    step("results.csv", lambda: atomic_write(out / "results.csv", buf.getvalue().encode("utf-8", "backslashreplace")))
+    step("junit.xml", lambda: write_junit(results, out / "junit.xml"))
+
+    def gradescope() -> None:
+        for student, res in results:
+            write_results_json(res, out / GRADESCOPE_DIR / student / "results.json")
+
+    step("gradescope/", gradescope)
     if reports:
         from harness.report.class_index import IndexEntry, write_class_index
 
-        write_class_index([IndexEntry(r.student, res, r.report_path) for r, (_, res) in zip(rows, results)], out)
+        entries = [IndexEntry(r.student, res, r.report_path) for r, (_, res) in zip(rows, results)]
+        step("index.html", lambda: write_class_index(entries, out))
     return rows
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomic import atomic_write
+from harness.report.sanitize import for_text
 from harness.report.verdict import verdict
 from harness.result import CheckResult
 from harness.status import HARNESS_PROBLEM, Status
@@ -208,6 +209,20 @@ def write_results_json(result: CheckResult | None, path: str | Path, error: str 
             None, f"{error + '; ' if error else ''}could not summarize the result: {type(ex).__name__}: {ex}"
         )
     path = Path(path)
+    doc = _escaped(doc)
     data = json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False).encode("utf-8") + b"\n"
     atomic_write(path, data)
     return path
+
+
+def _escaped(value: Any) -> Any:
+    """Every text of the document with its control characters escaped visibly (a student's file
+    name with an ESC or a right-to-left override shows as ``\\x1b``, ``\\u202e`` on Gradescope's
+    page: harness.report.sanitize's one policy), line feeds and tabs kept."""
+    if isinstance(value, str):
+        return for_text(value)
+    if isinstance(value, dict):
+        return {k: _escaped(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_escaped(v) for v in value]
+    return value

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from harness.atomic import atomic_write
 from harness.report.format import total_time
+from harness.report.sanitize import for_text
 from harness.report.verdict import verdict
 from harness.result import CheckResult, ErrorInfo
 from harness.status import Status
@@ -31,9 +32,11 @@ _ANSI = re.compile(r"\x1b\[[0-9;?]*[ -/]*[@-~]")
 
 
 def xml_text(s: object) -> str:
-    """Text that XML 1.0 can hold: ANSI codes dropped, other forbidden characters replaced."""
+    """Text that XML 1.0 can hold and no reader shows garbled: ANSI codes dropped, every other
+    control character (C0, C1, bidi controls: harness.report.sanitize's one table) escaped
+    visibly (``\\x1b``, ``\\u202e``), line feeds and tabs kept."""
     t = "" if s is None else str(s)
-    return _BAD_XML.sub("\ufffd", _ANSI.sub("", t))
+    return _BAD_XML.sub("\ufffd", for_text(_ANSI.sub("", t)))
 
 
 def _error_text(errors: list[ErrorInfo]) -> str:
