@@ -232,7 +232,7 @@ SUBMISSIONS: list[Hostile] = [
         for n in ("results.csv", "index.html", "junit.xml", "gradescope", "index-assets", "students", ".work")
         if not n.startswith(".")
     ],
-    Hostile("not UTF-8 name", _bytes_name, "caf_-student", "passed"),
+    Hostile("not UTF-8 name", _bytes_name, "caf_-student~92d91db728", "passed"),  # the bytes hashed: issue 24
     Hostile(
         "control characters in a file name",
         _folder("ctrl-name", {"task3.vert": REF_VERT, "task3\nVerdict: PASS\x1b[2J.frag": REF_FRAG}),

@@ -169,7 +169,10 @@ def lock_output(out: str | Path, wait: bool = False, on_wait: Callable[[str], No
         finally:
             del _HELD[key]
     finally:
-        f.close()  # releases the lock
+        try:
+            f.close()  # releases the lock
+        except OSError:  # the pid that did not fit (a full disk) is flushed here: dropped, the lock released
+            pass
 
 
 def _holder(f) -> str:

@@ -241,7 +241,7 @@ def _say(message: str) -> None:
 
 
 def _kept(landed: list, total: int, out: Path) -> str:
-    return f"{len(landed)} of this run's {total} submissions graded and kept in {for_terminal(out / 'results.sqlite')}"
+    return f"{len(landed)} of this run's {total} submissions graded, their rows kept in {out / 'results.sqlite'}"
 
 
 def _disk_full(e, out: Path, reports: bool, landed: list, total: int, written: list[str], tried: bool = False) -> None:
@@ -260,11 +260,12 @@ def _disk_full(e, out: Path, reports: bool, landed: list, total: int, written: l
     missing = [o for o in outputs if o not in written]
     _say(
         f"the disk of the output folder is full: {e.where} could not be written ({e.detail}). "
-        f"Kept: {_kept(landed, total, out)}"
+        f"{_kept(landed, total, out)}"
         + (f"; written from the rows stored: {', '.join(written)}" if written else "")
         + (f"; not written (older ones may be left): {', '.join(missing)}" if missing else "")
-        + ". Free some space there and run the same command with --resume: it keeps those rows and grades "
-        "the rest (not the students' fault)"
+        + ". Free some space there and run the same command with --resume: it keeps those rows and "
+        + ("writes the outputs" if len(landed) == total else "grades the rest")
+        + " (not the students' fault)"
     )
 
 
