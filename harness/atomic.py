@@ -4,12 +4,32 @@ from __future__ import annotations
 
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 MARKER = ".shader-harness-report"  # marks a folder the harness wrote and may replace
+
+
+class NotReplaced(FileExistsError):
+    """The target exists and is not a regular file (a device node, a FIFO, a socket, a link, a
+    folder): an atomic rename would put a regular file in its place (as root, ``/dev/null``
+    machine-wide), so the harness leaves it as it is."""
+
+
+def _replaceable(path: Path) -> None:
+    """NotReplaced unless ``path`` is absent or a regular file. Checked just before the rename:
+    the commands refuse such outputs before grading (harness.errors.check_output_path); this is
+    the last guard for every writer (caches included), narrow but not atomic with the rename."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(mode):
+        kind = "a folder" if stat.S_ISDIR(mode) else "a symbolic link" if stat.S_ISLNK(mode) else "not a regular file"
+        raise NotReplaced(f"{path} is {kind}; not replacing it with a file")
 
 
 @contextmanager
@@ -22,6 +42,7 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[Path]
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o644)  # mkstemp makes it 0600; reports and caches are shared
+        _replaceable(path)
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -37,7 +58,9 @@ def atomic_write(path: str | os.PathLike, data: bytes) -> None:
 
 
 def replace_dir(tmp: Path, out_dir: Path) -> None:
-    """Move the finished ``tmp`` directory to ``out_dir``, replacing an earlier report there."""
+    """Move the finished ``tmp`` directory to ``out_dir``, replacing an earlier report there
+    (folders on the way to it made first)."""
+    out_dir.absolute().parent.mkdir(parents=True, exist_ok=True)
     if out_dir.exists() or out_dir.is_symlink():
         if out_dir.is_symlink() or not out_dir.is_dir():
             raise FileExistsError(f"{out_dir} exists and is not a report directory; not replacing it")

@@ -1,9 +1,13 @@
-"""Errors that are the user's to fix, shared by every stage (the CLI turns them into exit 2)."""
+"""Errors that are the user's to fix, shared by every stage (the CLI turns them into exit 2),
+and the one policy on where an output of the harness may go (:func:`check_output_path`)."""
 
 from __future__ import annotations
 
 import errno
 import os
+import stat
+from collections.abc import Collection, Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 # The kind of an ErrorInfo for a problem in the course's own data (a bindings file that does not
@@ -24,9 +28,65 @@ class ConfigurationError(UsageError):
     checker reports it as an error of kind :data:`CONFIGURATION`, never as the student's failure."""
 
 
+def shown(path: str | os.PathLike) -> str:
+    """A path as a message shows it: at most about 160 characters (a 5000-byte argument is
+    named, not printed whole)."""
+    text = os.fsdecode(path)
+    return text if len(text) <= 160 else text[:100] + "..." + text[-50:]
+
+
+def path_error(what: str, path: str | os.PathLike, e: OSError) -> UsageError:
+    """An OSError met while looking at a path the user gave (too long, not searchable, a loop
+    of links) as the usage error that names it."""
+    reason = e.strerror or str(e)
+    hint = "choose a shorter path" if e.errno == errno.ENAMETOOLONG else "check the path"
+    return UsageError(f"{what} {shown(path)}: {reason.lower()}; {hint}".lstrip())
+
+
 # What a writer adds to a name for its temporary file beside the target (harness.atomic's
 # ".{stem}.XXXXXXXX.tmp" and the report's ".{name}.tmp-XXXXXXXX" / ".{name}.old-XXXXXXXX").
 _TEMP_EXTRA = 16
+
+# File systems whose files are the kernel's, not data: a report written there fails after the
+# grading (procfs, sysfs) or changes the machine (a cgroup, a debug knob). /proc and /sys are
+# refused by name as well: /sys/fs/cgroup is a tmpfs on many machines.
+_PSEUDO_FS = frozenset(
+    "proc sysfs devtmpfs devpts cgroup cgroup2 debugfs tracefs securityfs configfs pstore bpf "
+    "fusectl mqueue efivarfs binfmt_misc autofs hugetlbfs rpc_pipefs nsfs".split()
+)
+_PSEUDO_TREES = ("/proc", "/sys")
+
+_KINDS = (
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISSOCK, "a socket"),
+    (stat.S_ISLNK, "a symbolic link"),
+)
+
+
+@dataclass(frozen=True)
+class RunInput:
+    """A file or folder the run reads (a student's file, the suite, an include folder), which
+    no output may replace or lie in. ``what`` names it in the message ("the vertex shader",
+    "--bindings"). ``holds_outputs``: an output folder may be a direct entry of this folder
+    (the submissions folder, where ``grade`` skips its own output folder)."""
+
+    what: str
+    path: str | os.PathLike
+    holds_outputs: bool = False
+
+
+def data_inputs(what: str, path: str | os.PathLike) -> list[RunInput]:
+    """A data file and the TOML files beside it (a suite names its rubric there, ``[suite]
+    rubric = "FILE"``, and the diagnosis catalogue lies there): inputs no output may replace."""
+    p = Path(path)
+    found = [RunInput(what, p)]
+    try:
+        found += [RunInput(f"a data file beside {what}", q) for q in sorted(p.parent.glob("*.toml")) if q != p]
+    except OSError:  # a folder it may not list: the file alone
+        pass
+    return found
 
 
 def _limit(folder: Path, name: str, default: int) -> int:
@@ -36,56 +96,196 @@ def _limit(folder: Path, name: str, default: int) -> int:
         return default
 
 
-def check_output_path(path: str | os.PathLike, option: str, folder: bool = False) -> Path:
-    """Refuse, before any work, an output the harness could not write later: a folder where a
-    file is wanted (or a file where a folder is), a path under a file, in a folder it may not
-    write, or longer than the system allows. Folders on the way that do not exist yet are made
-    by the writer. Raises UsageError naming the option and the path; returns the path."""
-    p = Path(path)
+def _physical(path: str | os.PathLike) -> Path:
+    """The absolute path the kernel would reach, symbolic links of the folders on the way
+    followed and ``..`` taken after them (``SUBS/./x/../out`` is ``SUBS/out``, also where ``x``
+    does not exist yet, never a folder ``SUBS/x`` made on the way); the last name itself is kept
+    (a link there is the output's own business: refused for a file, followed for a folder)."""
     text = os.fsdecode(path)
-    shown = f"{option} {text if len(text) <= 160 else text[:100] + '...' + text[-50:]}"
+    head, name = os.path.split(text)
+    if name in ("", ".", ".."):  # "out/", ".", "a/..": the folder the whole path names
+        return Path(os.path.realpath(text or "."))
+    return Path(os.path.realpath(head or ".")) / name
+
+
+def _mounts() -> list[tuple[str, str]]:
+    """(mount point, file system type) of this process's mounts, longest mount point first."""
+    found = []
+    try:
+        with open("/proc/self/mountinfo", encoding="utf-8", errors="replace") as f:
+            for line in f:
+                left, _, right = line.partition(" - ")
+                fields, kind = left.split(), right.split()
+                if len(fields) >= 5 and kind:
+                    point = fields[4].replace("\\040", " ").replace("\\011", "\t").replace("\\134", "\\")
+                    found.append((point.replace("\\012", "\n"), kind[0]))
+    except OSError:  # no /proc: the names alone decide
+        pass
+    return sorted(found, key=lambda m: len(m[0]), reverse=True)
+
+
+def _pseudo(path: Path) -> str | None:
+    """The kernel file system ``path`` lies on (its deepest existing folder), if any."""
+    text = str(path)
+    for tree in _PSEUDO_TREES:
+        if text == tree or text.startswith(tree + "/"):
+            return tree
+    for point, kind in _mounts():
+        if text == point or text.startswith(point.rstrip("/") + "/"):
+            return f"{point} ({kind})" if kind in _PSEUDO_FS else None
+    return None
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def check_output_path(
+    path: str | os.PathLike,
+    option: str,
+    folder: bool = False,
+    inputs: Iterable[RunInput] = (),
+    owned: Collection[str] | None = None,
+) -> Path:
+    """Refuse, before any work, an output the harness could not or must not write later, and
+    return the path to write (resolved: ``..`` after the folders on the way, see
+    :func:`_physical`; absolute where the path given had ``..`` in it, else as given).
+
+    Refused: an empty name; a path or name longer than the system allows; a folder where a file
+    is wanted (or a file where a folder is); a path under a file; a folder it may not write in;
+    anything under /proc or /sys or on a kernel file system; an existing output that is not a
+    regular file (a device such as /dev/null, a FIFO, a socket, a symbolic link) or a file it may
+    not write; one of the run's ``inputs`` (the same file, also by another name or a hard link),
+    or a path inside an input folder; an output folder that holds an input where the harness
+    writes (``owned``: the names it writes in the folder; None: the whole folder is replaced).
+    Folders on the way that do not exist yet are made by the writer. Raises UsageError naming
+    the option, the path and what to do."""
+    text = os.fsdecode(path)
+    label = f"{option} {shown(text)}"
     what = "folder" if folder else "file"
-    if not str(path):
+    if not text:
         raise UsageError(f"{option}: give a {what} name")
-    absolute = Path(os.path.abspath(p))
-    parts = absolute.parts[1:]
-    existing = Path(absolute.anchor)
-    for k in range(len(parts)):  # the deepest folder that exists: where the first write happens
-        nxt = existing / parts[k]
+    _check_lengths(Path(os.path.join(os.getcwd(), text)), label)  # as given, before any lookup of it
+    try:
+        p = _physical(text)
+    except (OSError, ValueError) as e:  # a loop of links, a NUL byte
+        raise UsageError(f"{label}: {getattr(e, 'strerror', None) or e}; choose another path") from None
+    _check_lengths(p, label)
+    existing = Path(p.anchor)
+    for part in p.parts[1:]:  # the deepest folder that exists: where the first write happens
+        nxt = existing / part
         try:
-            if not (nxt.exists() or nxt.is_symlink()):
-                break
-        except OSError:  # a name too long to look up, or a folder it may not search
+            os.lstat(nxt)
+        except OSError:  # absent, a name too long to look up, a folder it may not search
             break
         existing = nxt
-    base = existing if existing.is_dir() else existing.parent
-    name_max = _limit(base, "PC_NAME_MAX", 255)
-    path_max = _limit(base, "PC_PATH_MAX", 4096)
-    if len(os.fsencode(absolute)) + _TEMP_EXTRA >= path_max:
+    if existing == p:
+        st = os.lstat(p)
+        if folder:
+            if not p.is_dir():
+                raise UsageError(f"{label}: exists and is not a folder; choose a new or empty folder")
+        else:
+            if stat.S_ISDIR(st.st_mode):
+                raise UsageError(f"{label}: is a folder; give a file name (a file in it, or beside it)")
+            for test, kind in _KINDS:
+                if test(st.st_mode):
+                    raise UsageError(
+                        f"{label}: is {kind}, not a regular file; the harness replaces only files it may own: "
+                        "give the name of a new or regular file (to skip this output, leave the option out)"
+                    )
+    kernel = _pseudo(Path(os.path.realpath(existing)))
+    if kernel:
         raise UsageError(
-            f"{shown}: the path is {len(os.fsencode(absolute))} bytes long, longer than the system allows "
-            f"({path_max}); choose a shorter one"
+            f"{label}: lies in {kernel}, the kernel's own files, not a place for outputs; give a {what} elsewhere"
         )
-    for k, part in enumerate(parts):
-        room = name_max - (_TEMP_EXTRA if k == len(parts) - 1 else 0)
-        if len(os.fsencode(part)) > room:
+    if existing == p:
+        if not folder and not os.access(p, os.W_OK):
             raise UsageError(
-                f"{shown}: the name {part[:40]!r}{'...' if len(part) > 40 else ''} is "
-                f"{len(os.fsencode(part))} bytes, longer than the file system allows (at most {room} here); "
-                "choose a shorter name"
+                f"{label}: exists and may not be written ({os.strerror(errno.EACCES).lower()}); "
+                "choose another file or remove this one"
             )
-    if existing == absolute:
-        if folder and not p.is_dir():
-            raise UsageError(f"{shown}: exists and is not a folder; choose a new or empty folder")
-        if not folder and p.is_dir():
-            raise UsageError(f"{shown}: is a folder; give a file name (a file in it, or beside it)")
-        base = absolute.parent
+        base = p.parent
     elif not existing.is_dir():
-        raise UsageError(f"{shown}: {existing.name} is a file, not a folder, so nothing can be written under it")
+        raise UsageError(f"{label}: {existing.name} is a file, not a folder, so nothing can be written under it")
     else:
         base = existing
     if not os.access(base, os.W_OK | os.X_OK):
         raise UsageError(
-            f"{shown}: cannot write in {base} ({os.strerror(errno.EACCES).lower()}); choose a folder you may write in"
+            f"{label}: cannot write in {shown(base)} ({os.strerror(errno.EACCES).lower()}); "
+            "choose a folder you may write in"
         )
-    return p
+    _check_inputs(p, label, folder, list(inputs), owned)
+    return p if ".." in Path(text).parts else Path(text)
+
+
+def _check_lengths(absolute: Path, label: str) -> None:
+    existing = Path(absolute.anchor)
+    for part in absolute.parts[1:]:
+        nxt = existing / part
+        try:
+            if not nxt.is_dir():
+                break
+        except OSError:
+            break
+        existing = nxt
+    name_max = _limit(existing, "PC_NAME_MAX", 255)
+    path_max = _limit(existing, "PC_PATH_MAX", 4096)
+    size = len(os.fsencode(absolute))
+    if size + _TEMP_EXTRA >= path_max:
+        raise UsageError(
+            f"{label}: the path is {size} bytes long, longer than the system allows ({path_max}); choose a shorter one"
+        )
+    parts = absolute.parts[1:]
+    for k, part in enumerate(parts):
+        room = name_max - (_TEMP_EXTRA if k == len(parts) - 1 else 0)
+        if len(os.fsencode(part)) > room:
+            raise UsageError(
+                f"{label}: the name {part[:40]!r}{'...' if len(part) > 40 else ''} is "
+                f"{len(os.fsencode(part))} bytes, longer than the file system allows (at most {room} here); "
+                "choose a shorter name"
+            )
+
+
+def _check_inputs(
+    target: Path, label: str, folder: bool, inputs: list[RunInput], owned: Collection[str] | None
+) -> None:
+    """No output replaces an input, lies in an input folder, or is a folder the harness writes
+    where an input lies (see :func:`check_output_path`)."""
+    real = Path(os.path.realpath(target)) if folder else target  # an output folder may be a link: its target
+    try:
+        out_st = os.stat(target)
+    except OSError:
+        out_st = None
+    for item in inputs:
+        try:
+            in_st = os.stat(item.path)
+            src = Path(os.path.realpath(item.path))
+        except (OSError, ValueError):  # missing or unreadable: the input's own check says so
+            continue
+        name = f"{item.what} ({shown(item.path)})"
+        if out_st is not None and os.path.samestat(out_st, in_st):
+            raise UsageError(
+                f"{label}: is {name}, an input of this run; the harness never writes over its inputs: "
+                f"give another {'folder' if folder else 'file'} for {label.split()[0]}"
+            )
+        if stat.S_ISDIR(in_st.st_mode) and _inside(real, src):
+            if not (item.holds_outputs and real.parent == src):
+                where = (
+                    "inside an entry of" if item.holds_outputs and real != src else "inside" if real != src else "is"
+                )
+                raise UsageError(
+                    f"{label}: {where} {name}, which this run reads; give an output "
+                    f"{'folder' if folder else 'file'} outside it"
+                )
+        if folder and _inside(src, real) and src != real:
+            first = src.relative_to(real).parts[0]
+            if owned is None or first in owned:
+                place = (
+                    " (the harness replaces the folder whole)"
+                    if owned is None
+                    else f" in {first}, where the harness writes"
+                )
+                raise UsageError(
+                    f"{label}: holds {name}{place}; it is an input of this run that the outputs would replace: "
+                    "move the input or give another output folder"
+                )

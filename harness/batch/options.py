@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,6 +55,22 @@ def parse_limits(args: argparse.Namespace) -> tuple[float, int]:
     if memory < 1:
         raise UsageError(f"--memory-limit {args.memory_limit:g}: too small; give GiB, e.g. --memory-limit 4")
     return timeout, memory
+
+
+def check_include_dirs(dirs: list[str]) -> None:
+    """Every ``--include-dir`` an existing folder, or UsageError (exit 2) before any grading:
+    ``check`` and ``grade`` refuse a missing one alike (a misspelt folder would otherwise fail
+    every student who includes the framework's files, as "#include not found")."""
+    from harness.errors import path_error, shown
+
+    for d in dirs:
+        if not os.path.isdir(d):
+            try:
+                os.stat(d)
+            except (OSError, ValueError) as e:  # absent, a name too long, a folder not searchable
+                if isinstance(e, OSError):
+                    raise path_error("--include-dir", d, e) from None
+            raise UsageError(f"--include-dir {shown(d)}: not a folder; give the folder that holds the #include files")
 
 
 def _positive(value: float, option: str, unit: str) -> float:

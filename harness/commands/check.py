@@ -30,9 +30,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from harness.atomic import MARKER, replace_dir
-from harness.batch.options import add_limit_arguments, parse_limits, task_options
+from harness.batch.options import add_limit_arguments, check_include_dirs, parse_limits, task_options
 from harness.cli import EXIT_USAGE
-from harness.errors import CONFIGURATION, UsageError, check_output_path
+from harness.errors import CONFIGURATION, RunInput, UsageError, check_output_path, data_inputs, path_error, shown
 
 if TYPE_CHECKING:
     from harness.result import CheckResult
@@ -116,8 +116,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _gradescope_on_failure(args: argparse.Namespace, result: CheckResult | None, error: str) -> None:
     """A results.json that says grading failed, unless the result's own was written already
-    (a later failure, such as the JUnit file, must not turn a graded student into a failed run)."""
-    if getattr(args, "gradescope", None) and not getattr(args, "gradescope_written", False):
+    (a later failure, such as the JUnit file, must not turn a graded student into a failed run),
+    and only once the --gradescope path itself passed its checks (never over an input or a device)."""
+    if getattr(args, "gradescope_checked", False) and not getattr(args, "gradescope_written", False):
         from harness.report.gradescope import write_results_json
 
         try:
@@ -128,38 +129,85 @@ def _gradescope_on_failure(args: argparse.Namespace, result: CheckResult | None,
 
 def _entry(paths: list[str]) -> dict[str, Any]:
     """The task's submission: exactly the two files given, or one submission found as grade finds it."""
-    for p in map(Path, paths):
-        if not p.exists():
-            raise UsageError(f"{p}: no such file or folder")
+    for p in paths:
+        try:
+            os.stat(p)
+        except FileNotFoundError:
+            raise UsageError(f"{shown(p)}: no such file or folder") from None
+        except OSError as e:  # a 5000-byte name, a folder it may not search, a loop of links
+            raise path_error("", p, e) from None
+        except ValueError as e:  # a NUL byte
+            raise UsageError(f"{shown(p)}: {e}") from None
     if len(paths) == 2 and all(Path(p).is_file() for p in paths):
         for p in paths:
             if not os.access(p, os.R_OK):
-                raise UsageError(f"{p}: cannot be read (permission denied)")
+                raise UsageError(f"{shown(p)}: cannot be read (permission denied)")
         return {"kind": "pair", "vertex": paths[0], "fragment": paths[1]}
     if len(paths) == 1:
         return {"kind": "path", "path": paths[0]}
     raise UsageError("give a vertex and a fragment shader (VERT FRAG), or one submission (a ZIP or a folder)")
 
 
+_STAGES = ("the vertex shader", "the fragment shader")
+
+
+def _inputs(args: argparse.Namespace) -> list[RunInput]:
+    """What this check reads, which no output may replace: the student's files, the bindings,
+    the suite with the data files beside it (its rubric, the diagnoses), the include folders."""
+    from harness.scene.suite import DEFAULT_SUITE
+
+    found = [RunInput("the submission" if len(args.paths) == 1 else stage, p) for stage, p in zip(_STAGES, args.paths)]
+    if args.bindings:
+        found.append(RunInput("--bindings", args.bindings))
+    found += data_inputs("the suite", args.suite or DEFAULT_SUITE)
+    found += [RunInput("--include-dir", d) for d in args.include_dir]
+    return found
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
-    """Every output path checked before grading (exit 2 naming the option), so that none fails
-    after a student was graded."""
-    for option, value in (("--gradescope", args.gradescope), ("--junit", args.junit)):
-        if value:
-            check_output_path(value, option)
+    """Every output path checked before anything else (exit 2 naming the option), so that none
+    fails after a student was graded and none replaces an input or another output; ``..`` in
+    one is resolved here, once (harness.errors.check_output_path). --gradescope first: once it
+    passed, any later failure is said in the student's results.json (:func:`run`)."""
+    inputs = _inputs(args)
+    chosen: list[tuple[str, str, Path]] = []
+    for option in ("--gradescope", "--junit"):
+        value = getattr(args, option[2:])
+        if not value:
+            continue
+        path = check_output_path(value, option, inputs=inputs)
+        real = Path(os.path.realpath(path))
+        for other, _, where in chosen:
+            if real == where:
+                raise UsageError(f"{option} {shown(value)}: is also the {other} file; give each output its own file")
+        setattr(args, option[2:], str(path))
+        chosen.append((option, value, real))
+        if option == "--gradescope":
+            args.gradescope_checked = True
     if args.report:
-        check_output_path(args.report, "--report", folder=True)
+        args.report = str(check_output_path(args.report, "--report", folder=True, inputs=inputs))
         _check_report_target(args.report)
+        folder = Path(os.path.realpath(args.report))
+        for option, value, real in chosen:
+            if folder == real or folder in real.parents:
+                raise UsageError(
+                    f"{option} {shown(value)}: lies inside the --report folder, which the report replaces whole; "
+                    "write it beside the report folder"
+                )
 
 
 def _check_report_target(path: str) -> None:
     """An existing folder that is not a report is refused before grading, not replaced after."""
     p = Path(path)
     if p.is_symlink() or (p.exists() and not p.is_dir()):
-        raise UsageError(f"{p} exists and is not a report directory; choose an empty or new folder for --report")
-    if p.is_dir() and any(p.iterdir()) and not (p / MARKER).exists():
+        raise UsageError(f"{shown(p)} exists and is not a report directory; choose an empty or new folder for --report")
+    try:
+        foreign = p.is_dir() and any(p.iterdir()) and not (p / MARKER).exists()
+    except OSError as e:  # a folder it may not list
+        raise path_error("--report", p, e) from None
+    if foreign:
         raise UsageError(
-            f"{p} is not empty and was not written by shader-harness; choose an empty or new folder for --report"
+            f"{shown(p)} is not empty and was not written by shader-harness; choose an empty or new folder for --report"
         )
 
 
@@ -167,15 +215,16 @@ def _run(args: argparse.Namespace) -> int:
     from harness.batch.process import WorkerError, WorkerProcess, take_early
     from harness.batch.task import verdict
 
+    _check_outputs(args)
     timeout, memory = parse_limits(args)
     entry = _entry(args.paths)
+    check_include_dirs(args.include_dir)
     student = Path(args.paths[0]).stem
     bindings = None
     if args.bindings:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
-    _check_outputs(args)
     with tempfile.TemporaryDirectory(prefix="harness-check-") as scratch:
         options = task_options(
             suite=str(Path(args.suite).resolve()) if args.suite else None,  # None: the child's default
@@ -207,9 +256,9 @@ def _run(args: argparse.Namespace) -> int:
                     if entry["kind"] == "pair"
                     else {"submission": args.paths[0]}
                 )
-            report = _place_report(args, res, result, student)
+            unwritten = _write_outputs(args, res, result, student)
             notes = _notes(res.get("notes") or [])
-            _write_outputs(args, result, student)
+            report = args.report if args.report and "--report" not in unwritten else None
             _print(args, result, notes, res.get("sources") or {}, report)
             done = True
         finally:
@@ -223,6 +272,9 @@ def _run(args: argparse.Namespace) -> int:
                 wp.close()
     from harness.report.verdict import verdict as verdict_of
 
+    if unwritten:
+        _say_unwritten(args, unwritten)
+        return EXIT_USAGE  # the verdict is printed; the file system refused an output: the user's to fix
     if _configuration_problems(args, result):
         return EXIT_USAGE  # the course's bindings do not fit this program: the user's to fix, not the student's
     return verdict_of(result).policy.exit_code  # 0 pass, 1 the student's failure, 3 a harness problem
@@ -272,23 +324,17 @@ def _notes(notes: list[str]) -> list[str]:
     return kept
 
 
-def _place_report(args: argparse.Namespace, res: dict[str, Any], result: CheckResult, student: str) -> str | None:
+def _place_report(args: argparse.Namespace, res: dict[str, Any], result: CheckResult, student: str) -> None:
     """Move the report the child wrote into ``--report DIR``; without one (a time-out, a crash),
     write it here from the verdict."""
-    if not args.report:
-        return None
     target = Path(args.report)
     handed = res.get("report_dir")
-    try:
-        if handed and Path(handed).is_dir():
-            _move_dir(Path(handed), target)
-        else:
-            from harness.report.html import write_submission_report
+    if handed and Path(handed).is_dir():
+        _move_dir(Path(handed), target)
+    else:
+        from harness.report.html import write_submission_report
 
-            write_submission_report(result, target, title=student)
-    except FileExistsError as e:
-        raise UsageError(f"{args.report}: {e}; choose an empty or new folder for --report") from None
-    return args.report
+        write_submission_report(result, target, title=student)
 
 
 def _move_dir(src: Path, target: Path) -> None:
@@ -311,25 +357,58 @@ def _move_dir(src: Path, target: Path) -> None:
         raise
 
 
-def _write_outputs(args: argparse.Namespace, result: CheckResult, student: str) -> None:
-    # the student's results.json first: nothing written after it can make it say grading failed
+def _write_outputs(args: argparse.Namespace, res: dict[str, Any], result: CheckResult, student: str) -> dict[str, str]:
+    """Every requested output, each on its own: one the file system refuses (a full disk, a
+    folder removed since the checks) does not keep the others from being written. The student's
+    results.json first, so that nothing written after it can make it say grading failed.
+    Returns {option: why} of those not written."""
+    unwritten: dict[str, str] = {}
+
+    def attempt(option: str, write) -> bool:
+        try:
+            write()
+            return True
+        except OSError as e:  # FileExistsError: a folder that is not a report appeared since the checks
+            unwritten[option] = _reason(e)
+            return False
+
     if args.gradescope:
         from harness.report.gradescope import write_results_json
 
-        _written("--gradescope", args.gradescope, lambda: write_results_json(result, args.gradescope))
-        args.gradescope_written = True
+        args.gradescope_written = attempt("--gradescope", lambda: write_results_json(result, args.gradescope))
     if args.junit:
         from harness.report.junit import write_junit
 
-        _written("--junit", args.junit, lambda: write_junit([(student, result)], args.junit))
+        attempt("--junit", lambda: write_junit([(student, result)], args.junit))
+    if args.report:
+        attempt("--report", lambda: _place_report(args, res, result, student))
+    return unwritten
 
 
-def _written(option: str, path: str, write) -> None:
-    """Write one output; a file system that refuses it after the checks is the user's to fix."""
-    try:
-        write()
-    except OSError as e:
-        raise UsageError(f"{option} {path}: cannot be written: {e.strerror or e}") from None
+def _reason(e: OSError) -> str:
+    if isinstance(e, shutil.Error) and e.args and isinstance(e.args[0], list) and e.args[0]:
+        why = str(e.args[0][0][-1])  # copytree: (source, destination, str(error)) of each file it could not copy
+        return why.partition("] ")[2].partition(": ")[0] or why if why.startswith("[Errno") else why
+    if e.strerror:
+        return e.strerror
+    return str(e)
+
+
+def _say_unwritten(args: argparse.Namespace, unwritten: dict[str, str]) -> None:
+    """One message: which outputs the file system refused and why, which were written."""
+    from harness.report.sanitize import terminal_lines
+
+    asked = [(o, getattr(args, o[2:])) for o in ("--gradescope", "--junit", "--report") if getattr(args, o[2:])]
+    lines = [f"{o} {shown(v)}: not written: {unwritten[o]}" for o, v in asked if o in unwritten]
+    kept = [f"{o} {shown(v)}" for o, v in asked if o not in unwritten]
+    lines.append(
+        "the verdict above is complete; "
+        + (f"written: {', '.join(kept)}" if kept else "no output file was written")
+        + "; make room (or choose another place) and run the check again for the rest"
+    )
+    for line in lines:
+        for part in terminal_lines(line):
+            print(f"harness check: {part}", file=sys.stderr)
 
 
 def _print(

@@ -34,13 +34,14 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import os
 import re
 import sys
 import time
 from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
-from harness.errors import UsageError
+from harness.errors import RunInput, UsageError, check_output_path, data_inputs, path_error, shown
 from harness.report.sanitize import for_terminal, terminal_lines
 from harness.result import CheckResult
 from harness.status import Status
@@ -105,21 +106,24 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.batch.options import BatchError, BatchOptions, parse_limits
+    from harness.batch.options import BatchError, BatchOptions, check_include_dirs, parse_limits
     from harness.batch.run import grade_batch, lock_output
     from harness.batch.submissions import find_submissions
     from harness.scene.suite import load_suite
     from harness.submission.pairing import DEFAULT_PREFERENCE
 
     root = Path(args.submissions)
+    try:
+        os.stat(root)
+    except OSError as e:  # absent, a 5000-byte name, a folder it may not search
+        raise path_error("SUBMISSIONS", root, e) from None
     if not root.is_dir():
-        raise UsageError(f"{root} is not a folder; give the folder that holds the submissions")
+        raise UsageError(f"{shown(root)} is not a folder; give the folder that holds the submissions")
     if args.jobs < 1:
         raise UsageError("--jobs must be at least 1")
     timeout, memory_limit = parse_limits(args)
-    for d in args.include_dir:
-        if not Path(d).is_dir():
-            raise UsageError(f"--include-dir {d}: not a folder")
+    check_include_dirs(args.include_dir)
+    args.out = str(_check_out(args, root))
     bindings = None
     if args.bindings:
         from harness.program.binding import load_bindings_file
@@ -191,6 +195,26 @@ def run(args: argparse.Namespace) -> int:
         (Status.of(o.row.status).policy.exit_code or (EXIT_PASS if o.row.passed else EXIT_FAIL) for o in outcomes),
         default=EXIT_PASS,
     )
+
+
+def _check_out(args: argparse.Namespace, root: Path) -> Path:
+    """--out checked before any grading (harness.errors.check_output_path, the policy ``check``
+    uses): resolved (``SUBS/./x/../out`` is ``SUBS/out``, never a phantom student ``x``), not a
+    device, FIFO or kernel file, not inside a student's entry (a direct entry of SUBMISSIONS is
+    skipped as the output folder), and no input (SUBMISSIONS, the suite and its data, the
+    bindings, include folders) where the harness writes in it (``OUT/students``, ``OUT/.work``,
+    ``OUT/gradescope``, ...). Returns the path to use."""
+    from harness.batch.run import GRADESCOPE_DIR, LOCK_NAME, OUTPUT_FILES, STUDENTS_DIR, WORK_DIR
+    from harness.report.class_index import ASSETS
+    from harness.scene.suite import DEFAULT_SUITE
+
+    suite = Path(args.suite) if args.suite else DEFAULT_SUITE
+    inputs = [RunInput("SUBMISSIONS", root, holds_outputs=True), *data_inputs("the suite", suite)]
+    if args.bindings:
+        inputs.append(RunInput("--bindings", args.bindings))
+    inputs += [RunInput("--include-dir", d) for d in args.include_dir]
+    owned = {*OUTPUT_FILES, LOCK_NAME, STUDENTS_DIR, GRADESCOPE_DIR, WORK_DIR, ASSETS}
+    return check_output_path(args.out, "--out", folder=True, inputs=inputs, owned=owned)
 
 
 def _message(row) -> str:
