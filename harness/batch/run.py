@@ -27,6 +27,7 @@ import hashlib
 import json
 import os
 import shutil
+import stat
 import sys
 import tempfile
 from collections.abc import Callable, Iterator
@@ -81,18 +82,37 @@ def options_hash(options: dict[str, Any], timeout: float | None = None) -> str:
         "checker": options.get("checker") or DEFAULT_CHECKER,
         "include": [],
     }
+    cap = options.get("max_source", MAX_SOURCE)
     for d in options.get("include_dirs") or []:
         d = Path(d)
         files = sorted(q for q in d.rglob("*") if q.is_file()) if d.is_dir() else []
         listed = []
         for q in files:
             try:
-                data = q.read_bytes()
+                digest = _include_digest(q, cap)
             except OSError as e:
                 raise UsageError(f"--include-dir {d}: {q} cannot be read ({e.strerror})") from None
-            listed.append([readable_name(q.relative_to(d).as_posix()), hashlib.sha256(data).hexdigest()])
+            listed.append([readable_name(q.relative_to(d).as_posix()), digest])
         doc["include"].append([readable_name(str(d)), listed])
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _include_digest(path: Path, cap: int) -> str:
+    """One include folder file's part of the options hash, reading at most ``cap`` + 1 bytes.
+
+    A file over the cap is hashed as "over the cap", not read: discovery refuses to include any
+    file over it whatever it holds (submission/includes.py reads cap + 1 bytes and says "is over
+    N KiB"), so its content cannot change a grade, while shrinking it under the cap changes the
+    digest. A 3 GiB file in an include folder cost 11 s of hashing before; now one fstat."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(f.fileno())
+        if not stat.S_ISREG(st.st_mode):  # swapped for a FIFO or a device since the listing
+            return "not a regular file"
+        data = b"" if st.st_size > cap else f.read(cap + 1)
+    if st.st_size > cap or len(data) > cap:
+        return "over the cap"
+    return hashlib.sha256(data).hexdigest()
 
 
 # ---------------------------------------------------------------- the output folder
