@@ -116,17 +116,102 @@ QUICK_EXIT = {"check", "scenes"}  # not render or reference: their GL context is
 
 
 def entry() -> None:
-    """The ``harness`` program (and ``python -m harness``): :func:`main`, then its exit status."""
+    """The ``harness`` program (and ``python -m harness``): :func:`main`, then its exit status.
+
+    Its standard streams are made safe first (:func:`_guard_streams`): a closed, full or
+    ASCII-only stdout never changes the exit status."""
     argv = sys.argv[1:]
+    _guard_streams()
     code = main(argv)
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()  # a _Guarded stream: never raises
+    if isinstance(sys.stdout, _Guarded) and sys.stdout.failure:
+        print(
+            f"harness {_command(argv) or ''}: the standard output could not be written ({sys.stdout.failure}); "
+            f"the exit status ({code}) is the result",
+            file=sys.stderr,
+        )
+        sys.stderr.flush()
     if _command(argv) not in QUICK_EXIT:
         raise SystemExit(code)
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):  # a closed stream or a broken pipe: nothing more to say
-            pass
     os._exit(code)
+
+
+class _Guarded:
+    """A standard stream that never raises: where the file behind it refuses a write (closed,
+    full: ENOSPC from ``>/dev/full``, a broken pipe) the rest is discarded (the descriptor is
+    pointed at /dev/null, so that Python's own last flush at exit cannot fail either, which
+    would turn the exit status into 120) and :attr:`failure` says why. Characters its encoding
+    lacks (``PYTHONIOENCODING=ascii`` and a student's non-ASCII compile message) are written as
+    backslash escapes. Everything else is the wrapped stream's."""
+
+    def __init__(self, stream, fd: int):
+        self._stream = stream
+        self._fd = fd
+        self.failure: str | None = None
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):  # not a TextIOWrapper: written as it is
+            pass
+
+    def write(self, text: str) -> int:
+        if self.failure is None:
+            try:
+                return self._stream.write(text)
+            except (OSError, ValueError) as e:
+                self._discard(e)
+        return len(text)
+
+    def writelines(self, lines) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except (OSError, ValueError) as e:
+            self._discard(e)
+            try:
+                self._stream.flush()  # what it still holds, into /dev/null
+            except (OSError, ValueError):
+                pass
+
+    def _discard(self, e: BaseException) -> None:
+        if self.failure is None:
+            self.failure = getattr(e, "strerror", None) or str(e) or type(e).__name__
+            if isinstance(e, BrokenPipeError):  # `harness ... | head`: the reader has all it wanted
+                self.failure = ""
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, self._fd)
+            os.close(null)
+        except OSError:
+            pass
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
+def _guard_streams() -> None:
+    """Descriptors 0-2 open (a closed one is /dev/null: otherwise the next file or pipe the
+    harness opens would take its number, and a grading child would write its stdout into the
+    parent's messages), and sys.stdout and sys.stderr wrapped in :class:`_Guarded`."""
+    import io
+
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+    for name, fd in (("stdout", 1), ("stderr", 2)):
+        stream = getattr(sys, name)
+        if stream is None:  # closed when Python started: written to /dev/null
+            stream = io.TextIOWrapper(open(fd, "wb", closefd=False), line_buffering=(name == "stderr"))
+        if not isinstance(stream, _Guarded):
+            setattr(sys, name, _Guarded(stream, fd))
 
 
 def _error(command: str, message: object) -> None:
