@@ -126,8 +126,9 @@ def entry() -> None:
     for stream in (sys.stdout, sys.stderr):
         stream.flush()  # a _Guarded stream: never raises
     if isinstance(sys.stdout, _Guarded) and sys.stdout.failure:
+        name = " ".join(filter(None, ("harness", _command(argv))))
         print(
-            f"harness {_command(argv) or ''}: the standard output could not be written ({sys.stdout.failure}); "
+            f"{name}: the standard output could not be written ({sys.stdout.failure}); "
             f"the exit status ({code}) is the result",
             file=sys.stderr,
         )

@@ -5,7 +5,10 @@ with the same limits: a wall-clock ``--timeout`` (a shader that runs past it is 
 time-out, exit 1), a ``--memory-limit``, and a child that dies (a compiler crash, out of memory)
 is the verdict ``crashed`` (exit 3) with every requested output still written. This process
 reads the options and writes every output (text, JSON, HTML report, JUnit, Gradescope) from
-the result document the child sends back; it loads no GL. Ctrl-C and SIGTERM stop it at once:
+the result document the child sends back; it loads no GL. Every output path is checked before
+anything else (harness.errors.check_output_path: never an input, a device or /proc; exit 2),
+and each is written on its own: one the file system refuses after the grading (a full disk) is
+named, with those that were written, beside the complete verdict (exit 2). Ctrl-C and SIGTERM stop it at once:
 the child's process group is killed, the temporary folder removed, a ``--gradescope`` file
 written that says grading was interrupted, and the exit status is 130 or 143.
 
