@@ -282,3 +282,101 @@ def test_a_second_context_in_the_process_does_not_take_this_ones_calls(renderer,
         assert result.passed and result.score == 20
     finally:
         other.ctx.release()
+
+
+# ------------------------------------------------------------------ issue 24: xfb qualifiers, clip distances
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("layout(xfb_buffer = 0, xfb_offset = 0) out vec3 n;", "out vec3 n;"),
+        ("layout(location = 1, xfb_offset = 12) out vec3 n;", "layout(location = 1) out vec3 n;"),
+        ("layout(xfb_buffer = 1, xfb_stride = 32) out;\nout vec3 a;", "out vec3 a;"),
+        ("layout(\n xfb_buffer = 0,\n XFB_OFFSET = 0\n) out vec3 n;", "out vec3 n;"),
+        ("#define X layout(xfb_offset = 0)\nX out vec3 n;", "X out vec3 n;"),
+        ("layout(std140) uniform B { mat4 m; };", "layout(std140) uniform B { mat4 m; };"),
+    ],
+)
+def test_xfb_qualifiers_are_stripped_line_for_line(text, expected):
+    from harness.program.capture import without_xfb
+
+    out = without_xfb(text)
+    assert "xfb" not in out.lower() and expected in out
+    assert out.count("\n") == text.count("\n")  # the student's line numbers are kept
+
+
+def test_a_shader_with_its_own_xfb_layout_is_captured_as_without(renderer, suite):
+    vertex, fragment = pair(SHADERS / "reference")
+    plain = _captured(renderer, suite, SHADERS / "reference", CASES[:2])
+    text = vertex.text.replace("#version 330 core", "#version 440 core").replace(
+        "out vec3 worldNormal;", "layout(xfb_buffer = 1, xfb_offset = 0) out vec3 worldNormal;"
+    )
+    xfb = ShaderSource(text, "xfb.vert")
+    prog, binding = _bound(renderer, xfb, fragment)
+    try:
+        cap = capture(renderer, xfb, binding, [suite.case(c) for c in CASES[:2]])
+    finally:
+        prog.release()
+    assert cap.ok, cap.reason
+    for cid in CASES[:2]:
+        for a, b in zip(cap.cases[cid].instances, plain.cases[cid].instances):
+            for name in ("gl_Position", "worldNormal", "worldPosition"):
+                assert np.isfinite(a.outputs[name]).all()  # before: NaN at 926 vertices (the student's layout)
+                np.testing.assert_array_equal(a.outputs[name], b.outputs[name])
+
+
+CLIP_VS = """#version 450 core
+in vec3 position;
+uniform mat4 model, view, projection;
+out float gl_ClipDistance[3];
+void main() {
+    vec4 w = model * vec4(position, 1.0);
+    gl_Position = projection * view * w;
+    gl_ClipDistance[0] = 1.0;
+    gl_ClipDistance[1] = w.y;
+    gl_ClipDistance[2] = -1.0;
+    gl_CullDistance[0] = 0.5;
+}
+"""
+
+
+def test_clip_and_cull_distances_are_captured_apart_from_the_outputs(renderer, suite):
+    cap = _vs_only(renderer, suite, CLIP_VS, CASES[:1])
+    assert cap.ok, cap.reason
+    assert list(cap.outputs) == ["gl_Position"]  # not an output the vertex stage identifies
+    inst = cap.cases[CASES[0]].instances[0]
+    clip, cull = inst.distances["gl_ClipDistance"], inst.distances["gl_CullDistance"]
+    assert clip.shape == (len(inst.positions), 3) and cull.shape == (len(inst.positions), 1)
+    world = (np.c_[inst.positions, np.ones(len(inst.positions))] @ inst.model.T)[:, 1]
+    np.testing.assert_allclose(clip[:, 1], world, rtol=1e-6, atol=1e-6)
+    assert (clip[:, 0] == 1.0).all() and (clip[:, 2] == -1.0).all() and (cull == 0.5).all()
+
+
+@pytest.mark.parametrize(
+    ("value", "drawn"), [("-1.0", False), ("0.0", True), ("1.0", True), ("sqrt(-1.0 - abs(p.x))", False)]
+)
+def test_llvmpipe_clips_by_a_written_clip_distance_though_none_is_enabled(renderer, value, drawn):
+    """What stages.clipped_words relies on: GL_CLIP_DISTANCE0 is disabled (the framework's state,
+    and the render's), yet llvmpipe clips by the value written; NaN clips too, 0 keeps."""
+    import ctypes
+
+    from harness.program import glcalls
+
+    renderer.make_current()
+    ctx = renderer.ctx
+    is_enabled = glcalls.function("glIsEnabled", ctypes.c_ubyte, ctypes.c_uint)
+    vs = f"#version 330 core\nin vec2 p;\nvoid main() {{ gl_Position = vec4(p, 0, 1); gl_ClipDistance[0] = {value}; }}"
+    prog = ctx.program(vertex_shader=vs, fragment_shader=PLAIN_FS)
+    vbo = ctx.buffer(np.array([-1, -1, 3, -1, -1, 3], "f4").tobytes())
+    vao = ctx.vertex_array(prog, [(vbo, "2f", "p")])
+    fbo = ctx.simple_framebuffer((8, 8))
+    try:
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        vao.render()
+        lit = int(np.count_nonzero(np.frombuffer(fbo.read(components=4), np.uint8)[::4]))
+        assert is_enabled(0x3000) == 0  # GL_CLIP_DISTANCE0: the harness enables no clip plane
+        if renderer.renderer.startswith("llvmpipe"):
+            assert lit == (64 if drawn else 0), lit
+    finally:
+        for o in (vao, vbo, prog, fbo):
+            o.release()

@@ -157,3 +157,59 @@ def test_a_broken_harness_matrix_is_a_harness_error_not_a_verdict(renderer, suit
     harness_errors = [e for e in result.errors if e.kind == "harness"]
     assert harness_errors and "landscape-320x240" in harness_errors[0].message
     assert "references disagree" in harness_errors[0].message
+
+
+ALL = [SHADERS / "reference", *VARIANTS, *MUTANTS, *COMPOUND]
+
+
+@pytest.mark.parametrize("folder", ALL, ids=[f"{p.parent.name}/{p.name}" for p in ALL])
+def test_a_check_whose_cases_fail_passes_only_where_a_finding_accounts_for_them(checked, suite, folder):
+    """Issue 24's re-synthesis rule, over every bundled pair: the stages may excuse a check whose
+    cases fail only as the consequence of a mistake charged elsewhere. A silhouette or depth that
+    differs needs a failing geometry check; a shading that differs, any other failing check or a
+    minor deviation (its note). Before, gl_ClipDistance[0] = -1.0 passed 20/20 with 0 of 40 cases."""
+    import math
+
+    from harness.judge.rubric import cases_of, load_rubric
+
+    result = checked(folder)
+    if result.status == "error" or any(e.kind in ("compile-error", "link-error", "binding") for e in result.errors):
+        return
+    rubric = load_rubric(suite)
+    specs = {c.id: c for c in rubric.checks}
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+    silhouette = sorted({m for c in rubric.of_family("geometry") for m in c.metrics})
+
+    def ok(case, keys):
+        return any(all(m.get(k, math.inf) <= limits[k] for k in keys) for m in [case.metrics, *case.by_source.values()])
+
+    failing = [c for c in result.checks if not c.passed and c.assessed]
+    geometry_fails = any(specs[c.id].family == "geometry" for c in failing)
+    minor = any(c.notes and "deducted" in " ".join(c.notes) for c in result.checks)
+    for check in result.checks:
+        spec = specs[check.id]
+        if not (check.passed and check.assessed and spec.metrics):
+            continue
+        bad = [c for c in cases_of(spec, result) if not ok(c, list(spec.metrics))]
+        lost = [c.id for c in bad if not ok(c, silhouette)]
+        if lost:
+            assert geometry_fails, (check.id, lost, [(c.id, c.diagnosis) for c in failing])
+        elif bad:
+            assert failing or minor, (check.id, [c.id for c in bad])
+
+
+@pytest.mark.parametrize("folder", ALL, ids=[f"{p.parent.name}/{p.name}" for p in ALL])
+def test_every_bundled_brightness_lies_within_the_measured_bounds(checked, suite, folder):
+    """reference_scenes/task3.toml's brightness_min/max, against what they were measured on: every
+    pair's fitted c_d E_L / pi is 0 (nothing lit) or within them, but the planted negative one."""
+    from harness.judge.brightness import unphysical
+
+    result = checked(folder)
+    found = unphysical(result.fitted_scale, suite)
+    if folder.name == "unphysical-brightness":
+        assert found is not None and found.kind == "negative"
+    else:
+        assert found is None, (result.fitted_scale, found)
+        if result.fitted_scale and max(result.fitted_scale) > 0:
+            top = max(result.fitted_scale)
+            assert 10 * suite.threshold("brightness_min") < top < suite.threshold("brightness_max") / 5

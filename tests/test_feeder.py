@@ -426,3 +426,49 @@ def test_g_buffers_are_kept_on_disk_and_a_damaged_file_is_made_again(renderer, s
     again = feeder.surface(renderer, case)
     np.testing.assert_array_equal(again.n, made.n)
     assert np.load(stored)["rows"].shape == made.rows.shape  # written whole again
+
+
+# ------------------------------------------------------------------ issue 24: names like the harness's own
+def test_the_harness_prefix_is_one_no_student_source_holds():
+    from harness.program.feeder import own_prefix
+
+    assert own_prefix("uniform mat4 model;", "out vec4 c;") == PREFIX
+    assert own_prefix("uniform mat4 _harness_M;", "") == "_harness1_"
+    assert own_prefix("float _harness1_g;", "vec3 _harness_xw;") == "_harness2_"
+    taken = " ".join(f"_harness{n}_x" for n in range(1, 40)) + " _harness_y"
+    assert own_prefix(taken) == "_harness40_"
+
+
+def test_a_student_using_the_harness_prefix_gets_a_feeder_of_another(renderer, suite, checker, tmp_path):
+    """The student's outputs, uniforms and a function named like the harness's own locals and
+    inputs: the feeder writes its own with the next prefix, links, and feeds the probe switch
+    to its own uniform, never to the student's."""
+    import re as _re
+
+    src = SHADERS / "mutants" / "light-position"
+    names = {"p": "_harness_xw", "n": "_harness_nw", "pw": "_harness_xw4", "world": "_harness_M"}
+    own = "uniform int _harness_probe;\nfloat _harness_eye() { return 1.0; }\nvoid main()\n{\n"
+    for stage, use in (
+        ("vert", "    gl_PointSize = _harness_eye();\n"),
+        ("frag", "    if (_harness_probe == 1) discard;\n"),
+    ):
+        text = (src / f"task3.{stage}").read_text()
+        for old, new in names.items():
+            text = _re.sub(rf"\b{old}\b", new, text)
+        text = text.replace("void main()\n{\n", own + use, 1)
+        (tmp_path / f"task3.{stage}").write_text(text)
+    vertex, fragment = pair(tmp_path)
+    binding, cap = calibrated_capture(renderer, suite, checker, vertex, fragment)
+    feeds = feed_outputs(cap, identify(cap))
+    text, *_ = feeder_source(vertex, fragment, feeds)
+    assert "uniform mat4 _harness1_M;" in text and "_harness_nw = _harness1_nw;" in text, text
+    feeder, why = build_feeder(renderer, vertex, fragment, feeds, binding)
+    assert feeder is not None, why
+    try:
+        assert feeder.prefix == "_harness1_"
+        assert {i.name for i in feeder.binding.inputs} >= {"_harness1_position", "_harness1_eye"}
+        assert feeder.binding.roles["_harness1_eye"].role == "camera_position"
+        samples = feeder.render_probe(make_probe())
+        assert samples.covered.mean() > 0.9  # the probe drawn by the harness's own switch
+    finally:
+        feeder.release()

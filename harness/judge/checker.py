@@ -366,14 +366,19 @@ class Checker:
                 )
         radiometry_ok = True
         if expected is not None:
-            err = float(np.max(np.abs(k / expected - 1)))
-            radiometry_ok = err <= suite.threshold("radiometry")
+            from harness.judge.brightness import magnitude_error, unphysical
+
+            # in size: a negative sign is the shading's mistake (judge/brightness.py), charged there
+            radiometry_ok = magnitude_error(k, expected) <= suite.threshold("radiometry")
             if not radiometry_ok:
+                wrong = unphysical(k, suite)
                 result.errors.append(
                     ErrorInfo(
                         "radiometry",
-                        f"brightness is {np.round(k / expected, 3).tolist()} times c_d/pi * E_L "
-                        "(eq. 7) for the c_d and E_L the harness set",
+                        f"brightness is {np.round(np.abs(k) / expected, 3).tolist()} times c_d/pi * E_L "
+                        "(eq. 7) for the c_d and E_L the harness set"
+                        if wrong is None
+                        else f"brightness is not c_d/pi * E_L (eq. 7) for the harness's c_d and E_L: {wrong.words}",
                     )
                 )
         result.passed = all_ok and radiometry_ok

@@ -105,6 +105,7 @@ TERM_CODES: dict[str, str | None] = {
     "falloff": None,  # no code in diagnoses.toml: a 1/r² falloff is no mistake catalogued yet
     "unclamped": None,  # invisible in the suite: the light at the camera sees no face with n·l < 0
     "residual": "unexplained",
+    "negative": "unphysical-brightness",  # a light term below black: judge/brightness.py
 }
 
 
@@ -398,9 +399,13 @@ def _evaluate(d: _Data, st: _Structure, s: float | None, gamma: float, position=
 def _rms(d: _Data, st: _Structure, s: float | None, gamma: float) -> float:
     """:func:`_evaluate`'s relative RMS residual by the normal equations: for refining exponents."""
     Y = np.maximum(d.o, 0.0) ** gamma if gamma != 1.0 else d.o
-    X = np.stack([_column(d, n, s) for n in st.names()], axis=1)
-    coef = np.linalg.solve(X.T @ X + 1e-14 * np.eye(X.shape[1]), X.T @ Y)
-    yhat = X @ coef
+    names = st.names()
+    if names:
+        X = np.stack([_column(d, n, s) for n in names], axis=1)
+        coef = np.linalg.solve(X.T @ X + 1e-14 * np.eye(X.shape[1]), X.T @ Y)
+        yhat = X @ coef
+    else:  # no term at all (a colour that is never positive, seen through a gamma): as _evaluate
+        yhat = np.zeros_like(Y)
     res = d.o - (np.maximum(yhat, 0.0) ** (1.0 / gamma) if gamma != 1.0 else yhat)
     return float(np.sqrt(np.mean(res**2)))
 
@@ -798,6 +803,13 @@ def _terms(
 def _radiometry(terms: list[Term], k: np.ndarray, expected, tol: float, term) -> bool | None:
     """The light term's coefficient against c_d E_L / π, where the harness sets both: a term
     ``brightness`` where it is off; the diffuse term marked right or wrong."""
+    live = np.abs(k) > max(1e-3, 0.02 * float(np.max(np.abs(k), initial=0.0)))
+    if (live & (k < 0)).any():  # below black: charged on its own, and radiometry judges the size
+        if terms[-1].term == "diffuse":
+            terms[-1] = replace(terms[-1], correct=False)
+        words = "negative light: below black, which a screen shows as black (eq. 7 is never negative)"
+        terms.append(term("negative", words, k))
+        k = np.abs(k)
     if expected is None:
         return None
     ratio = k / expected

@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from harness.judge.brightness import CODE as UNPHYSICAL
+from harness.judge.brightness import magnitude_error, times, unphysical
 from harness.judge.rubric_data import (
     SHADED_FAMILIES,
     MinorDeviation,
@@ -98,6 +100,11 @@ def grade(
     if gate_error is None and fragment is not None:
         decided_f = _decide_fragment(items, rubric, fragment, stages, result, set(minor))
         result.stages["fragment"] = fragment.to_json(decided_f)
+    if gate_error is None:
+        _brightness(items, rubric, result, suite)
+        lost = _unexplained(items, rubric, result, suite, stages, diagnosis if explained else None, bool(minor))
+        if diagnosis is not None:  # the last grading of a check: what is still unexplained says so
+            _name_unexplained([i for i in items if i.id in lost], rubric, result, suite, stages)
     for item in items:
         if not item.passed or not item.assessed:
             item.points = 0.0
@@ -129,7 +136,7 @@ def _decide(items: list[CheckItem], rubric: Rubric, stages: VertexEvidence, resu
         if d.passed and not item.passed and spec.family == "geometry":
             stages.note(
                 f"gl_Position is right at every vertex, yet the silhouettes or depth differ in {len(item.cases)} "
-                "cases: the fragment shader discards fragments or writes gl_FragDepth"
+                f"cases: {_LOST_FRAGMENTS}"
             )
         item.passed = d.passed
         if d.passed:
@@ -327,14 +334,131 @@ def _brightness_off(scale: list[float] | None, result: CheckResult, suite: Suite
     """The brightness-scale diagnosis where a fitted c_d E_L / pi is off the harness-set one, else None."""
     if scale is None or result.expected_scale is None:
         return None
-    ratio = np.asarray(scale, float) / np.asarray(result.expected_scale, float)
-    if float(np.max(np.abs(ratio - 1))) <= suite.threshold("radiometry"):
+    if magnitude_error(scale, result.expected_scale) <= suite.threshold("radiometry"):
         return None
+    ratio = np.abs(np.asarray(scale, float)) / np.asarray(result.expected_scale, float)
     r = float(np.median(ratio))
     known = {"missing 1/pi": np.pi, "divided by pi twice": 1 / np.pi}
     what = next((k for k, v in known.items() if abs(r / v - 1) < 0.03), None)
     entry = load_catalogue().get("brightness-scale")
-    message = entry.message + f" Your images are {r:.3g} times as bright" + (f": {what}." if what else ".")
+    words = times(scale, result.expected_scale, suite)  # never a nonsense factor
+    message = entry.message + f" {words[0].upper()}{words[1:]}" + (f": {what}." if what else ".")
     fitted = np.round(scale, 4).tolist()
     evidence = [f"eq. (7) fitted to your images (with the mistake found) gives c_d E_L / pi = {fitted}"]
     return Diagnosis("brightness-scale", message, entry.hint, evidence, float(abs(r - 1)))
+
+
+# ------------------------------------------------------------------ what no finding accounts for
+_LOST_FRAGMENTS = (
+    "fragments are lost or moved after the vertex transform (a discard or gl_FragDepth in the fragment "
+    "shader, or a gl_ClipDistance or gl_CullDistance the vertex shader writes)"
+)
+
+
+def _brightness(items: list[CheckItem], rubric: Rubric, result: CheckResult, suite: Suite) -> None:
+    """A brightness no light gives (:mod:`harness.judge.brightness`: negative, black or white on a
+    screen) fails the check that owns it, whatever the stages say of the shading's shape. A
+    negative brightness of the right size costs that check only: radiometry judges the size."""
+    found = unphysical(result.fitted_scale, suite)
+    owner = rubric.owner(UNPHYSICAL)
+    if found is None or owner is None:
+        return
+    entry = load_catalogue().get(UNPHYSICAL)
+    diagnosis = Diagnosis(UNPHYSICAL, f"{entry.message} {found.words[0].upper()}{found.words[1:]}.", entry.hint)
+    right_size = result.expected_scale is not None and result.fitted_scale is not None
+    right_size = right_size and magnitude_error(result.fitted_scale, result.expected_scale) <= suite.threshold(
+        "radiometry"
+    )
+    specs = {c.id: c for c in rubric.checks}
+    for item in items:
+        if item.id == owner.id:
+            if item.passed or not item.assessed or item.diagnosis is None:
+                item.passed, item.assessed, item.diagnosis = False, True, diagnosis
+                result.not_assessed = [n for n in result.not_assessed if not n.startswith(f"{owner.title}:")]
+            elif item.diagnosis.code != UNPHYSICAL:  # failing for a mistake of its own: the finding besides
+                item.notes.append(found.words[0].upper() + found.words[1:] + ".")
+        elif specs[item.id].family == "radiometry" and found.kind == "negative" and right_size and item.assessed:
+            item.passed, item.diagnosis = True, None  # the sign is charged above; the size is right
+            result.errors = [e for e in result.errors if e.kind != "radiometry"]
+
+
+def _geometric_metrics(rubric: Rubric) -> list[str]:
+    return sorted({m for c in rubric.of_family("geometry") for m in c.metrics})
+
+
+def _unexplained(
+    items: list[CheckItem],
+    rubric: Rubric,
+    result: CheckResult,
+    suite: Suite,
+    stages: VertexEvidence | None,
+    explaining: Diagnosis | None,
+    minor: bool,
+) -> set[str]:
+    """The re-synthesis rule (issues 24 and 25): a check passes only where its cases pass end to
+    end, or where a finding accounts for the cases that fail. A silhouette or depth that differs
+    is accounted for by a mistake of the geometry family only (the vertex stage's, a failing
+    geometry check, an explaining geometry hypothesis); a shading that differs also by any other
+    mistake charged to a check, a minor deviation, a brightness no light gives, or a lighting
+    hypothesis that explains the images. Where the stages say each is right and the images still
+    differ (a gl_ClipDistance, a discard), the stages cannot overrule the cases: the check fails.
+    Returns the checks it failed."""
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+    specs = {c.id: c for c in rubric.checks}
+    geometry_codes = rubric.codes("geometry")
+    vertex_codes = set(stages.codes) if stages is not None else set()
+    failing = [i for i in items if not i.passed and i.assessed and not specs[i.id].gate]
+    geometric = (
+        bool(vertex_codes & geometry_codes)
+        or any(specs[i.id].family == "geometry" for i in failing)
+        or (explaining is not None and explaining.code in geometry_codes)
+    )
+    under = stages.shading if stages is not None else None
+    shading = (
+        geometric
+        or bool(vertex_codes)
+        or bool(failing)
+        or minor
+        or explaining is not None
+        or (under is not None and under.explained)
+        or unphysical(result.fitted_scale, suite) is not None
+    )
+    silhouette = _geometric_metrics(rubric)
+    overruled = set()
+    for item in items:
+        spec = specs[item.id]
+        if not (item.passed and item.assessed and spec.metrics):
+            continue
+        bad = [c for c in cases_of(spec, result) if not _case_ok(c, list(spec.metrics), limits)]
+        lost = [c for c in bad if not _case_ok(c, silhouette, limits)]
+        if (lost and not geometric) or (bad and not lost and not shading):
+            item.passed, item.diagnosis = False, None
+            item.cases = [c.id for c in bad]
+            overruled.add(item.id)
+    return overruled
+
+
+def _name_unexplained(
+    items: list[CheckItem], rubric: Rubric, result: CheckResult, suite: Suite, stages: VertexEvidence | None
+) -> None:
+    """A check failed by :func:`_unexplained` (no diagnosis) named in words: what differs, and
+    what the stages found right."""
+    entry = load_catalogue().get("unexplained")
+    position_right = stages is not None and stages.ok and bool(stages.stage.position.correct)
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+    silhouette = _geometric_metrics(rubric)
+    for item in items:
+        cases = [c for c in result.cases if c.id in item.cases]
+        n = len(cases)
+        if position_right and any(not _case_ok(c, silhouette, limits) for c in cases):
+            message = (
+                f"Your images have missing or extra pixels in {n} of this check's cases, though your gl_Position is "
+                f"right at every vertex: {_LOST_FRAGMENTS}."
+            )
+        else:
+            message = (
+                f"{entry.message} {n} of this check's cases differ, and nothing the harness found in your "
+                "vertex or fragment shader accounts for it."
+            )
+        evidence = [f"failing cases: {', '.join(c.id for c in cases[:6])}{' ...' if n > 6 else ''}"]
+        item.diagnosis = Diagnosis("unexplained", message, entry.hint, evidence)

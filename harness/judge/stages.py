@@ -228,6 +228,44 @@ def redraw_of(stage: VertexStage) -> Redraw | None:
     return Redraw(factors, fixed_on, fixed, model_on, normal, sign, "; ".join(shown), per_vertex)
 
 
+# ------------------------------------------------------------------ clip and cull distances
+CLIP_CODE = "clip-distance"  # diagnoses.toml; rubric.toml says which check owns it
+
+
+def clipped_words(capture: Capture | None) -> str:
+    """What the captured clip and cull distances remove, in words; "" where they remove nothing
+    (or none is written). Measured on llvmpipe (tests/test_capture.py): a clip distance below 0,
+    NaN or infinite at a vertex clips, enabled or not; 0 and +0 keep the triangle."""
+    if capture is None or not capture.ok:
+        return ""
+    clip = cull = triangles = 0
+    cases: set[str] = set()
+    for cid, cc in capture.cases.items():
+        for inst in cc.instances:
+            if not inst.distances:
+                continue
+            n = len(inst.positions) // 3
+            triangles += n
+            for name, values in inst.distances.items():
+                bad = ~(np.isfinite(values[: 3 * n]) & (values[: 3 * n] >= 0.0))
+                per = bad.reshape(n, 3, -1)
+                hit = per.any(axis=(1, 2)) if name == "gl_ClipDistance" else per.all(axis=1).any(axis=1)
+                if hit.any():
+                    cases.add(cid)
+                if name == "gl_ClipDistance":
+                    clip += int(hit.sum())
+                else:
+                    cull += int(hit.sum())
+    parts = []
+    if clip:
+        parts.append(f"gl_ClipDistance is below 0 (or not a number) at vertices of {clip} of {triangles} triangles")
+    if cull:
+        parts.append(f"gl_CullDistance is below 0 at all three vertices of {cull} of {triangles} triangles")
+    if not parts:
+        return ""
+    return f"{' and '.join(parts)} in {len(cases)} cases: they are clipped or culled, wholly or in part"
+
+
 # ------------------------------------------------------------------ decisions
 @dataclass
 class Decision:
@@ -278,6 +316,7 @@ class VertexEvidence:
     capture: Capture | None = field(default=None, repr=False)  # what was captured: the fragment stage's feeder reads it
     notes: list[str] = field(default_factory=list)  # the grading's own notes (fallback, redraw)
     shading: ShadingUnderVertex | None = None  # set by explain()
+    _clipped: str | None = field(default=None, repr=False)  # clipped's words, once asked
 
     @property
     def ok(self) -> bool:
@@ -316,6 +355,15 @@ class VertexEvidence:
         ]
 
     @property
+    def clipped(self) -> str:
+        """What the vertex shader's gl_ClipDistance / gl_CullDistance remove, in words ("" where
+        nothing): a triangle with a distance below 0 (or not a number) at a vertex is clipped,
+        wholly or in part, one with a cull distance below 0 at all three vertices culled."""
+        if self._clipped is None:
+            self._clipped = clipped_words(self.capture)
+        return self._clipped
+
+    @property
     def codes(self) -> tuple[str, ...]:
         """The vertex stage's mistakes that make the shading checks fail as a consequence:
         gl_Position's, and the normal's (the families of :data:`FORGIVING_FAMILIES`)."""
@@ -323,6 +371,8 @@ class VertexEvidence:
             return ()
         own = self.rubric.codes(*FORGIVING_FAMILIES)
         found = list(self.stage.position.mistakes) + [m for n in self.wrong_normals for m in n.mistakes]
+        if self.clipped:
+            found.append(CLIP_CODE)
         return tuple(dict.fromkeys(c for c in found if c in own))
 
     @property
@@ -335,6 +385,9 @@ class VertexEvidence:
         pos = self.stage.position
         if pos is None:
             return None
+        if pos.correct and self.clipped:
+            evidence = [f"your vertex shader's {pos.line()}, but {self.clipped} (transform feedback)"]
+            return Decision(False, self.clipped, _diagnosis(CLIP_CODE, evidence))
         if pos.correct:
             return Decision(True, f"gl_Position is {pos.meaning} at every vertex captured")
         evidence = [f"your vertex shader's {pos.line()} (transform feedback, every vertex of {len(self.cases)} cases)"]

@@ -72,6 +72,9 @@ class InstanceCapture:
     positions: np.ndarray  # (N, 3) float64: the object-space positions fed (float32 values)
     normals: np.ndarray  # (N, 3) float64: the object-space normals fed (w = 0 for a vec4 attribute)
     outputs: dict[str, np.ndarray]  # output name -> (N, components) float64
+    # gl_ClipDistance / gl_CullDistance -> (N, size) float64, where the shader writes them: what
+    # clips or culls the triangles (vertices i, i+1, i+2 are one triangle), kept apart from the outputs
+    distances: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass
@@ -93,6 +96,34 @@ class Capture:
     @property
     def ok(self) -> bool:
         return self.cases is not None
+
+
+# ------------------------------------------------------------------ the capture's copy of the source
+_LAYOUT = re.compile(r"\blayout\s*\(([^()]*)\)")
+_DEFAULT_OUT = re.compile(r"\s*out\s*;")
+
+
+def without_xfb(text: str) -> str:
+    """``text`` without its transform-feedback qualifiers (``xfb_buffer``, ``xfb_offset``,
+    ``xfb_stride``), line for line. A program whose shader declares an xfb layout captures by it
+    and ignores the varyings the harness asks for (GL 4.4, ARB_enhanced_layouts), so the
+    capture would read its own layout from a buffer written by the student's; the qualifiers
+    change nothing else a render does. A default ``layout(xfb_...) out;`` goes whole."""
+    out: list[str] = []
+    at = 0
+    for m in _LAYOUT.finditer(text):
+        items = [i for i in m.group(1).split(",") if i.strip()]
+        kept = [i for i in items if not i.strip().lower().startswith("xfb_")]
+        if len(kept) == len(items):
+            continue
+        end = m.end()
+        if not kept:
+            default = _DEFAULT_OUT.match(text, end)
+            end = default.end() if default else end
+        newlines = "\n" * text.count("\n", m.start(), end)
+        out += [text[at : m.start()], (f"layout({','.join(kept)})" if kept else " ") + newlines]
+        at = end
+    return "".join(out) + text[at:] if out else text
 
 
 # ------------------------------------------------------------------ which outputs there are
@@ -156,6 +187,9 @@ class _GL:
         self.GetProgramResourceiv = fn("glGetProgramResourceiv", None, u, u, u, i, ctypes.POINTER(u), i, p_i, p_i)
         self.GetProgramResourceName = fn("glGetProgramResourceName", None, u, u, u, i, p_i, s)
         self.GetIntegerv = fn("glGetIntegerv", None, u, p_i)
+        self.GetTransformFeedbackVarying = fn(
+            "glGetTransformFeedbackVarying", None, u, u, i, p_i, p_i, ctypes.POINTER(u), s
+        )
         self.DeleteProgram = fn("glDeleteProgram", None, u)
         self.DeleteShader = fn("glDeleteShader", None, u)
 
@@ -228,9 +262,12 @@ def _dtype(gl_type: str) -> str | None:
 
 
 def _plan(text: str, notes: list[str]) -> list[Output]:
-    """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note."""
+    """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note
+    (the clip and cull distances are captured apart: :func:`_distances`)."""
     outputs: list[Output] = []
     for name, gl_type, size in _program_outputs(text):
+        if name.startswith(DISTANCES):
+            continue
         if size > 1 or name.endswith("]") or "[" in name:
             notes.append(f"{name.removesuffix('[0]')}: an array output ({size} elements), not captured")
             continue
@@ -259,6 +296,33 @@ def _groups(outputs: list[Output], limit: int) -> list[list[Output]]:
         groups[-1].append(o)
         used += o.components
     return groups
+
+
+DISTANCES = ("gl_ClipDistance", "gl_CullDistance")
+
+
+def _distances(ctx: moderngl.Context, text: str) -> list[Output]:
+    """The clip and cull distances the vertex shader ``text`` writes, each one output of as many
+    floats as its array has: they decide which triangles are drawn at all (llvmpipe clips by
+    every clip distance written, enabled or not). Mesa reports both as one packed output, so each
+    is asked for by a link that captures it (and fails where the shader does not write it)."""
+    if not any(name.startswith(DISTANCES) for name, _, _ in _program_outputs(text)):
+        return []
+    found = []
+    for name in DISTANCES:
+        try:
+            prog = ctx.program(vertex_shader=text, varyings=[name])
+        except moderngl.Error:
+            continue  # not written: GL refuses to capture it
+        try:
+            size, kind = ctypes.c_int(0), ctypes.c_uint(0)
+            buf = ctypes.create_string_buffer(64)
+            _gl().GetTransformFeedbackVarying(prog.glo, 0, len(buf), None, ctypes.byref(size), ctypes.byref(kind), buf)
+        finally:
+            prog.release()
+        if size.value > 0:
+            found.append(Output(name, "float", size.value))
+    return found
 
 
 # ------------------------------------------------------------------ the capture program
@@ -310,7 +374,7 @@ class CaptureProgram:
         self.renderer = renderer
         ctx = renderer.ctx
         self.notes: list[str] = []
-        text = prepare(vertex).text
+        text = without_xfb(prepare(vertex).text)
         outputs = _plan(text, self.notes)
         limit = _gl().integer(_MAX_INTERLEAVED_COMPONENTS)
         self.outputs = {o.name: o for o in outputs}
@@ -320,7 +384,8 @@ class CaptureProgram:
         self._fbo = _FRAMEBUFFERS[renderer]
         self._buffers: dict[int, moderngl.Buffer] = {}
         try:
-            for group in _groups(outputs, limit):
+            distances = _distances(ctx, text)
+            for group in _groups(outputs, limit) + ([distances] if distances else []):
                 try:
                     prog = ctx.program(vertex_shader=text, varyings=[o.name for o in group])
                 except moderngl.Error as e:
@@ -349,6 +414,7 @@ class CaptureProgram:
         counts = [len(p) for p, _ in fed]
         rows = np.cumsum([0] + counts)
         values: list[dict[str, np.ndarray]] = [{} for _ in fed]
+        distances: list[dict[str, np.ndarray]] = [{} for _ in fed]
         _ = ctx.error  # an error left by earlier work is not this capture's
         self._fbo.use()
         for k, part in enumerate(self._parts):
@@ -366,6 +432,10 @@ class CaptureProgram:
             as_float = words.view(np.float32).astype(np.float64)  # the usual case: one conversion
             for o, off in zip(part.outputs, part.offsets):
                 cols = slice(off // 4, off // 4 + o.components)
+                if o.name in DISTANCES:
+                    for i in range(len(fed)):
+                        distances[i][o.name] = as_float[rows[i] : rows[i + 1], cols]
+                    continue
                 if o.name == "gl_Position":
                     written = np.any(words[:, cols] != _SENTINEL, axis=1)
                     unwritten = [i for i in range(len(fed)) if not written[rows[i] : rows[i + 1]].any()]
@@ -376,7 +446,7 @@ class CaptureProgram:
                 for i in range(len(fed)):
                     values[i][o.name] = block[rows[i] : rows[i + 1]]
         instances = [
-            InstanceCapture(inst.solid, np.asarray(inst.model, np.float64), p, nrm, values[i])
+            InstanceCapture(inst.solid, np.asarray(inst.model, np.float64), p, nrm, values[i], distances[i])
             for i, (inst, (p, nrm)) in enumerate(zip(case.instances, fed))
         ]
         return CaseCapture(case, instances)

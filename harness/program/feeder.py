@@ -32,7 +32,7 @@ import math
 import re
 import weakref
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import moderngl
@@ -47,7 +47,7 @@ from harness.program.render import Image, Renderer, Samples
 from harness.scene.suite import Camera, Instance, RenderCase
 from harness.submission.source import ShaderSource
 
-PREFIX = "_harness_"  # every name of the harness's own: a student's identifier cannot clash with it
+PREFIX = "_harness_"  # the harness's own names are written with it; own_prefix() picks another where a student uses it
 # the harness's own inputs and the roles that feed them (binding.role_value)
 OWN_ROLES: dict[str, Role] = {
     f"{PREFIX}position": Role("position", note="the harness's feeder"),
@@ -63,6 +63,25 @@ OWN_ROLES: dict[str, Role] = {
     f"{PREFIX}which": Role("zero", note="the G-buffer pass"),
 }
 PROBE_SWITCH = f"{PREFIX}probe"
+
+
+def own_prefix(*texts: str) -> str:
+    """The prefix of the names the harness writes beside a student's code: :data:`PREFIX`, or
+    ``_harness1_``, ``_harness2_``, ... where a student's source holds it. A prefix that occurs
+    nowhere in the student's text cannot begin any of the student's identifiers, so no name of
+    the harness's can clash with one of theirs, whatever they chose."""
+    prefix, n = PREFIX, 0
+    while any(prefix in t for t in texts):
+        n += 1
+        prefix = f"_harness{n}_"
+    return prefix
+
+
+def _renamed(name: str, prefix: str) -> str:
+    """A harness-written name or expression with :data:`PREFIX` replaced by ``prefix`` (never a
+    student's text: that may hold PREFIX itself)."""
+    return name if prefix == PREFIX else name.replace(PREFIX, prefix)
+
 
 # ------------------------------------------------------------------ what each meaning is, in GLSL
 # the locals every feeder's main() starts with (unused ones cost nothing: the compiler drops them)
@@ -386,6 +405,7 @@ class Feeder:
     written: list[Written]
     space: str  # world / view: where replaced quantities were written
     notes: list[str] = field(default_factory=list)
+    prefix: str = PREFIX  # of the harness's own names in this program (own_prefix)
 
     def render(self, case: RenderCase) -> Image:
         """One case, the fragment shader on exact inputs (the solids as a render draws them)."""
@@ -397,8 +417,14 @@ class Feeder:
 
     def render_probe(self, probe: Probe) -> Samples:
         """The probe at its own pixels."""
+        arrays = {_renamed(k, self.prefix): v for k, v in probe.arrays.items()}
         return self.renderer.render_arrays(  # type: ignore[return-value]  # read at ``at``: Samples
-            self.program, self.binding, probe.case, probe.arrays, extra={PROBE_SWITCH: 1}, at=(probe.rows, probe.cols)
+            self.program,
+            self.binding,
+            probe.case,
+            arrays,
+            extra={_renamed(PROBE_SWITCH, self.prefix): 1},
+            at=(probe.rows, probe.cols),
         )
 
     @property
@@ -434,13 +460,15 @@ def build_feeder(
         return None, "the fragment shader does not link with the harness's vertex shader: " + " ".join(str(e).split())[
             :400
         ]
+    prefix = own_prefix(prepare(vertex).text, prepare(fragment).text)
+    own_roles = {_renamed(k, prefix): r for k, r in OWN_ROLES.items()}
     try:
         inputs = inputs_of(prog)
         roles: dict[str, Role] = {}
         fresh = None
         for inp in inputs:
-            if inp.name in OWN_ROLES:
-                roles[inp.name] = OWN_ROLES[inp.name]
+            if inp.name in own_roles:
+                roles[inp.name] = own_roles[inp.name]
             elif inp.name in binding.roles:
                 roles[inp.name] = binding.roles[inp.name]
             else:
@@ -452,7 +480,7 @@ def build_feeder(
     except Exception:
         prog.release()
         raise
-    return Feeder(renderer, prog, own, text, written, space, notes), ""
+    return Feeder(renderer, prog, own, text, written, space, notes, prefix), ""
 
 
 def feeder_source(
@@ -461,6 +489,7 @@ def feeder_source(
     """The feeder's GLSL, what it writes into each output, the space of replaced quantities and
     notes; raises ValueError with the reason where no feeder can be written."""
     text = prepare(vertex).text
+    prefix = own_prefix(text, prepare(fragment).text)
     first, _, _ = text.partition("\n")
     version = first.strip() if first.lstrip().startswith("#") and "version" in first else "#version 330 core"
     extensions = re.findall(r"^[ \t]*#[ \t]*extension[^\n]*$", text, flags=re.M)
@@ -487,6 +516,7 @@ def feeder_source(
             if d.types[gl] != o.gl_type:
                 raise ValueError(f"{gl}: declared {d.types[gl]}, but GL reports {o.gl_type}")
             w = _written(o, space)
+            w = replace(w, glsl=_renamed(w.glsl, prefix))
             written.append(w)
             assigns.append(f"    {d.targets[gl]} = {w.glsl};")
             if w.note:
@@ -505,9 +535,7 @@ def feeder_source(
     if number and int(number.group(0)) < 130 and "es" not in version.split():  # GLSL 1.10/1.20
         attribute = "attribute"
         lines = [re.sub(r"\bout\b", "varying", re.sub(r"\b(?:flat|noperspective|smooth) ", "", x)) for x in lines]
-    header = [
-        version,
-        *extensions,
+    own = [
         f"{attribute} vec3 {PREFIX}position;",
         f"{attribute} vec3 {PREFIX}normal;",
         f"{attribute} vec2 {PREFIX}screen;",
@@ -519,7 +547,9 @@ def feeder_source(
         f"uniform vec3 {PREFIX}eye;",
         f"uniform int {PREFIX}probe;",
     ]
-    source = "\n".join([*header, *lines, "void main()", "{", _PROLOGUE.rstrip("\n"), *assigns, "}", ""])
+    header = [version, *extensions, *(_renamed(h, prefix) for h in own)]
+    prologue = _renamed(_PROLOGUE.rstrip("\n"), prefix)
+    source = "\n".join([*header, *lines, "void main()", "{", prologue, *assigns, "}", ""])
     return source, written, space, notes
 
 

@@ -178,6 +178,8 @@ REQUIRED_THRESHOLDS = {
     "xref_shading": "shading disagreement of the two references",
     "explain_geometry": "how well a geometry hypothesis must explain the images",
     "explain_shading": "how well a lighting hypothesis must explain the images",
+    "brightness_min": "the fitted c_d E_L / pi below which a screen shows the object black",
+    "brightness_max": "the fitted c_d E_L / pi above which a screen shows the object white",
 }
 _CASE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]*")
 _CAMERA_EXAMPLE = "camera = { eye = [0.0, 0.0, 4.0], target = [0.0, 0.0, 0.0], fov = 45.0, near = 1.0, far = 10.0 }"
