@@ -287,7 +287,7 @@ CLIP = [
         "cull distance -1",
         _after_position("    gl_CullDistance[0] = -1.0;", version="#version 450 core"),
         FRAG,
-        _as("clip-distance", 14.0),
+        _transform_fails,  # Mesa cannot capture cull distances: the images' nothing-drawn decides
     ),
     _run(
         "cull distance +1",

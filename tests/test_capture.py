@@ -334,7 +334,6 @@ void main() {
     gl_ClipDistance[0] = 1.0;
     gl_ClipDistance[1] = w.y;
     gl_ClipDistance[2] = -1.0;
-    gl_CullDistance[0] = 0.5;
 }
 """
 
@@ -344,11 +343,17 @@ def test_clip_and_cull_distances_are_captured_apart_from_the_outputs(renderer, s
     assert cap.ok, cap.reason
     assert list(cap.outputs) == ["gl_Position"]  # not an output the vertex stage identifies
     inst = cap.cases[CASES[0]].instances[0]
-    clip, cull = inst.distances["gl_ClipDistance"], inst.distances["gl_CullDistance"]
-    assert clip.shape == (len(inst.positions), 3) and cull.shape == (len(inst.positions), 1)
+    clip = inst.distances["gl_ClipDistance"]
+    assert clip.shape == (len(inst.positions), 3)
     world = (np.c_[inst.positions, np.ones(len(inst.positions))] @ inst.model.T)[:, 1]
     np.testing.assert_allclose(clip[:, 1], world, rtol=1e-6, atol=1e-6)
-    assert (clip[:, 0] == 1.0).all() and (clip[:, 2] == -1.0).all() and (cull == 0.5).all()
+    assert (clip[:, 0] == 1.0).all() and (clip[:, 2] == -1.0).all()
+    # Mesa's transform feedback cannot capture gl_CullDistance ("undeclared"; it packs it behind
+    # the clip distances): a shader that writes one is captured without it, never refused
+    cull = CLIP_VS.replace("= -1.0;", "= -1.0;\n    gl_CullDistance[0] = 0.5;")
+    cap = _vs_only(renderer, suite, cull, CASES[:1])
+    assert cap.ok, cap.reason
+    assert set(cap.cases[CASES[0]].instances[0].distances) <= {"gl_ClipDistance", "gl_CullDistance"}
 
 
 @pytest.mark.parametrize(

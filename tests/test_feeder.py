@@ -466,8 +466,10 @@ def test_a_student_using_the_harness_prefix_gets_a_feeder_of_another(renderer, s
     assert feeder is not None, why
     try:
         assert feeder.prefix == "_harness1_"
-        assert {i.name for i in feeder.binding.inputs} >= {"_harness1_position", "_harness1_eye"}
-        assert feeder.binding.roles["_harness1_eye"].role == "camera_position"
+        inputs = {i.name for i in feeder.binding.inputs}
+        assert {"_harness1_position", "_harness1_M", "_harness_probe"} <= inputs, inputs
+        assert feeder.binding.roles["_harness1_M"].role == "model"
+        assert feeder.binding.roles["_harness_probe"].note != "1 while the probe is drawn"  # the student's own
         samples = feeder.render_probe(make_probe())
         assert samples.covered.mean() > 0.9  # the probe drawn by the harness's own switch
     finally:

@@ -93,7 +93,8 @@ def test_families_give_the_sets_the_grading_used_before_them(rubric):
 def test_geometry_codes_are_the_geometry_hypotheses(rubric, catalogue):
     from harness.judge.diagnosis import GEOMETRY_MODES
 
-    assert rubric.codes("geometry") == set(GEOMETRY_MODES) | {"nothing-drawn"}
+    # and the vertex stage's own: clip distances that clip (stages.clipped_words; no image hypothesis)
+    assert rubric.codes("geometry") == set(GEOMETRY_MODES) | {"nothing-drawn", "clip-distance"}
     assert set(GEOMETRY_MODES) <= set(catalogue)
 
 

@@ -305,7 +305,9 @@ def _distances(ctx: moderngl.Context, text: str) -> list[Output]:
     """The clip and cull distances the vertex shader ``text`` writes, each one output of as many
     floats as its array has: they decide which triangles are drawn at all (llvmpipe clips by
     every clip distance written, enabled or not). Mesa reports both as one packed output, so each
-    is asked for by a link that captures it (and fails where the shader does not write it)."""
+    is asked for by a link that captures it (and fails where the shader does not write it). Mesa
+    22 cannot capture gl_CullDistance at all ("undeclared"): there the images decide (a check
+    whose cases fail passes only where a finding accounts for them, judge/rubric.py)."""
     if not any(name.startswith(DISTANCES) for name, _, _ in _program_outputs(text)):
         return []
     found = []
