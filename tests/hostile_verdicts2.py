@@ -181,7 +181,11 @@ XFB = [
             "out vec3 worldPosition;",
             "layout(location = 3, xfb_buffer = 1, xfb_offset = 4) out vec3 worldPosition;",
         ),
-        _sub(FRAG, "in vec3 worldPosition;", "layout(location = 3) in vec3 worldPosition;"),
+        _sub(
+            _sub(FRAG, "#version 330 core", "#version 440 core"),
+            "in vec3 worldPosition;",
+            "layout(location = 3) in vec3 worldPosition;",
+        ),
         _passes,
     ),
     _run(
