@@ -231,8 +231,9 @@ def test_a_suite_outside_reference_scenes_without_its_rubric_says_what_to_do(tmp
 
 
 def test_the_standard_suite_loads_unchanged():
+    # the hash covers the thresholds: brightness_min/max (issue 24) gave f0f93ee0a895cb91
     suite = load_suite()
-    assert len(suite.cases) == 40 and suite.content_hash() == "f0f93ee0a895cb91"  # the caches' key (brightness_min/max: issue 24)
+    assert len(suite.cases) == 40 and suite.content_hash() == "f0f93ee0a895cb91"  # the caches' key
     assert suite.case("landscape-320x240").width == 320 and suite.case("orbit@2").frame == 2
     assert all(draws_something(c) for c in suite.cases)
 
