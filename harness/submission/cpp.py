@@ -1,28 +1,62 @@
-"""A linear scanner of C++ source for its comments, raw strings and string literals, where course
-frameworks keep shaders."""
+"""C++ source read by a real lexer (tree-sitter-cpp) for the string literals, raw strings and
+comments where course frameworks keep shaders, with the standard's rules where tree-sitter-cpp
+departs from them.
+
+What the compiler reads, and so what is read here:
+
+* raw strings ``R"d(...)d"`` (prefixes ``u8``/``u``/``U``/``L``) whose delimiter ``d`` is up to 16
+  characters of the basic character set but space, ``(``, ``)``, ``\\`` and controls (``""`` is
+  legal: ``R\"\"\"(...)\"\"\"``); an illegal delimiter is not a raw string, an unclosed raw string
+  runs to the end of the file (as the compiler reads it: the file does not compile);
+* ordinary literals (the same prefixes) with their escapes decoded (``\\n``, octal, hex,
+  ``\\u``/``\\U``) and line splices removed; trigraphs are not replaced (C++17 removed them, MSVC
+  never applied them by default);
+* adjacent literals, raw and ordinary mixed, with only spaces, comments and line splices between
+  them, concatenated into one string;
+* literals in ``#define`` bodies (``#define VS R"(...)"``); stringizing macros (``#define S(x) #x``)
+  are not expanded (the harness runs no preprocessor) but named in a note.
+
+tree-sitter-cpp 0.23 departs from the standard in three places, corrected here: it refuses a
+delimiter of exactly 16 characters, accepts ``)`` and non-basic characters in one, and ends a
+``#define`` body at its line even inside a raw string. Its GLR parser is super-linear on some
+inputs (1 MB of ``a<`` took 17 s), so each parse runs under a budget of parser steps.
+"""
 
 from __future__ import annotations
 
 import bisect
 import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 
-# where a C++ comment, raw string, string or character literal may begin
-_CPP_START = re.compile(r'//|/\*|\'|(?<![A-Za-z0-9_])(?:u8|u|U|L)?(R?)"')
+import tree_sitter_cpp
+from tree_sitter import Language, Node, Parser, Query, QueryCursor
 
+_LANGUAGE = Language(tree_sitter_cpp.language())
+_RAW_PREFIXES = ('R"', 'LR"', 'uR"', 'UR"', 'u8R"')
+_QUERY = Query(
+    _LANGUAGE,
+    "(comment) @comment (string_literal) @string (raw_string_literal) @raw (preproc_arg) @arg "
+    '(preproc_function_def) @fdef (ERROR "/" @slash) '
+    + " ".join('"{}" @prefix'.format(p.replace('"', '\\"')) for p in _RAW_PREFIXES),
+)
+# at one offset: a #define before its body, a raw string before its own prefix token
+_ORDER = {"fdef": 0, "arg": 1, "comment": 2, "string": 2, "raw": 2, "prefix": 3, "slash": 2}
 
-_RAW_OPEN = re.compile(r'([^\s()\\"]{0,16})\(')
+# the basic character set's graphic characters but ( ) \ (C++11 [lex.string]: d-char)
+D_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_{}[]#<>%:;.?*+-/^&|~!=,\"'")
+MAX_DELIMITER = 16
+_RAW_OPEN = re.compile(r'(?:u8|u|U|L)?R"([^()\\\s]{0,17})\(')
 
-
-# every place a raw string could close, ``)delimiter"``: a delimiter holds no ')', so the ')' before
-# a '"' is the only one that can start a closing there, and closings never overlap
-_RAW_CLOSE = re.compile(r'\)([^\s()\\"]{0,16})"')
-
-
-# possessive: an unterminated literal fails in one pass over its line
-_STRING = re.compile(r'"((?:[^"\\\n]|\\.)*+)"', re.DOTALL)
-
-
-_CHAR = re.compile(r"'(?:[^'\\\n]|\\.)*+'")
+# Parser steps (progress callbacks, one per about 100 parser operations) one file may take: the
+# course framework's 1.19 MB of C++ took 7,062 (5.9 per kB), 4 MiB of raw-string shaders 1,434;
+# so 25,000 reads a real 4 MiB file (the read cap) whole. The costliest steps measured were 170 us
+# (1 MB of ``a<``), so a hostile file stops after about 4 s.
+FILE_STEPS = 25_000
+# Steps for all C++ files of one hand-in: four hostile files' worth (about 17 s at most).
+HANDIN_STEPS = 100_000
+# Restarts after a raw string tree-sitter misread, per file (each re-reads the rest of the file).
+MAX_RESTARTS = 16
 
 
 _ESCAPE = re.compile(r"\\(?:([0-7]{1,3})|x([0-9A-Fa-f]+)|u([0-9A-Fa-f]{4})|U([0-9A-Fa-f]{8})|(\n)|(.))", re.DOTALL)
@@ -40,63 +74,67 @@ def unescape(body: str) -> str:
             return ""
         if octal or hexa or u4 or u8:
             code = int(octal, 8) if octal else int(hexa or u4 or u8, 16)
-            return chr(code) if code <= 0x10FFFF else "\ufffd"
+            return chr(code) if code <= 0x10FFFF and not 0xD800 <= code <= 0xDFFF else "\ufffd"
         return _SIMPLE_ESCAPES.get(other, other)
 
     return _ESCAPE.sub(one, body)
 
 
-class _RawClosings:
-    """Where each delimiter's ``)delimiter"`` closings are, found in one pass over the text the
-    first time a raw string opens (searching the rest of the text from each unclosed opener,
-    each with its own delimiter, was quadratic)."""
+@dataclass
+class Budget:
+    """Parser steps left for one hand-in's C++ files (shared by every file read with it)."""
+
+    left: int = HANDIN_STEPS
+
+
+@dataclass(frozen=True)
+class Literal:
+    kind: str  # "raw", "string" or "comment"
+    start: int  # offsets into the text, characters
+    end: int
+    body: str  # raw: its characters; string: as written between the quotes (escapes not decoded)
+    at: int  # where the body starts
+    group: int = 0  # literals of one #define body share a group; the file's own code is group 0
+
+
+@dataclass
+class CppText:
+    """What the lexer read in one file: its literals in order, and notes for the user."""
+
+    literals: list[Literal] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    stringizing: list[tuple[str, int]] = field(default_factory=list)  # (macro, line) of #define S(x) #x
+    complete: bool = True  # False where the budget ran out before the end
+
+
+class _Offsets:
+    """Character offsets of the UTF-8 byte offsets tree-sitter gives (one bisect each; identity
+    for ASCII text)."""
 
     def __init__(self, text: str):
-        self.at: dict[str, list[int]] = {}
-        for m in _RAW_CLOSE.finditer(text):
-            self.at.setdefault(m.group(1), []).append(m.start())
+        self.starts: list[int] = []  # byte offset of each non-ASCII character
+        self.extra: list[int] = []  # bytes beyond one, up to and including that character
+        if not text.isascii():
+            extra = 0
+            for m in re.finditer(r"[^\x00-\x7f]", text):
+                self.starts.append(m.start() + extra)
+                extra += len(m.group().encode("utf-8", "surrogatepass")) - 1
+                self.extra.append(extra)
 
-    def find(self, delimiter: str, start: int) -> int:
-        """The first closing of ``delimiter`` at or after ``start``, or -1."""
-        where = self.at.get(delimiter)
-        if not where:
-            return -1
-        i = bisect.bisect_left(where, start)
-        return where[i] if i < len(where) else -1
+    def char(self, b: int) -> int:
+        i = bisect.bisect_left(self.starts, b) - 1
+        return b - (self.extra[i] if i >= 0 else 0)
 
-
-def literals(text: str):
-    """The comments, raw strings and ordinary string literals of C++ source: (kind, start, end,
-    body, where the body starts). Linear in the text (up to a logarithm): a comment's end is
-    searched for once, every raw-string closing is indexed in one pass, and an unterminated
-    literal (ill-formed C++) ends at its line's end."""
-    pos, closings = 0, None
-    while (m := _CPP_START.search(text, pos)) is not None:
-        tok, start = m.group(0), m.start()
-        if tok in ("//", "/*"):
-            end = text.find("\n" if tok == "//" else "*/", m.end())
-            pos = len(text) if end < 0 else end + (0 if tok == "//" else 2)
-            yield "comment", start, pos, "", start
-            continue
-        if m.group(1):  # R"delimiter( ... )delimiter"
-            d = _RAW_OPEN.match(text, m.end())
-            if d is not None:
-                closings = closings or _RawClosings(text)
-                close = closings.find(d.group(1), d.end())
-                if close >= 0:
-                    pos = close + len(d.group(1)) + 2
-                    yield "raw", start, pos, text[d.end() : close], d.end()
-                    continue
-            pos = m.end()
-            continue
-        lit = (_CHAR if tok == "'" else _STRING).match(text, m.end() - 1)
-        if lit is None:  # unterminated: go on at the next line
-            end = text.find("\n", m.end())
-            pos = len(text) if end < 0 else end
-            continue
-        pos = lit.end()
-        if tok != "'":
-            yield "string", start, pos, lit.group(1), lit.start(1)
+    def byte(self, c: int) -> int:
+        """The byte offset of character ``c`` (for slicing the source where tree-sitter restarts)."""
+        lo, hi = 0, len(self.starts)
+        while lo < hi:  # the first non-ASCII character at or after c
+            mid = (lo + hi) // 2
+            if self.char(self.starts[mid]) < c:
+                lo = mid + 1
+            else:
+                hi = mid
+        return c + (self.extra[lo - 1] if lo else 0)
 
 
 class LineCounter:
@@ -114,18 +152,277 @@ class LineCounter:
         return self.line
 
 
-def string_runs(text: str, literals: list) -> list[list[tuple[str, int]]]:
-    """Runs of adjacent ordinary string literals (only spaces and comments between them), each
-    literal as (its decoded characters, its line in ``text``)."""
-    runs: list[list[tuple[str, int]]] = []
-    current: list[tuple[str, int]] = []
-    end, line_of = 0, LineCounter(text)
-    for kind, start, stop, body, _ in literals:
-        if kind == "raw" or text[end:start].strip():
-            current = []  # code or a raw string between literals: a new run begins
-        end = stop
-        if kind == "string":
-            if not current:
-                runs.append(current)
-            current.append((unescape(body), line_of(start)))
-    return runs
+class _OutOfSteps(Exception):
+    pass
+
+
+def _parse(parser: Parser, data: bytes, budget: Budget, file_left: list[int]):
+    """tree-sitter's tree of ``data``, or None where the steps ran out (the callback is only
+    honoured with a reading function, not with bytes)."""
+
+    def progress(*_):
+        file_left[0] -= 1
+        budget.left -= 1
+        return file_left[0] < 0 or budget.left < 0
+
+    try:
+        return parser.parse(lambda off, _pt: data[off : off + 65536], progress_callback=progress)
+    except ValueError:  # "Parsing failed": halted by the callback
+        parser.reset()  # else the next parse resumes this one
+        return None
+
+
+class _Reader:
+    def __init__(self, text: str, budget: Budget):
+        self.text = text
+        self.data = text.encode("utf-8", "surrogatepass")
+        self.offsets = _Offsets(text)
+        self.budget = budget
+        self.file_left = [FILE_STEPS]
+        self.parser = Parser(_LANGUAGE)
+        self.out = CppText()
+        self.lines = LineCounter(text)
+        self.groups = 0
+
+    # -- helpers
+    def c(self, b: int) -> int:
+        return self.offsets.char(b)
+
+    def line(self, c: int) -> int:
+        return self.lines(c)
+
+    def note(self, c: int, what: str) -> None:
+        self.out.notes.append(f"line {self.line(c)}: {what}")
+
+    # -- the file, from ``start`` (characters) to its end, restarting after misread raw strings
+    def read(self) -> CppText:
+        start, restarts = 0, 0
+        while start is not None:
+            base = self.offsets.byte(start) if start else 0
+            tree = _parse(self.parser, self.data[base:], self.budget, self.file_left)
+            if tree is None:
+                self.out.complete = False
+                self.note(
+                    start, "reading it as C++ took more than the lexer's budget of steps; the rest of it is not read"
+                )
+                return self.out
+            start = self._walk(tree.root_node, base, 0)
+            if start is not None:
+                restarts += 1
+                if restarts > MAX_RESTARTS:
+                    self.out.complete = False
+                    self.note(
+                        start,
+                        f"more than {MAX_RESTARTS} raw strings the lexer had to re-read; the rest is not read as C++",
+                    )
+                    return self.out
+        return self.out
+
+    def _walk(self, root: Node, base: int, group: int) -> int | None:
+        """Literals under ``root`` (bytes at ``base`` in the file) in order; returns the offset to
+        restart at where tree-sitter misread a raw string (None: read to the end). The nodes are
+        found by a query (in C): walking every node of a 4 MiB file in Python took seconds."""
+        found = QueryCursor(_QUERY).captures(root)
+        nodes = sorted(((n.start_byte, _ORDER[k], k, n) for k, ns in found.items() for n in ns), key=lambda x: x[:2])
+        for _, _, kind, node in nodes:
+            if kind == "comment":
+                s, e = self.c(base + node.start_byte), self.c(base + node.end_byte)
+                self.out.literals.append(Literal("comment", s, e, "", s, group))
+            elif kind == "string":
+                self._string(node, base, group)
+            elif kind == "raw":
+                if (restart := self._raw(node, base, group)) is not None:
+                    return restart
+            elif kind == "prefix":
+                if node.parent is None or node.parent.type != "raw_string_literal":
+                    # tree-sitter did not read the raw string that starts here (a 16-character delimiter,
+                    # an unclosed one, one in a #define that spans lines): read it by the standard
+                    if (restart := self._raw_by_standard(self.c(base + node.start_byte), group)) is not None:
+                        return restart
+            elif kind == "slash":
+                s = self.c(base + node.start_byte)
+                if self.text.startswith("/*", s):  # a comment tree-sitter found no end of: it runs to the end
+                    self.out.literals.append(Literal("comment", s, len(self.text), "", s, group))
+                    self.note(s, "the comment /* is never closed by */ (the compiler rejects the file)")
+                    self.out.complete = False
+                    return len(self.text)
+            elif kind == "fdef":
+                self._stringizing(node, base)
+            elif kind == "arg":
+                if (restart := self._define_body(node, base)) is not None:
+                    return restart
+        return None
+
+    def _string(self, node: Node, base: int, group: int) -> None:
+        kids = node.children
+        if len(kids) < 2 or kids[-1].type != '"' or kids[-1].is_missing:
+            return  # unterminated (ill-formed): no literal
+        s, e = self.c(base + node.start_byte), self.c(base + node.end_byte)
+        b0, b1 = self.c(base + kids[0].end_byte), self.c(base + kids[-1].start_byte)
+        self.out.literals.append(Literal("string", s, e, self.text[b0:b1], b0, group))
+
+    def _raw(self, node: Node, base: int, group: int) -> int | None:
+        kids = node.children
+        s = self.c(base + node.start_byte)
+        opened = next((k for k in kids if k.type == "("), None)
+        closed = next((k for k in kids if k.type == ")"), None)
+        if opened is None or closed is None or kids[-1].type != '"' or kids[-1].is_missing:
+            return self._raw_by_standard(s, group)
+        delim = self.text[self.c(base + kids[0].end_byte) : self.c(base + opened.start_byte)]
+        if not _legal(delim):
+            self.note(
+                s,
+                f"the raw string delimiter {delim!r} is not allowed in C++ ({_why(delim)}); "
+                "the compiler rejects it, and it is not read as a shader",
+            )
+            return None
+        b0, b1 = self.c(base + opened.end_byte), self.c(base + closed.start_byte)
+        self.out.literals.append(Literal("raw", s, self.c(base + node.end_byte), self.text[b0:b1], b0, group))
+        return None
+
+    def _raw_by_standard(self, s: int, group: int) -> int | None:
+        """The raw string at character ``s`` as the standard reads it; where it is one, the offset
+        after it (tree-sitter then restarts there)."""
+        m = _RAW_OPEN.match(self.text, s)
+        if m is None:
+            return None  # R" followed by no ( on the line: not a raw string; tree-sitter went on reading
+        delim = m.group(1)
+        if not _legal(delim):
+            self.note(
+                s, f"the raw string delimiter {delim!r} is not allowed in C++ ({_why(delim)}); the compiler rejects it"
+            )
+            return None if len(delim) <= MAX_DELIMITER else self._after_line(s)
+        close = self.text.find(")" + delim + '"', m.end())
+        if close < 0:
+            self.out.complete = False
+            self.note(
+                s,
+                f'the raw string R"{delim}( is never closed by ){delim}" (the compiler rejects the file); '
+                "the rest of the file is inside it",
+            )
+            return len(self.text)  # nothing after it is code
+        self.out.literals.append(Literal("raw", s, close + len(delim) + 2, self.text[m.end() : close], m.end(), group))
+        return close + len(delim) + 2
+
+    def _after_line(self, s: int) -> int | None:
+        end = self.text.find("\n", s)
+        return None if end < 0 else end + 1
+
+    def _define_body(self, node: Node, base: int) -> int | None:
+        """A #define body's literals: tree-sitter keeps the body as text, so it is read again."""
+        b0, b1 = base + node.start_byte, base + node.end_byte
+        if b'"' not in self.data[b0:b1]:
+            return None
+        self.groups += 1
+        tree = _parse(self.parser, self.data[b0:b1], self.budget, self.file_left)
+        return None if tree is None else self._walk(tree.root_node, b0, self.groups)
+
+    def _stringizing(self, node: Node, base: int) -> None:
+        name = node.child_by_field_name("name")
+        params = node.child_by_field_name("parameters")
+        value = node.child_by_field_name("value")
+        if name is None or params is None or value is None:
+            return
+        names = {
+            self.data[base + p.start_byte : base + p.end_byte].decode("utf-8", "replace")
+            for p in params.children
+            if p.type == "identifier"
+        }
+        if "..." in self.data[base + params.start_byte : base + params.end_byte].decode("utf-8", "replace"):
+            names.add("__VA_ARGS__")
+        body = self.data[base + value.start_byte : base + value.end_byte].decode("utf-8", "replace")
+        if any(re.search(r"(?<!#)#\s*" + re.escape(n) + r"\b", body) for n in names):
+            macro = self.data[base + name.start_byte : base + name.end_byte].decode("utf-8", "replace")
+            self.out.stringizing.append((macro, self.line(self.c(base + node.start_byte))))
+
+
+def _legal(delim: str) -> bool:
+    return len(delim) <= MAX_DELIMITER and all(ch in D_CHARS for ch in delim)
+
+
+def _why(delim: str) -> str:
+    if len(delim) > MAX_DELIMITER:
+        return f"{len(delim)} characters, at most {MAX_DELIMITER}"
+    bad = next(ch for ch in delim if ch not in D_CHARS)
+    return f"it holds {bad!r}"
+
+
+def read(text: str, budget: Budget | None = None) -> CppText:
+    """Everything the lexer finds in ``text`` (a whole C++ file)."""
+    out = _Reader(text, budget or Budget()).read()
+    out.literals.sort(key=lambda lit: lit.start)  # a #define body's literals come in order already; restarts too
+    return out
+
+
+def literals(text: str) -> Iterator[tuple[str, int, int, str, int]]:
+    """The comments, raw strings and ordinary string literals of C++ source: (kind, start, end,
+    body, where the body starts)."""
+    for lit in read(text).literals:
+        yield lit.kind, lit.start, lit.end, lit.body, lit.at
+
+
+_SPLICE = re.compile(r"\\\n")
+
+
+def _gap_is_blank(text: str, start: int, end: int) -> bool:
+    return not _SPLICE.sub("", text[start:end]).strip()
+
+
+def _pieces(lit: Literal, line_of: LineCounter) -> list[tuple[str, int]]:
+    """A literal's characters as (text, C++ line) pieces, a new piece where the source line changes."""
+    if lit.kind == "raw":
+        first = line_of(lit.at)
+        return [(part, first + k) for k, part in enumerate(lit.body.splitlines(keepends=True))] or [("", first)]
+    first = line_of(lit.at)
+    if "\n" not in lit.body:
+        return [(unescape(lit.body), first)]
+    out, pos, line = [], 0, first
+    parts = re.split(r"(\\\n|\n)", lit.body)
+    chunk = ""
+    for part in parts:
+        if part == "\\\n" and not (len(chunk) - len(chunk.rstrip("\\"))) % 2:
+            out.append((chunk, line))  # a splice: the text goes on on the next line
+            chunk, line = "", line + 1
+        elif part == "\n":
+            out.append((chunk + "\n", line))  # a newline inside an ordinary literal (ill-formed): kept
+            chunk, line = "", line + 1
+        else:
+            chunk += part
+        pos += len(part)
+    out.append((chunk, line))
+    return [(unescape(piece), n) for piece, n in out]
+
+
+@dataclass
+class Run:
+    """Adjacent string literals that the compiler joins into one string."""
+
+    pieces: list[tuple[str, int]]  # (decoded characters, C++ line), a new piece where the line changes
+    raw_alone: bool  # one raw string and nothing else (its lines are consecutive)
+
+
+def runs(text: str, literals: list[Literal]) -> list[Run]:
+    """Runs of adjacent string literals, raw and ordinary, with only spaces, comments and line
+    splices between them (within one #define body, or in the file's own code)."""
+    out: list[Run] = []
+    current: Run | None = None
+    end, group, line_of = 0, 0, LineCounter(text)
+    for lit in literals:
+        if lit.group != group or not _gap_is_blank(text, end, lit.start):
+            current = None  # code, a directive's end or another #define between: a new run begins
+        end, group = lit.end, lit.group
+        if lit.kind == "comment":
+            continue
+        if current is None:
+            current = Run([], lit.kind == "raw")
+            out.append(current)
+        else:
+            current.raw_alone = False
+        current.pieces.extend(_pieces(lit, line_of))
+    return out
+
+
+def string_runs(text: str, literals) -> list[list[tuple[str, int]]]:
+    """:func:`runs` as lists of pieces; ``literals`` as :func:`literals` gives them or as :class:`Literal`."""
+    lits = [lit if isinstance(lit, Literal) else Literal(*lit) for lit in literals]
+    return [r.pieces for r in runs(text, lits)]

@@ -114,22 +114,30 @@ def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
         found.candidates.append(Candidate(stage, rel, text, 1, "content", kind_rank=1))
 
 
-def _from_cpp(rel: str, text: str, found: Found) -> None:
+def _from_cpp(rel: str, text: str, found: Found, budget: cpp.Budget) -> None:
     if '"' not in text:
         return
     before = len(found.candidates)
-    literals = list(cpp.literals(text))
-    line_of = cpp.LineCounter(text)
-    for kind, _, _, body, at in literals:
-        stage = classify(body) if kind == "raw" else None
-        if stage is not None:
-            found.candidates.append(Candidate(stage, rel, body, line_of(at), "raw string", kind_rank=2))
-    for run in cpp.string_runs(text, literals):
-        _from_string_run(rel, run, found)
+    read = cpp.read(text, budget)
+    for run in cpp.runs(text, read.literals):
+        if run.raw_alone:
+            body = "".join(piece for piece, _ in run.pieces)
+            if (stage := classify(body)) is not None:
+                found.candidates.append(Candidate(stage, rel, body, run.pieces[0][1], "raw string", kind_rank=2))
+        else:
+            _from_string_run(rel, run.pieces, found)
     mine = len(found.candidates) - before  # this file's (looking through all candidates for each file was quadratic)
     if mine > MAX_EMBEDDED:
         del found.candidates[before + MAX_EMBEDDED :]
         found.notes.append(f"{rel} holds {mine} embedded shaders; only the first {MAX_EMBEDDED} are considered")
+    found.notes.extend(f"{rel} read as C++, {note}" for note in read.notes)
+    if not mine:
+        for macro, line in read.stringizing[:1]:
+            found.notes.append(
+                f"{rel} read as C++, line {line}: the macro {macro} turns its argument into a string (#); "
+                "a shader written as its argument is not read (the harness runs no preprocessor): keep each "
+                'shader in a raw string R"(...)" or in .vert/.frag files'
+            )
 
 
 def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None:
@@ -151,6 +159,7 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
     socket or device is skipped with a note and never opened)."""
     root = Path(root)
     found = Found()
+    budget = cpp.Budget()  # parser steps for all of this hand-in's C++ files
     for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
         dirnames[:] = sorted(d for d in dirnames if d not in _SKIP_DIRS and not d.startswith("."))
         for name in sorted(filenames):
@@ -194,7 +203,7 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
                     )
                 _from_shader_file(rel, decode(data), ext, found)
             elif not is_binary(data):
-                _from_cpp(rel, decode(data), found)
+                _from_cpp(rel, decode(data), found, budget)
     return found
 
 

@@ -153,7 +153,9 @@ def choose_pair(
             what = "found shader-like files but none with a main(): " + ", ".join(found.seen_files[:10])
         else:
             what = "found no shader files at all"
-        extra = [n for n in found.notes if "nested archive" in n or "is not a regular file" in n]
+        extra = [
+            n for n in found.notes if "nested archive" in n or "is not a regular file" in n or " read as C++, " in n
+        ]
         raise DiscoveryError(
             f"no {missing} shader in the submission ({what}). Hand in the vertex and fragment shader "
             "as files ending in .vert and .frag (e.g. rtg/assets/shaders/task3/task3.vert and "
