@@ -30,23 +30,21 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import tree_sitter_cpp
-from tree_sitter import Language, Node, Parser, Query, QueryCursor
+from tree_sitter import Language, Node, Parser
 
 _LANGUAGE = Language(tree_sitter_cpp.language())
-_RAW_PREFIXES = ('R"', 'LR"', 'uR"', 'UR"', 'u8R"')
-_QUERY = Query(
-    _LANGUAGE,
-    "(comment) @comment (string_literal) @string (raw_string_literal) @raw (preproc_arg) @arg "
-    '(preproc_function_def) @fdef (ERROR "/" @slash) '
-    + " ".join('"{}" @prefix'.format(p.replace('"', '\\"')) for p in _RAW_PREFIXES),
+_RAW_PREFIXES = frozenset({'R"', 'LR"', 'uR"', 'UR"', 'u8R"'})
+# nodes whose children the walk does not visit (a raw string's are read by _raw)
+_LEAVES = frozenset(
+    {"comment", "string_literal", "raw_string_literal", "char_literal", "system_lib_string", "preproc_arg"}
 )
-# at one offset: a #define before its body, a raw string before its own prefix token
-_ORDER = {"fdef": 0, "arg": 1, "comment": 2, "string": 2, "raw": 2, "prefix": 3, "slash": 2}
 
 # the basic character set's graphic characters but ( ) \ (C++11 [lex.string]: d-char)
 D_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_{}[]#<>%:;.?*+-/^&|~!=,\"'")
 MAX_DELIMITER = 16
-_RAW_OPEN = re.compile(r'(?:u8|u|U|L)?R"([^()\\\s]{0,17})\(')
+# the standard's reading after R": up to the first ( on the line (17 characters: one too many is
+# named as such); an illegal delimiter is then named in a note
+_RAW_OPEN = re.compile(r'(?:u8|u|U|L)?R"([^(\n]{0,17})\(')
 
 # Parser steps (progress callbacks, one per about 100 parser operations) one file may take: the
 # course framework's 1.19 MB of C++ took 7,062 (5.9 per kB), 4 MiB of raw-string shaders 1,434;
@@ -220,38 +218,46 @@ class _Reader:
 
     def _walk(self, root: Node, base: int, group: int) -> int | None:
         """Literals under ``root`` (bytes at ``base`` in the file) in order; returns the offset to
-        restart at where tree-sitter misread a raw string (None: read to the end). The nodes are
-        found by a query (in C): walking every node of a 4 MiB file in Python took seconds."""
-        found = QueryCursor(_QUERY).captures(root)
-        nodes = sorted(((n.start_byte, _ORDER[k], k, n) for k, ns in found.items() for n in ns), key=lambda x: x[:2])
-        for _, _, kind, node in nodes:
-            if kind == "comment":
+        restart at where tree-sitter misread a raw string (None: read to the end). A cursor walk,
+        linear in the tree: a query took 5.5 s on 100,000 nested parentheses (quadratic in depth)."""
+        cur = root.walk()
+        while True:
+            node = cur.node
+            t = node.type
+            restart, leaf = None, t in _LEAVES
+            if t == "comment":
                 s, e = self.c(base + node.start_byte), self.c(base + node.end_byte)
                 self.out.literals.append(Literal("comment", s, e, "", s, group))
-            elif kind == "string":
+            elif t == "string_literal":
                 self._string(node, base, group)
-            elif kind == "raw":
-                if (restart := self._raw(node, base, group)) is not None:
-                    return restart
-            elif kind == "prefix":
-                if node.parent is None or node.parent.type != "raw_string_literal":
-                    # tree-sitter did not read the raw string that starts here (a 16-character delimiter,
-                    # an unclosed one, one in a #define that spans lines): read it by the standard
-                    if (restart := self._raw_by_standard(self.c(base + node.start_byte), group)) is not None:
-                        return restart
-            elif kind == "slash":
-                s = self.c(base + node.start_byte)
-                if self.text.startswith("/*", s):  # a comment tree-sitter found no end of: it runs to the end
-                    self.out.literals.append(Literal("comment", s, len(self.text), "", s, group))
-                    self.note(s, "the comment /* is never closed by */ (the compiler rejects the file)")
-                    self.out.complete = False
-                    return len(self.text)
-            elif kind == "fdef":
+            elif t == "raw_string_literal":
+                restart = self._raw(node, base, group)
+            elif t in _RAW_PREFIXES:
+                # a raw prefix outside a raw string: tree-sitter did not read the raw string that starts
+                # here (a 16-character delimiter, an unclosed one, one in a #define over lines)
+                restart = self._raw_by_standard(self.c(base + node.start_byte), group)
+            elif t == "/":
+                restart = self._unclosed_comment(self.c(base + node.start_byte), group)
+            elif t == "preproc_function_def":
                 self._stringizing(node, base)
-            elif kind == "arg":
-                if (restart := self._define_body(node, base)) is not None:
-                    return restart
-        return None
+            elif t == "preproc_arg":
+                restart = self._define_body(node, base)
+            if restart is not None:
+                return restart
+            if not leaf and cur.goto_first_child():
+                continue
+            while not cur.goto_next_sibling():
+                if not cur.goto_parent():
+                    return None
+
+    def _unclosed_comment(self, s: int, group: int) -> int | None:
+        """A ``/`` token where the text says ``/*``: tree-sitter found no ``*/``; the comment runs to the end."""
+        if not self.text.startswith("/*", s):
+            return None
+        self.out.literals.append(Literal("comment", s, len(self.text), "", s, group))
+        self.note(s, "the comment /* is never closed by */ (the compiler rejects the file)")
+        self.out.complete = False
+        return len(self.text)
 
     def _string(self, node: Node, base: int, group: int) -> None:
         kids = node.children
