@@ -417,3 +417,23 @@ def test_fifo_zip_submission_is_not_opened(tmp_path):
         with pytest.raises(DiscoveryError) as e:
             load_submission(tmp_path / "alice.zip", tmp_path / "work")
     assert "alice.zip is not a regular file (a FIFO); skipped" in str(e.value)
+
+
+def test_a_cpp_hand_in_in_the_course_layout_with_triple_quote_raw_strings(tmp_path):
+    """The 2016 task3 hand-in's form (``R\"\"\"(...)\"\"\"``, delimiter ``""``): found, not "no shader files"."""
+    cpp = f'const char* vs = R"""({VERT})""";\nconst char* fs = R"""({FRAG})""";\n'
+    z = tmp_path / "handin.zip"
+    z.write_bytes(zip_bytes({"rtg/source/task3/Renderer.cpp": cpp, "rtg/source/task3/Renderer.h": "#pragma once\n"}))
+    v, f, notes = load_submission(z, tmp_path / "work")
+    assert (v.text, f.text) == (VERT, FRAG) and v.path == f.path == "rtg/source/task3/Renderer.cpp"
+    assert v.origin(1) == ("rtg/source/task3/Renderer.cpp", 1) and f.origin(1)[1] == 2 + VERT.count(
+        "\n"
+    )  # the line after )""";
+
+
+def test_why_a_cpp_file_gave_no_shader_is_in_the_error(tmp_path):
+    """An ill-formed C++ file's notes (here an unclosed raw string) are part of the "no shader" message."""
+    write(tmp_path, {"src/main.cpp": f'const char* vs = R"glsl({VERT});\nconst char* fs = R"({FRAG})";\n'})
+    with pytest.raises(DiscoveryError) as e:
+        discover(tmp_path)
+    assert 'src/main.cpp read as C++, line 1: the raw string R"glsl( is never closed by )glsl"' in str(e.value)

@@ -16,10 +16,11 @@ What the compiler reads, and so what is read here:
 * literals in ``#define`` bodies (``#define VS R"(...)"``); stringizing macros (``#define S(x) #x``)
   are not expanded (the harness runs no preprocessor) but named in a note.
 
-tree-sitter-cpp 0.23 departs from the standard in three places, corrected here: it refuses a
-delimiter of exactly 16 characters, accepts ``)`` and non-basic characters in one, and ends a
-``#define`` body at its line even inside a raw string. Its GLR parser is super-linear on some
-inputs (1 MB of ``a<`` took 17 s), so each parse runs under a budget of parser steps.
+tree-sitter-cpp 0.23 departs from the standard in four places, corrected here (the parse restarts
+after a raw string read by the standard): it refuses a delimiter of exactly 16 characters, accepts
+``)`` and non-basic characters in one, ends a ``#define`` body at its line even inside a raw
+string, and reads an unclosed ``/*`` as code. Its GLR parser is super-linear on some inputs (1 MB
+of ``a<`` took 17 s), so each parse runs under a budget of parser steps.
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ _RAW_OPEN = re.compile(r'(?:u8|u|U|L)?R"([^(\n]{0,17})\(')
 # Parser steps (progress callbacks, one per about 100 parser operations) one file may take: the
 # course framework's 1.19 MB of C++ took 7,062 (5.9 per kB), 4 MiB of raw-string shaders 1,434;
 # so 25,000 reads a real 4 MiB file (the read cap) whole. The costliest steps measured were 170 us
-# (1 MB of ``a<``), so a hostile file stops after about 4 s.
+# (1 MB of ``a<``), so a hostile file stops after about 4 s (that one: 2.5 s).
 FILE_STEPS = 25_000
 # Steps for all C++ files of one hand-in: four hostile files' worth (about 17 s at most).
 HANDIN_STEPS = 100_000
