@@ -106,7 +106,7 @@ SUBMISSIONS: list[Hostile] = [
         _handin(
             "cpp-escapes",
             _renderer(
-                '"' + _esc(V).replace(" ", "\\x20") + '"',
+                '"' + _esc(V).replace(" ", '\\x20" "') + '"',  # "\x20330" would be one escape, as in C++
                 '"' + _esc(F).replace("    ", "\\t").replace(" = ", "\\u0020=\\040") + '"',
             ),
         ),

@@ -142,6 +142,12 @@ def test_escapes_decoded_as_the_compiler_does():
     assert joined(text) == ["a\n\t\"\\'?AAé😀\0z"]
 
 
+def test_a_hex_escape_takes_every_hex_digit_after_it():
+    """As in C++: ``"\\x20330"`` is one escape (out of range for char), so students end the literal
+    (``"\\x20" "330"``) to stop it."""
+    assert joined(r'auto s = "\x41BC"; auto t = "\x41" "BC";') == ["\u41bc", "ABC"]
+
+
 def test_line_splice_inside_an_ordinary_literal_and_kept_in_a_raw_one():
     text = 'auto s = "ab\\\ncd"; auto r = R"(ab\\\ncd)";'
     assert joined(text) == ["abcd", "ab\\\ncd"]
