@@ -6,6 +6,11 @@ private folder); otherwise everything lives under ``$XDG_CACHE_HOME/shader-harne
 diagnosis's lighting bases in ``diagnosis/``) and Mesa's compiled shaders in ``mesa/``. An
 installed wheel stays read-only in ``site-packages``. What is kept is keyed by
 :func:`code_hash` of the code that makes it, so a changed harness never trusts it.
+
+A cache costs only time: every file of it is read by :func:`harness.safefile.read_cached`
+(a regular file, not a link, at most :data:`MAX_CACHE_FILE` bytes), and one that is absent,
+damaged, a FIFO, a device or too large is made again; one that cannot be written (read-only,
+full, over quota) is not kept, and grading goes on, the same.
 """
 
 from __future__ import annotations
@@ -16,6 +21,12 @@ from collections.abc import Iterable
 from functools import cache
 from importlib.resources import files
 from pathlib import Path
+
+# The largest file the harness keeps is a suite's lighting bases (harness.judge.diagnosis): 20 MB
+# for the default suite's 40 renders of 256x256. 256 MiB holds those of a suite 12 times larger
+# and is read in well under a second; a larger file is made again instead of read (time only),
+# and never fills a grading child's memory (its limit is at least 1.5 GiB, batch.options).
+MAX_CACHE_FILE = 256 * 2**20
 
 
 def user_cache_dir() -> Path:
@@ -44,6 +55,6 @@ def _code_hash(paths: tuple[str, ...]) -> str:
     h = hashlib.sha256()
     root = files("harness")
     for rel in paths:
-        text = root.joinpath(*rel.split("/")).read_bytes()
+        text = root.joinpath(*rel.split("/")).read_bytes()  # the harness's own code, as installed
         h.update(rel.encode() + b"\0" + len(text).to_bytes(8, "little") + text)
     return h.hexdigest()

@@ -13,7 +13,7 @@ import os
 import sys
 import traceback
 
-from harness.errors import UsageError
+from harness.errors import EnvironmentProblem, UsageError
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
@@ -98,6 +98,9 @@ def _main(argv: list[str], chosen: str | None) -> int:
     except UsageError as e:  # its message may name a path or a student's file: escaped, line by line
         _error(args.command, e)
         return EXIT_USAGE
+    except EnvironmentProblem as e:  # the machine lacks a library or device: one line, exit 3
+        _error(args.command, f"{e} (not the submission's fault)")
+        return EXIT_INTERNAL
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # output piped into `head`: not an error

@@ -24,6 +24,12 @@ class ConfigurationError(UsageError):
     checker reports it as an error of kind :data:`CONFIGURATION`, never as the student's failure."""
 
 
+class EnvironmentProblem(RuntimeError):
+    """The machine the harness runs on lacks what grading needs (a GL device, a system library):
+    the harness's environment, never the student's fault (status "error", exit 3). The message is
+    one line that says what to install or change."""
+
+
 # What a writer adds to a name for its temporary file beside the target (harness.atomic's
 # ".{stem}.XXXXXXXX.tmp" and the report's ".{name}.tmp-XXXXXXXX" / ".{name}.old-XXXXXXXX").
 _TEMP_EXTRA = 16

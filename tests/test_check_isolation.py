@@ -114,13 +114,13 @@ def test_stand_in_checker_crashes_and_bugs(tmp_path, private_tmp, marker, status
         "PYTHONPATH": str(tmp_path),
         "HARNESS_CHECKER": "fake_checker:FakeChecker",
     }
-    p = harness("check", str(REF_VERT), str(frag), *outs, "--memory-limit", "1", env=env)
+    p = harness("check", str(REF_VERT), str(frag), *outs, "--memory-limit", "1.5", env=env)
     assert p.returncode == code, p.stderr[-2000:]
     doc = json.loads(p.stdout)
     assert doc["status"] == status
     assert gs.is_file() and junit.is_file()
     if marker == "EATMEM":
-        assert "memory" in doc["errors"][0]["message"] and "1.0 GiB" in doc["errors"][0]["message"]
+        assert "memory" in doc["errors"][0]["message"] and "1.5 GiB" in doc["errors"][0]["message"]
     if marker == "RAISE":  # the traceback is for the TA, on stderr; not a note for the student
         assert "a bug in the checker" in doc["errors"][0]["message"]
         assert "Traceback" in p.stderr and not any("Traceback" in n for n in doc["notes"])

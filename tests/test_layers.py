@@ -23,6 +23,7 @@ BASE = {
     "harness.imagefile",
     "harness.cachedir",
     "harness.allocator",
+    "harness.safefile",
 }
 # stage -> the stages it may import (base is always allowed)
 ALLOWED = {

@@ -11,6 +11,7 @@ import traceback
 
 from harness.batch.messages import receive, send
 from harness.batch.task import DEFAULT_CHECKER, DEFAULT_MEMORY_LIMIT, get_checker, grade_task, release_checkers
+from harness.errors import EnvironmentProblem
 
 
 def set_memory_limit(limit: int | None) -> None:
@@ -94,6 +95,9 @@ def child_main() -> int:
                 "error": f"out of memory while creating the checker (memory limit {options.get('memory_limit')} bytes)",
             },
         )
+        return 1
+    except EnvironmentProblem as e:  # what the machine lacks, in one line: no traceback
+        send(out_fd, {"op": "init-error", "error": str(e), "environment": True})
         return 1
     except BaseException:
         send(out_fd, {"op": "init-error", "error": traceback.format_exc()})

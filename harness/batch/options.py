@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -43,17 +44,109 @@ def add_limit_arguments(p: argparse.ArgumentParser, per: str) -> None:
     )
 
 
+# The ranges the limits may take (exit 2 outside them), each from a measured need.
+#
+# --timeout: a time-out is the student's failure (harness.status), so a limit under what a correct
+# pair needs fails every student. Measured on the busy 2-core CI machine: a correct pair's task
+# 0.3-0.6 s with a warm cache, 2-3 s with a cold one and a suite of its own (its references are
+# rendered within the first task); 5 s leaves 1.7 times the worst. At most an hour: the slowest
+# shader of the hostile corpus stops after 34 s, and a longer limit lets one endless shader hold
+# a worker for hours (the value is most likely milliseconds given for seconds).
+MIN_TIMEOUT = 5.0
+MAX_TIMEOUT = 3600.0
+# --memory-limit (RLIMIT_AS of a grading child, in GiB): the smallest limit under which a pair
+# grades, found by bisection with a cold cache (references, lighting bases and G-buffers made in
+# the child): the reference pair 0.92 GiB, the specular mutant (the image diagnosis too) 0.98 GiB,
+# with llvmpipe on its calling thread (LP_NUM_THREADS=0, the harness's default). With rasterizer
+# threads (LP_NUM_THREADS set by the user) address space grows: 4 threads 1.57 GiB, 16 threads
+# 2.02 GiB, 32 and 64 pass at 2.5 GiB. The minimum is 1.5 times the need; below it every
+# student "crashed" or a libEGL error. At most 1024 GiB: more than any machine's address space
+# need, and the option is in GiB (a value in MiB or bytes given by mistake is refused, not taken
+# as no limit; past 2**63 bytes setrlimit cannot take it).
+MIN_MEMORY_GIB = 1.5
+MIN_MEMORY_GIB_THREADED = 3.0
+MAX_MEMORY_GIB = 1024.0
+# --jobs: each worker is a process of 580-630 MiB peak RSS (benchmarks/README.md, runs 8 and 9),
+# so more workers than the machine's memory holds at 640 MiB each are killed for memory (their
+# students' rows "crashed") or swap; never more than 256 (a process per worker, started at once).
+WORKER_MEMORY = 640 * 2**20
+MAX_JOBS = 256
+
+
 def parse_limits(args: argparse.Namespace) -> tuple[float, int]:
     """(timeout in seconds, memory limit in bytes) from the parsed options, or UsageError.
 
-    nan, inf, zero and negative values are refused: each would silently mean "no limit" (a
-    nan deadline never passes, a zero RLIMIT_AS is taken as none)."""
-    timeout = _positive(args.timeout, "--timeout", "SECONDS")
+    nan, inf, zero and negative values are refused (each would silently mean "no limit": a nan
+    deadline never passes, a zero RLIMIT_AS is taken as none), and so is a value outside the
+    range above, with the reason."""
+    timeout = _positive(args.timeout, "--timeout", "seconds")
+    if not MIN_TIMEOUT <= timeout <= MAX_TIMEOUT:
+        raise UsageError(
+            f"--timeout {args.timeout:g}: give {MIN_TIMEOUT:g} to {MAX_TIMEOUT:g} seconds per submission "
+            f"(default {DEFAULT_TIMEOUT:g}): "
+            + (
+                "a correct pair takes up to 3 s (references made in its first task), and a time-out is the "
+                "student's failure"
+                if timeout < MIN_TIMEOUT
+                else "the slowest shader stops within a minute; the value is in seconds, not milliseconds"
+            )
+        )
     gib = _positive(args.memory_limit, "--memory-limit", "GiB")
-    memory = int(gib * 2**30)
-    if memory < 1:
-        raise UsageError(f"--memory-limit {args.memory_limit:g}: too small; give GiB, e.g. --memory-limit 4")
-    return timeout, memory
+    least = min_memory_gib()
+    if gib < least:
+        threads = "" if least == MIN_MEMORY_GIB else " with llvmpipe's rasterizer threads (LP_NUM_THREADS)"
+        raise UsageError(
+            f"--memory-limit {args.memory_limit:g}: at least {least:g} GiB{threads}: grading one pair needs "
+            f"about {least / 1.5:g} GiB of address space (llvmpipe, numpy, OpenCV), and under less every "
+            f"student's check fails; give e.g. --memory-limit {DEFAULT_MEMORY_LIMIT / 2**30:g} (the default)"
+        )
+    if gib > MAX_MEMORY_GIB:
+        raise UsageError(
+            f"--memory-limit {args.memory_limit:g}: at most {MAX_MEMORY_GIB:g} GiB; the limit is in GiB "
+            f"(e.g. --memory-limit {DEFAULT_MEMORY_LIMIT / 2**30:g}, the default), not MiB or bytes"
+        )
+    return timeout, int(gib * 2**30)
+
+
+def min_memory_gib() -> float:
+    """The smallest --memory-limit, in GiB: more where llvmpipe runs rasterizer threads."""
+    value = os.environ.get("LP_NUM_THREADS", "0").strip()
+    try:
+        threads = int(value)
+    except ValueError:
+        threads = 1  # not a number: Mesa's own default, a thread per core
+    return MIN_MEMORY_GIB if threads <= 0 else MIN_MEMORY_GIB_THREADED
+
+
+def max_jobs() -> int:
+    """How many workers this machine's memory holds (at least 1, at most MAX_JOBS)."""
+    try:
+        memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return MAX_JOBS
+    return max(1, min(MAX_JOBS, memory // WORKER_MEMORY))
+
+
+def parse_jobs(jobs: int) -> int:
+    """--jobs, from 1 to what the machine holds (UsageError otherwise)."""
+    if jobs < 1:
+        raise UsageError(f"--jobs {jobs}: must be at least 1")
+    most = max_jobs()
+    if jobs > most:
+        raise UsageError(
+            f"--jobs {jobs}: at most {most} on this machine: each worker needs about "
+            f"{WORKER_MEMORY // 2**20} MiB of memory"
+            + (f" and this machine has {_memory_gib():.0f} GiB" if most < MAX_JOBS else "")
+            + f"; give e.g. --jobs {min(most, os.cpu_count() or 1)} (one per core)"
+        )
+    return jobs
+
+
+def _memory_gib() -> float:
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2**30
+    except (AttributeError, OSError, ValueError):
+        return 0.0
 
 
 def _positive(value: float, option: str, unit: str) -> float:

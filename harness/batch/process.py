@@ -88,6 +88,8 @@ class WorkerProcess:
         mesa = _mesa_cache(self.options)
         if mesa:
             env.setdefault("MESA_SHADER_CACHE_DIR", mesa)
+        elif "MESA_SHADER_CACHE_DIR" not in env:
+            env.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "harness.batch.child"],
             stdin=subprocess.PIPE,
@@ -103,6 +105,8 @@ class WorkerProcess:
         if msg is None or msg.get("op") != "ready":
             detail = msg.get("error") if msg else why
             self.kill()
+            if msg and msg.get("environment"):  # one line saying what to install: no driver warnings after it
+                raise WorkerError(f"grading worker could not start: {detail}")
             raise WorkerError(f"grading worker could not start: {detail}\n{self._log_tail()}")
         self._ready = True
 
@@ -299,17 +303,36 @@ def _mesa_cache(options: dict[str, Any]) -> str | None:
     if _writable_dir(mesa_cache_dir()):
         return str(mesa_cache_dir())
     if options.get("scratch"):
-        return str(Path(options["scratch"]) / "mesa-shader-cache")
-    return None
+        scratch = Path(options["scratch"]) / "mesa-shader-cache"
+        if _writable_dir(scratch.parent) and _has_room(scratch.parent):
+            return str(scratch)
+    return None  # no room anywhere: the child runs with Mesa's cache off (MESA_SHADER_CACHE_DISABLE)
+
+
+# Mesa maps its cache's index (1.3 MB) into memory and grows it as it writes: on a file system
+# with no room left a write through the mapping is SIGBUS, and the grading child (or the
+# pyrender child it starts) dies, a correct pair "crashed". Measured on a full 64 KiB tmpfs as
+# the cache: the pyrender child killed by SIGBUS. A check adds a few MB of compiled programs at
+# most; 64 MiB free is room for them and the index many times over.
+MESA_CACHE_ROOM = 64 * 2**20
 
 
 def _writable_dir(path: Path) -> bool:
-    """Mesa makes only the last folder of the path, and caches nothing where it cannot write."""
+    """Mesa makes only the last folder of the path, and caches nothing where it cannot write;
+    a folder on a (nearly) full file system is not used either (:data:`MESA_CACHE_ROOM`)."""
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError:
         return False
-    return os.access(path, os.W_OK | os.X_OK)
+    return os.access(path, os.W_OK | os.X_OK) and _has_room(path)
+
+
+def _has_room(path: Path) -> bool:
+    try:
+        st = os.statvfs(path)
+    except (OSError, AttributeError):
+        return True  # cannot tell: as before
+    return st.f_bavail * st.f_frsize >= MESA_CACHE_ROOM
 
 
 _LOCAL = threading.local()

@@ -152,13 +152,14 @@ def verdict(
 def _pair(entry: dict[str, Any], max_source: int) -> tuple[ShaderSource, ShaderSource]:
     """The two files ``harness check VERT FRAG`` names, as they are (no discovery), held to the
     limits discovery holds every stage to: size and text. Returns (vertex, fragment)."""
+    from harness.safefile import open_regular
     from harness.submission.candidates import DiscoveryError, is_binary
     from harness.submission.source import ShaderSource, decode
 
     out = []
     for stage in ("vertex", "fragment"):
         path = str(entry[stage])
-        with open(path, "rb") as f:
+        with open_regular(path, follow=True) as f:  # never a FIFO: `check` found a regular file
             data = f.read(max_source + 1)
         if len(data) > max_source:
             size = os.path.getsize(path)
@@ -272,7 +273,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                     except OSError:
                         shown[stage] = (src.path, src.text)
         except UnpackError as e:
-            result_doc = verdict("failed", "discovery", f"the submission cannot be unpacked: {e}", options)
+            said = str(e) if e.reason == "unreadable" else f"the submission cannot be unpacked: {e}"
+            result_doc = verdict("failed", "discovery", said, options)
         except discovery.DiscoveryError as e:
             result_doc = verdict(
                 "failed",

@@ -105,7 +105,7 @@ def _summary_line(text: str | None, n: int = 60) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from harness.batch.options import BatchError, BatchOptions, parse_limits
+    from harness.batch.options import BatchError, BatchOptions, parse_jobs, parse_limits
     from harness.batch.run import grade_batch, lock_output
     from harness.batch.submissions import find_submissions
     from harness.scene.suite import load_suite
@@ -114,8 +114,7 @@ def run(args: argparse.Namespace) -> int:
     root = Path(args.submissions)
     if not root.is_dir():
         raise UsageError(f"{root} is not a folder; give the folder that holds the submissions")
-    if args.jobs < 1:
-        raise UsageError("--jobs must be at least 1")
+    parse_jobs(args.jobs)
     timeout, memory_limit = parse_limits(args)
     for d in args.include_dir:
         if not Path(d).is_dir():

@@ -25,7 +25,7 @@ import numpy as np
 
 from harness import __version__
 from harness.atomic import atomic_write
-from harness.cachedir import code_hash, references_dir
+from harness.cachedir import MAX_CACHE_FILE, code_hash, references_dir
 from harness.judge.compare import dilate, erode, robust_lstsq
 from harness.judge.fastnp import dot3 as _dot
 from harness.judge.fastnp import max_columns
@@ -35,6 +35,7 @@ from harness.program.binding import Binding, assign_roles
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
 from harness.result import Diagnosis
+from harness.safefile import read_cached
 from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
@@ -274,8 +275,8 @@ class Diagnoser:
     def _kept_bases(self, key: tuple | None) -> dict[str, _Bases]:
         if key not in self._kept:
             try:
-                kept = pickle.loads(self._kept_path(key).read_bytes())
-            except Exception:  # absent, damaged or foreign: made again, at the cost of time only
+                kept = pickle.loads(read_cached(self._kept_path(key), MAX_CACHE_FILE) or b"")
+            except Exception:  # absent, damaged, foreign, a FIFO or too large: made again, at the cost of time only
                 kept = {}
             if not isinstance(kept, dict) or not all(isinstance(b, _Bases) for b in kept.values()):
                 kept = {}

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
+import stat
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -24,6 +24,7 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 from harness.errors import UsageError
+from harness.safefile import NotRegularFile, describe_read_error, file_kind, read_regular, toml_document
 from harness.scene.suite import SCENES_DIR, Suite
 
 DEFAULT_CATALOGUE = SCENES_DIR / "diagnoses.toml"
@@ -162,30 +163,37 @@ class Catalogue:
 
 
 # ---------------------------------------------------------------------- reading files
+# The rubric is 9 KB, the catalogue 6 KB; 1 MiB bounds what a hostile file costs to read and
+# parse (harness.safefile's MAX_DOTS: under a second).
+MAX_RUBRIC_FILE = 2**20
+
+
 def _stamp(path: Path, what: str, fix: str) -> tuple[int, int]:
-    """(mtime, size): the cache key of a file's version; a missing file is the user's to fix."""
+    """(mtime, size): the cache key of a file's version; a missing file, or one that is not a
+    regular file (a FIFO would wait forever), is the user's to fix."""
     try:
         st = os.stat(path)
     except FileNotFoundError:
         raise RubricError(f"{path}: {what} not found; {fix}") from None
     except OSError as e:
         raise RubricError(f"{path}: cannot read the {what}: {e.strerror}; {fix}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise RubricError(
+            f"{path}: {describe_read_error(NotRegularFile(path, file_kind(st.st_mode)), what)}"
+            if not stat.S_ISDIR(st.st_mode)
+            else f"{path}: is a folder, not the {what} file; {fix}"
+        )
     return st.st_mtime_ns, st.st_size
 
 
 def _read_toml(path: Path, what: str) -> dict:
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        data = read_regular(path, MAX_RUBRIC_FILE, follow=True)
     except FileNotFoundError:
         raise RubricError(f"{path}: {what} not found") from None
-    except UnicodeDecodeError as e:
-        raise RubricError(
-            f"{path}: the {what} is not UTF-8 text ({e.reason} at byte {e.start}); save it as UTF-8"
-        ) from None
-    except tomllib.TOMLDecodeError as e:
-        raise RubricError(f"{path}: the {what} is not valid TOML: {e}; fix the syntax there") from None
     except OSError as e:
-        raise RubricError(f"{path}: cannot read the {what}: {e.strerror}") from None
+        raise RubricError(f"{path}: {describe_read_error(e, what)}") from None
+    return toml_document(data, path, what, RubricError)
 
 
 # ---------------------------------------------------------------------- typed keys

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,6 +24,7 @@ import numpy as np
 from harness.errors import ConfigurationError, UsageError
 from harness.program.introspect import Input
 from harness.program.naming import path_tokens
+from harness.safefile import describe_read_error, read_regular, toml_document
 
 # ------------------------------------------------------------------ role vocabulary
 # German and Spanish words where courses use them: Modell/Welt/Ansicht/Kamera/Projektion,
@@ -562,13 +563,24 @@ def roles_for(inp: Input) -> list[str]:
     return sorted(r for r in KNOWN_ROLES if shape_problem(r, "", inp) is None)
 
 
+# A bindings file lists a program's inputs (the example: 7 lines, 300 bytes); 64 KiB is some
+# 200 times that, and bounds what a hostile file costs to read and parse.
+MAX_BINDINGS_FILE = 64 * 1024
+# An input's name as GLSL spells it: an identifier, a block member (camera.V), an array element
+# (lights[0].position); at most MAX_NAME_PARTS parts and MAX_NAME characters.
+_INPUT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:\[[0-9]+\])*")
+MAX_NAME_PARTS = 16
+MAX_NAME = 256
+
+
 def load_bindings_file(path: str | Path) -> dict[str, str]:
     """TOML ``[bindings]`` table: input name -> role, or role:interpretation. Everything that can
     be checked without the program is checked here (UsageError naming the file, the entry and
-    what to write); what depends on the program is checked by :func:`assign_roles`."""
+    what to write); what depends on the program is checked by :func:`assign_roles`. Only a
+    regular file of at most :data:`MAX_BINDINGS_FILE` bytes is read (a FIFO would wait forever)."""
     p = Path(path)
     try:
-        data = p.read_bytes()
+        data = read_regular(p, MAX_BINDINGS_FILE, follow=True)
     except FileNotFoundError:
         raise UsageError(f"{p}: bindings file not found") from None
     except IsADirectoryError:
@@ -576,39 +588,59 @@ def load_bindings_file(path: str | Path) -> dict[str, str]:
             f"{p}: is a folder, not a bindings file; give a TOML file such as\n{BINDINGS_EXAMPLE}"
         ) from None
     except OSError as e:
-        raise UsageError(f"{p}: cannot read the bindings file: {e.strerror or e}") from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise UsageError(
-            f"{p}: the bindings file is not UTF-8 text ({e.reason} at byte {e.start}); save it as UTF-8"
-        ) from None
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise UsageError(f"{p}: not valid TOML: {e}; fix the syntax there") from None
+        raise UsageError(f"{p}: {describe_read_error(e, 'bindings file')}") from None
+    doc = toml_document(data, p, "bindings file", UsageError)
     table = doc.get("bindings")
     if not isinstance(table, dict):
         raise UsageError(f"{p}: needs a [bindings] table, e.g.\n{BINDINGS_EXAMPLE}")
     extra = [k for k in doc if k != "bindings"]
     if extra:
         raise UsageError(
-            f"{p}: unknown key {extra[0]!r} beside [bindings]; put every input under [bindings], "
+            f"{p}: unknown key {_shown_key(extra[0])} beside [bindings]; put every input under [bindings], "
             f"e.g.\n{BINDINGS_EXAMPLE}"
         )
     flat: dict[str, object] = {}
-
-    def walk(prefix: str, t: dict) -> None:  # a dotted key (camera.V = "view") is a nested table
-        for k, v in t.items():
-            if isinstance(v, dict):
-                walk(f"{prefix}{k}.", v)
-            else:
-                flat[prefix + k] = v
-
-    walk("", table)
+    # a dotted key (camera.V = "view") is a nested table: flattened without recursion, each part
+    # checked, so that no depth of nesting can exhaust the stack
+    stack = [((), iter(table.items()))]  # in the file's order, as a recursive walk would go
+    while stack:
+        prefix, items = stack[-1]
+        item = next(items, None)
+        if item is None:
+            stack.pop()
+            continue
+        parts = (*prefix, item[0])
+        _check_name(parts, p)
+        if isinstance(item[1], dict):
+            stack.append((parts, iter(item[1].items())))
+        else:
+            flat[".".join(parts)] = item[1]
     for name, spec in flat.items():
         check_spec(name, spec, str(p))
     return {k: str(v) for k, v in flat.items()}
+
+
+def _shown_key(key: str, n: int = 60) -> str:
+    """A key of a hostile file as a message shows it: escaped (repr), and cut."""
+    shown = repr(key)
+    return shown if len(shown) <= n else shown[: n - 3] + "..."
+
+
+def _check_name(parts: tuple[str, ...], path: Path) -> None:
+    name = ".".join(parts)
+    if len(parts) > MAX_NAME_PARTS or len(name) > MAX_NAME:
+        raise UsageError(
+            f"{path}: [bindings] key {_shown_key(name)} has {len(parts)} dotted parts and {len(name)} characters, "
+            f"more than an input's name has (at most {MAX_NAME_PARTS} parts, {MAX_NAME} characters); "
+            'name each input as the shader does, e.g. uLight = "light_position:world" or camera.V = "view"'
+        )
+    bad = next((k for k in parts if not _INPUT_NAME.fullmatch(k)), None)
+    if bad is not None:
+        raise UsageError(
+            f"{path}: [bindings] key {_shown_key(name)}: {_shown_key(bad)} is not a GLSL name (letters, digits "
+            "and _, not starting with a digit, optionally [N]); name each input as the shader does, "
+            'e.g. uLight = "light_position:world" or camera.V = "view"'
+        )
 
 
 BINDINGS_EXAMPLE = """[bindings]

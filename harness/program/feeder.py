@@ -29,8 +29,10 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import os
 import re
 import weakref
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,11 +41,12 @@ import moderngl
 import numpy as np
 
 from harness.atomic import atomic_path
-from harness.cachedir import references_dir
+from harness.cachedir import MAX_CACHE_FILE, references_dir
 from harness.program.binding import HARNESS_SCALE, Binding, Role, assign_roles
 from harness.program.compile import prepare
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer, Samples
+from harness.safefile import open_regular
 from harness.scene.suite import Camera, Instance, RenderCase
 from harness.submission.source import ShaderSource
 
@@ -758,10 +761,15 @@ def _surface_file(renderer: Renderer, key: tuple) -> Path:
 
 
 def _read_surface(path: Path) -> Surface | None:
+    """A kept G-buffer, only from a regular file (not a link, a FIFO or a device) of at most
+    the cache's cap; None where there is none to use."""
     try:
-        with np.load(path) as z:
-            return Surface(*(z[f] for f in Surface.__dataclass_fields__))
-    except (OSError, KeyError, ValueError, EOFError):  # missing, partial or from another version
+        with open_regular(path) as f:
+            if os.fstat(f.fileno()).st_size > MAX_CACHE_FILE:
+                return None
+            with np.load(f) as z:
+                return Surface(*(z[k] for k in Surface.__dataclass_fields__))
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):  # missing, partial or from another version
         return None
 
 

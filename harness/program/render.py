@@ -16,6 +16,7 @@ import numpy as np
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import moderngl  # noqa: E402
 
+from harness.errors import EnvironmentProblem  # noqa: E402
 from harness.program.binding import Binding, Frame, role_value  # noqa: E402
 from harness.program.introspect import Input, block_sizes  # noqa: E402
 from harness.scene.solids import solid  # noqa: E402
@@ -44,8 +45,61 @@ def _finite(colour: np.ndarray) -> np.ndarray:
     return np.nan_to_num(colour, nan=0.0, posinf=1e3, neginf=-1e3)
 
 
+# Where EGL and Mesa look for a device: set to somewhere without one, no context can be made.
+_GL_ENVIRONMENT = (
+    "__EGL_VENDOR_LIBRARY_DIRS",
+    "__EGL_VENDOR_LIBRARY_FILENAMES",
+    "EGL_PLATFORM",
+    "LIBGL_DRIVERS_PATH",
+    "GALLIUM_DRIVER",
+    "MESA_LOADER_DRIVER_OVERRIDE",
+    "MESA_GL_VERSION_OVERRIDE",
+    "GLCONTEXT_LINUX_LIBEGL",
+    "GLCONTEXT_DEVICE_INDEX",
+)
+SYSTEM_PACKAGES = "libegl1, libgl1-mesa-dri and libegl-mesa0"  # what scripts/system-packages.sh installs
+
+
+class GLUnavailable(EnvironmentProblem):
+    """No OpenGL 3.3 core context through EGL on this machine: its graphics libraries, not the
+    student's program."""
+
+
 def create_context() -> moderngl.Context:
-    return moderngl.create_standalone_context(backend="egl", require=330)
+    """A headless OpenGL 3.3 context (EGL), or GLUnavailable saying in one line what to install:
+    with no EGL vendor library, EGL finds 0 devices; without Mesa's driver, eglInitialize fails."""
+    try:
+        return moderngl.create_standalone_context(backend="egl", require=330)
+    except MemoryError:
+        raise
+    except Exception as e:
+        raise GLUnavailable(_no_context(e)) from None
+
+
+def _no_context(e: Exception) -> str:
+    detail = " ".join(str(e).split()) or type(e).__name__
+    detail = detail if len(detail) <= 100 else detail[:97] + "..."
+    said = (
+        f"no OpenGL 3.3 context through EGL on this machine ({detail}): install the system packages "
+        f"{SYSTEM_PACKAGES} (scripts/system-packages.sh installs them)"
+    )
+    odd = [name for name in _GL_ENVIRONMENT if os.environ.get(name)]
+    if odd:
+        said += f", or unset {', '.join(odd)}"
+    limit = _address_space_limit()
+    if limit is not None and limit < 1.5 * 2**30:
+        said += f", or give the grading more than its memory limit of {limit / 2**30:.2g} GiB"
+    return said
+
+
+def _address_space_limit() -> int | None:
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+    except (ImportError, OSError, ValueError):
+        return None
+    return None if soft == resource.RLIM_INFINITY else soft
 
 
 def renderer_string(ctx: moderngl.Context) -> str:

@@ -36,6 +36,7 @@ import numpy as np
 
 from harness import cachedir
 from harness.reference.image import BACKGROUND, RefImage
+from harness.safefile import read_regular
 
 FORMAT = 1
 MAGIC = b"HARNESS-REFS\n"
@@ -111,7 +112,7 @@ def _decode(data: bytes, box, height: int, width: int) -> RefImage:
 def _read(path: Path, source: str) -> tuple[dict, memoryview] | None:
     """(header, body) of a sound file; None where there is none; BadBundle where it is damaged."""
     try:
-        data = path.read_bytes()
+        data = read_regular(path, cachedir.MAX_CACHE_FILE, follow=True)  # never a FIFO, never unbounded
     except FileNotFoundError:
         return None
     except OSError as e:
@@ -172,7 +173,7 @@ def references(cases, source: str, folder: Path | None = None) -> dict[str, RefI
 def load_note(key: str, folder: Path | None = None):
     """The bundled cross-check note of that key, if the current code made it (else None)."""
     try:
-        doc = json.loads(((folder or BUNDLE_DIR) / "notes" / f"{key}.json").read_text(encoding="utf-8"))
+        doc = json.loads(read_regular((folder or BUNDLE_DIR) / "notes" / f"{key}.json", 2**20, follow=True))
         if doc["format"] == FORMAT and doc["code"] == code_hash():
             return doc["value"]
     except (OSError, ValueError, KeyError, TypeError):

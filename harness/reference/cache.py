@@ -28,6 +28,7 @@ reference on disk) stays free of it and of its EGL teardown.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import os
@@ -35,6 +36,7 @@ import subprocess
 import sys
 import tempfile
 import zlib
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -44,12 +46,18 @@ from harness.cachedir import references_dir
 from harness.reference import bundle
 from harness.reference.exr import BadCacheFile, exr_name, read_reference_exr, write_reference_exr
 from harness.reference.image import BACKGROUND, RefImage
+from harness.safefile import read_cached, regular_size
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]  # the folder that holds `harness`
 SOURCES = ("analytic", "pyrender")
 CHILD_TIMEOUT_S = 120.0  # plus CHILD_TIMEOUT_PER_CASE_S per case; 40 cases take about 1 s
 
 CHILD_TIMEOUT_PER_CASE_S = 2.0
+# A reference EXR of a 256x256 case is about 150 KB (zip-compressed float32, three channels);
+# one of the largest viewport (1024x1024) at most 12 MiB uncompressed: a larger file is not one
+# the harness wrote. A note (the cross-check's verdict) is a few hundred bytes.
+MAX_EXR = 64 * 2**20
+MAX_NOTE = 2**20
 
 # References actually rendered (not loaded) by this process, per source; tests count these.
 render_count: dict[str, int] = {s: 0 for s in SOURCES}
@@ -78,8 +86,14 @@ def cache_path(case, source: str, root: str | os.PathLike | None = None) -> Path
 
 
 def _load_valid(path: Path, case, source: str) -> RefImage | None:
-    """The cached reference if it is exactly this case's, else None (reason in `rejected`)."""
-    if not path.exists():
+    """The cached reference if it is exactly this case's, else None (reason in `rejected`).
+    OpenImageIO opens the file itself: it is handed only a regular file (not a link, a FIFO,
+    which it would wait on forever, or a device) of at most :data:`MAX_EXR` bytes."""
+    if not os.path.lexists(path):
+        return None
+    size = regular_size(path)
+    if size is None or size > MAX_EXR:
+        rejected.append((case.id, f"{path.name}: {'not a regular file' if size is None else 'too large'}"))
         return None
     try:
         ref, meta = read_reference_exr(path)
@@ -161,11 +175,10 @@ def _read_pack(path: Path, cases) -> dict[str, RefImage] | None:
     """Layout: a (cases, 4) int32 table of boxes (y0, y1, x0, x1), then per case the box's
     shade and depth (float32) and coverage (bytes), then a CRC-32 of all of it. Outside its
     box a reference is background, so a pack is about a quarter of the raw arrays."""
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
     head = 16 * len(cases)
+    data = read_cached(path, head + 9 * sum(c.width * c.height for c in cases) + 4)  # the most it can hold
+    if data is None:
+        return None
     if len(data) < head + 4:
         return None
     boxes = np.frombuffer(data, np.int32, 4 * len(cases)).reshape(-1, 4)
@@ -216,6 +229,67 @@ def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
         pass  # a cache that cannot be written only costs time
 
 
+def _keep(write, *args) -> bool:
+    """``write(*args)``, a cache write; False where the cache cannot take it (read-only, full, over
+    quota, not a folder): what it would have kept is made again next time, and grading goes on
+    the same."""
+    try:
+        write(*args)
+        return True
+    except OSError:
+        return False
+
+
+def _move(f: Path, target: Path) -> None:
+    """The pyrender child's file into the cache: a rename where both are on one file system,
+    else a copy that appears whole (harness.atomic)."""
+    try:
+        os.replace(f, target)
+    except OSError as e:
+        if e.errno != errno.EXDEV:
+            raise
+        from harness.atomic import atomic_write
+
+        atomic_write(target, f.read_bytes())
+
+
+def _rendered_by_pyrender(cases, folder: Path) -> Iterator[tuple[Path, RefImage]]:
+    """The pyrender child's references, rendered into a folder of the cache where it can hold
+    them (a rename puts each in place), else in the system's temporary folder: a cache that is
+    read-only or full costs the copy, never the references. The files live until the caller's
+    loop over the list is done (the temporary folder goes with the last reference)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = tempfile.TemporaryDirectory(prefix=".render-", dir=folder)
+    except OSError:
+        tmp = None
+    if tmp is not None:
+        try:
+            with tmp:
+                yield from _render_pyrender(cases, Path(tmp.name))
+            return
+        except RefCacheError:
+            if not _cache_trouble(folder):
+                raise
+        except OSError:
+            pass  # the cache's folder went wrong while rendering into it: again, elsewhere
+    with tempfile.TemporaryDirectory(prefix="harness-render-") as other:
+        yield from _render_pyrender(cases, Path(other))
+
+
+def _cache_trouble(folder: Path) -> bool:
+    """Whether a failed render may be the cache folder's doing (full, read-only): a small file
+    cannot be written there."""
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-") as f:
+            f.write(b"\0" * 65536)
+            f.flush()
+            os.fsync(f.fileno())
+        return False
+    except OSError:
+        return True
+
+
 def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool = False) -> dict[str, RefImage]:
     """References for all cases, from the cache where valid, else (``cache_dir`` None: the
     user's cache) from the package's bundle; missing ones computed in one batch (for pyrender:
@@ -246,20 +320,19 @@ def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool =
         result.update(served)
         bundled_count[source] += len(served)
         missing = [c for c in missing if c.id not in served]
+    kept = True  # every reference made here was written into the cache
     if missing and source == "analytic":
         for case, ref in zip(missing, _render_analytic(missing)):
-            write_reference_exr(cache_path(case, source, root), ref, case, source)
+            kept &= _keep(write_reference_exr, cache_path(case, source, root), ref, case, source)
             result[case.id] = ref
             render_count[source] += 1
     elif missing:
-        (root / source).mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(prefix=".render-", dir=root / source) as tmp:
-            for case, (f, ref) in zip(missing, _render_pyrender(missing, Path(tmp))):
-                os.replace(f, cache_path(case, source, root))  # same folder: atomic
-                result[case.id] = ref
-                render_count[source] += 1
+        for case, (f, ref) in zip(missing, _rendered_by_pyrender(missing, root / source)):
+            kept &= _keep(_move, f, cache_path(case, source, root))
+            result[case.id] = ref
+            render_count[source] += 1
     if pack and missing:  # the EXRs just written change the pack's name
-        packed = _pack_path(cases, source, root)
+        packed = _pack_path(cases, source, root) if kept else None
     if served:  # a pack holds what the cache's EXRs hold, never the bundle's references
         packed = None
     if packed is not None:
@@ -286,10 +359,12 @@ def load_note(key: str, cache_dir=None):
     """A small JSON result kept beside the references (None if absent or unreadable); for the
     user's cache (``cache_dir`` None), the bundle's note of that key where the cache has none."""
     path = resolve_cache_dir(cache_dir) / "notes" / f"{key}.json"
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        pass
+    data = read_cached(path, MAX_NOTE)
+    if data is not None:
+        try:
+            return json.loads(data)
+        except (ValueError, RecursionError):
+            pass
     return bundle.load_note(key) if cache_dir is None and bundle.enabled() else None
 
 

@@ -23,6 +23,7 @@ from harness.report.csp import CSP
 from harness.report.submission_view import build_view
 from harness.report.templating import render
 from harness.result import CheckResult
+from harness.safefile import open_regular
 
 MAX_SOURCE_CHARS = 200_000
 
@@ -80,9 +81,9 @@ def _load_sources(result: CheckResult, sources: dict[str, tuple[str, str]] | Non
         return {str(k): (str(p), str(t)[:MAX_SOURCE_CHARS]) for k, (p, t) in sources.items()}
     out: dict[str, tuple[str, str]] = {}
     for stage, p in (result.sources or {}).items():
-        try:
-            with open(p, encoding="utf-8", errors="replace") as f:
-                out[stage] = (str(p), f.read(MAX_SOURCE_CHARS))
+        try:  # a regular file only: a FIFO named as a source would wait for a writer forever
+            with open_regular(p, follow=True) as f:
+                out[stage] = (str(p), f.read(4 * MAX_SOURCE_CHARS).decode("utf-8", "replace")[:MAX_SOURCE_CHARS])
         except (OSError, TypeError, ValueError):
             continue
     return out

@@ -17,7 +17,6 @@ import json
 import math
 import pickle
 import re
-import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from importlib.resources import files
@@ -29,6 +28,7 @@ import numpy as np
 from harness.atomic import atomic_write
 from harness.cachedir import code_hash, references_dir
 from harness.errors import UsageError
+from harness.safefile import describe_read_error, read_cached, read_regular, toml_document
 from harness.scene import transforms as tf
 from harness.scene.solids import SOLID_NAMES
 
@@ -526,10 +526,21 @@ def draws_something(case: RenderCase) -> bool:
 
 
 # ---------------------------------------------------------------------- the file
-def _read(path: Path, data: bytes | None = None) -> dict:
+# The default suite is 14 KB for 40 renders; 1 MiB holds some 2,800 cases, and bounds what a
+# hostile file costs to read and parse (harness.safefile's MAX_DOTS: under a second).
+MAX_SUITE_FILE = 2**20
+# A checked suite kept in the cache is about three times its file (43 KB for the default suite's
+# 14 KB), so a few MiB for the largest suite file; a kept file over 64 MiB is not the harness's
+# own and is not read.
+MAX_KEPT_SUITE = 64 * 2**20
+
+
+def _file_bytes(path: Path) -> bytes:
+    """The suite file's bytes, only from a regular file of at most MAX_SUITE_FILE bytes (a FIFO
+    would wait for a writer forever, /dev/zero never end); SceneError saying what to give."""
     what = "scene suite"
     try:
-        text = path.read_text(encoding="utf-8") if data is None else data.decode("utf-8")
+        return read_regular(path, MAX_SUITE_FILE, follow=True)
     except FileNotFoundError:
         raise SceneError(
             f"{path}: scene file not found; give the suite's .toml file (default {DEFAULT_SUITE})"
@@ -538,16 +549,12 @@ def _read(path: Path, data: bytes | None = None) -> dict:
         inside = sorted(p.name for p in path.glob("*.toml") if p.name not in ("rubric.toml", "diagnoses.toml"))
         hint = f" such as {path / inside[0]}" if inside else ""
         raise SceneError(f"{path}: is a folder, not a {what} file; give the suite's .toml file{hint}") from None
-    except UnicodeDecodeError as e:
-        raise SceneError(
-            f"{path}: the {what} is not UTF-8 text ({e.reason} at byte {e.start}); save it as UTF-8"
-        ) from None
     except OSError as e:
-        raise SceneError(f"{path}: cannot read the {what}: {e.strerror or e}") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise SceneError(f"{path}: not valid TOML: {e}; fix the syntax there") from None
+        raise SceneError(f"{path}: {describe_read_error(e, what)}") from None
+
+
+def _read(path: Path, data: bytes) -> dict:
+    return toml_document(data, path, "scene suite", SceneError)
 
 
 def _thresholds(raw: dict, path: Path) -> dict[str, Threshold]:
@@ -605,13 +612,10 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
     file's bytes and the code that reads it: reading and checking it costs 50-90 ms, and
     `harness check` reads it in both its processes (its child then waits for it)."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return _load(path)  # its message names the problem
+    data = _file_bytes(path)
     kept = _kept_path(data)
     try:
-        suite = pickle.loads(kept.read_bytes())
+        suite = pickle.loads(read_cached(kept, MAX_KEPT_SUITE) or b"")
         if isinstance(suite, Suite):
             suite.path = path
             for case in suite.cases:  # pickle does not keep the matrices read-only
@@ -619,7 +623,7 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
                     if m in case.__dict__:
                         _frozen(case.__dict__[m])
             return suite
-    except Exception:  # absent, unreadable or from other code: read the file
+    except Exception:  # absent, unreadable, not a regular file or from other code: read the file
         pass
     suite = _load(path, data)
     try:
@@ -635,7 +639,7 @@ def _kept_path(data: bytes) -> Path:
     return references_dir() / "suites" / f"{h.hexdigest()[:24]}.pickle"
 
 
-def _load(path: Path, data: bytes | None = None) -> Suite:
+def _load(path: Path, data: bytes) -> Suite:
     raw = _read(path, data)
     _known_keys(raw, TOP_KEYS, f"{path}: top level")
     head = _table(raw.get("suite", {}), f"{path}: [suite]", '[suite] then name = "task3"')

@@ -21,6 +21,9 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
+from harness import safefile
+from harness.safefile import file_kind
+
 ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".jar")
 _CHUNK = 64 * 1024
 _NAME_MAX = 255  # bytes in one file name (Linux, macOS, Windows alike)
@@ -52,34 +55,15 @@ def special_file_note(name: str, mode: int) -> str | None:
     forever. None for the others."""
     if stat.S_ISREG(mode) or stat.S_ISDIR(mode) or stat.S_ISLNK(mode):
         return None
-    kind = (
-        "a FIFO"
-        if stat.S_ISFIFO(mode)
-        else "a socket"
-        if stat.S_ISSOCK(mode)
-        else "a character device"
-        if stat.S_ISCHR(mode)
-        else "a block device"
-        if stat.S_ISBLK(mode)
-        else "a special file"
-    )
-    return f"{name} is not a regular file ({kind}); skipped"
+    return f"{name} is not a regular file ({file_kind(mode)}); skipped"
 
 
 def open_regular(path: str | Path):
     """A regular file opened for reading (binary), never through a symbolic link. The caller has
     checked with lstat that it is one; this is the fallback for a file swapped for a FIFO or a
-    device since: O_NONBLOCK so that opening cannot wait, then fstat. OSError otherwise."""
-    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
-    fd = os.open(path, flags)
-    try:
-        mode = os.fstat(fd).st_mode
-        if not stat.S_ISREG(mode):
-            raise OSError(errno.EINVAL, "not a regular file", str(path))
-        return os.fdopen(fd, "rb")
-    except BaseException:
-        os.close(fd)
-        raise
+    device since, by the rule every file the harness reads follows (:mod:`harness.safefile`):
+    O_NONBLOCK so that opening cannot wait, then fstat. OSError otherwise."""
+    return safefile.open_regular(path, follow=False)
 
 
 def _mib(n: int) -> str:
@@ -164,7 +148,7 @@ def extract_zip(archive: str | Path | bytes, dest: str | Path, limits: Limits = 
     try:
         f = open_regular(archive)
     except OSError as e:
-        raise UnpackError(f"{name} cannot be read ({e.strerror})", "corrupt") from None
+        raise unreadable(name, e) from None
     with f:
         return _extract_zip(f, Path(dest), limits)
 
@@ -360,8 +344,11 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
     stack = [PurePosixPath(".")]
     while stack:
         rel_dir = stack.pop()
-        with os.scandir(src.joinpath(*rel_dir.parts)) as it:
-            entries = sorted(it, key=lambda e: e.name)
+        try:
+            with os.scandir(src.joinpath(*rel_dir.parts)) as it:
+                entries = sorted(it, key=lambda e: e.name)
+        except OSError as e:  # a folder the student's permissions keep closed: theirs to fix
+            raise unreadable(PurePosixPath(src.name) / rel_dir, e) from None
         for e in entries:
             rel = rel_dir / e.name if str(rel_dir) != "." else PurePosixPath(e.name)
             count += 1
@@ -397,15 +384,25 @@ def copy_tree(src: str | Path, dest: str | Path, limits: Limits = DEFAULT_LIMITS
                     f"the folder holds more than {_mib(limits.max_total)}; hand in only the sources and shaders",
                     "too-large",
                 )
-            _copy_file(Path(e.path), _inside(dest, rel), limits)
+            _copy_file(Path(e.path), _inside(dest, rel), limits, PurePosixPath(src.name) / rel)
     return notes
 
 
-def _copy_file(src: Path, target: Path, limits: Limits) -> None:
+def unreadable(name: PurePosixPath | str, e: OSError) -> UnpackError:
+    """A file or folder of the hand-in that cannot be read (its permissions, gone since it was
+    listed): the student's to fix, as ``grade`` says it (batch.submissions)."""
+    why = e.strerror or str(e)
+    return UnpackError(
+        f"{name} cannot be read: {why}; hand in files and folders that can be read (check their permissions)",
+        "unreadable",
+    )
+
+
+def _copy_file(src: Path, target: Path, limits: Limits, shown: PurePosixPath | str | None = None) -> None:
     try:
         fin = open_regular(src)
     except OSError as e:
-        raise UnpackError(f"{src.name} cannot be read ({e.strerror})", "unsafe-path") from None
+        raise unreadable(shown or src.name, e) from None
     written = 0
     with fin, _open_new(target) as fout:
         while chunk := fin.read(_CHUNK):
