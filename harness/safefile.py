@@ -65,7 +65,16 @@ def open_regular(path: str | os.PathLike, follow: bool = False) -> BinaryIO:
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
     if not follow:
         flags |= getattr(os, "O_NOFOLLOW", 0)
-    fd = os.open(path, flags)
+    try:
+        fd = os.open(path, flags)
+    except OSError as e:
+        if e.errno not in (errno.ENXIO, errno.ENODEV, errno.EOPNOTSUPP):
+            raise
+        try:  # a socket (ENXIO) or a device without a driver: said as what it is
+            mode = (os.stat if follow else os.lstat)(path).st_mode
+        except OSError:
+            raise e from None
+        raise NotRegularFile(path, file_kind(mode)) from None
     try:
         mode = os.fstat(fd).st_mode
         if stat.S_ISDIR(mode):
@@ -127,25 +136,25 @@ def size_text(n: int) -> str:
     return f"{n} bytes"
 
 
-def describe_read_error(e: OSError, what: str, cap: int | None = None) -> str:
+def describe_read_error(e: OSError, what: str) -> str:
     """Why a user's file cannot be read, and what to do, for a message that names the file first
-    ("PATH: " + this)."""
+    ("PATH: " + this); ``what`` names the file's kind ("bindings file", "scene suite file")."""
     if isinstance(e, NotRegularFile):
         return (
-            f"is {e.kind}, not a {what} file; give a regular file (a FIFO or device is never read: "
+            f"is {e.kind}, not a {what}; give a regular file (a FIFO or a device is never read: "
             "reading it could wait forever or never end)"
         )
     if isinstance(e, FileTooLarge):
         return (
             f"the {what} is {size_text(e.size)}, more than the {size_text(e.cap)} a {what} may be; "
-            f"give the {what} file itself (a real one is a few KiB)"
+            f"give the {what} itself (the course's is a few KiB)"
         )
     if isinstance(e, IsADirectoryError):
-        return f"is a folder, not a {what} file"
+        return f"is a folder, not a {what}"
     if isinstance(e, FileNotFoundError):
         return f"{what} not found"
     if e.errno == errno.ELOOP:
-        return f"cannot read the {what}: a symbolic link loop"
+        return f"cannot read the {what}: a loop of symbolic links"
     return f"cannot read the {what}: {(e.strerror or str(e)).lower()}"
 
 
@@ -173,8 +182,8 @@ def toml_document(data: bytes, path: str | os.PathLike, what: str, error: type[E
             if line.count(".") > MAX_DOTS:
                 raise error(
                     f"{shown} line {n}: {line.count('.')} dots on one line, more than {MAX_DOTS}; a key of "
-                    f"that many dotted parts is not a {what} key: write it as a [table] header and short keys "
-                    "(and split a long array over lines)"
+                    f"that many dotted parts is not one of the {what}'s: write it as a [table] header and short "
+                    "keys (and split a long array over lines)"
                 )
     try:
         return tomllib.loads(text)
@@ -182,7 +191,7 @@ def toml_document(data: bytes, path: str | os.PathLike, what: str, error: type[E
         raise error(f"{shown}: not valid TOML: {e}; fix the syntax there") from None
     except RecursionError:
         raise error(
-            f"{shown}: arrays or inline tables nested too deeply for the TOML reader; the {what} needs "
+            f"{shown}: arrays or inline tables nested too deeply for the TOML reader; a {what} needs "
             "at most a few levels: write nested tables as [a.b] headers"
         ) from None
 

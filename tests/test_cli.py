@@ -125,12 +125,24 @@ def test_unreadable_scene_file_names_file_and_case(tmp_path):
 
 
 def test_harness_failure_is_exit_3_not_a_student_failure(tmp_path):
+    # no EGL device (glvnd's vendor files looked for in an empty folder): the harness's
+    # environment; a cache that cannot be made is no longer one (it costs time only, issue 24)
+    (tmp_path / "empty").mkdir()
+    p = harness("check", *REF, "--json", env={"__EGL_VENDOR_LIBRARY_DIRS": str(tmp_path / "empty")})
+    assert p.returncode == 3, (p.stdout[-2000:], p.stderr[-2000:])
+    doc = json.loads(p.stdout)
+    assert doc["status"] == "error" and "libegl-mesa0" in doc["errors"][0]["message"]
+    assert "Traceback" not in doc["errors"][0]["message"] and "\n" not in doc["errors"][0]["message"]
+
+
+def test_a_cache_that_cannot_be_made_costs_time_only(tmp_path):
     blocker = tmp_path / "cache"
     blocker.write_text("a file where the reference cache folder should be")
     # the references must be rendered (not read from the package's bundle) into a cache that cannot be made
     p = harness("check", *REF, "--json", env={"HARNESS_CACHE_DIR": str(blocker), "HARNESS_NO_BUNDLE": "1"})
-    assert p.returncode == 3, (p.stdout[-2000:], p.stderr[-2000:])
-    assert "not the submission's fault" in p.stderr or json.loads(p.stdout)["status"] == "error"
+    assert p.returncode == 0, (p.stdout[-2000:], p.stderr[-2000:])
+    assert json.loads(p.stdout)["status"] == "passed"
+    assert blocker.read_text() == "a file where the reference cache folder should be"
 
 
 def test_bindings_file_overrides_names(tmp_path):

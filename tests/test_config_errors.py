@@ -266,3 +266,92 @@ def test_render_and_reference_check_their_output_first(tmp_path, capsys, command
     (tmp_path / "d.png").mkdir()
     assert main([*head, "--case", "cube-basic", "-o", str(tmp_path / "d.png")]) == 2
     assert "is a folder; give a file name" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- issue 24: option files and limits
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero", "huge", "deep-key", "nested", "control-key"])
+def test_a_hostile_bindings_file_is_exit_2_naming_it(tmp_path, capsys, kind):
+    """A FIFO hung, /dev/zero read without bound, a 5,000-deep dotted key was a RecursionError."""
+    p = tmp_path / "b.toml"
+    if kind == "fifo":
+        import os
+
+        os.mkfifo(p)
+    elif kind == "dev-zero":
+        p = "/dev/zero"
+    elif kind == "huge":
+        p.write_bytes(b"[bindings]\n" + b"# padding\n" * 20_000)
+    elif kind == "deep-key":
+        p.write_bytes(b"[bindings]\n" + b".".join([b"a"] * 5000) + b" = 'model'\n")
+    elif kind == "nested":
+        p.write_bytes(b"[bindings]\nx = " + b"[" * 5000 + b"]" * 5000 + b"\n")
+    else:
+        p.write_bytes(b'[bindings]\n"uModel\\u001b[2J" = "model"\n')
+    assert main(["check", *REF, "--bindings", str(p), "--json"]) == 2
+    out, err = capsys.readouterr()
+    _not_graded(out)
+    expected = {
+        "fifo": "is a FIFO",
+        "dev-zero": "is a character device",
+        "huge": "more than the 64 KiB",
+        "deep-key": "dots on one line",
+        "nested": "nested too deeply",
+        "control-key": "is not a GLSL name",
+    }[kind]
+    assert err.startswith(f"harness check: {p}") and expected in err, err
+    assert "\x1b" not in err  # the key is shown escaped
+
+
+def _limits(**kw):
+    import argparse
+
+    from harness.batch.options import DEFAULT_TIMEOUT
+
+    return argparse.Namespace(**{"timeout": DEFAULT_TIMEOUT, "memory_limit": 4.0, **kw})
+
+
+@pytest.mark.parametrize(
+    "option, value, ok",
+    [
+        ("memory_limit", 1.5, True),
+        ("memory_limit", 1024.0, True),
+        ("memory_limit", 1.49, False),
+        ("memory_limit", 0.3, False),
+        ("memory_limit", 1024.5, False),
+        ("memory_limit", 1e300, False),
+        ("timeout", 5.0, True),
+        ("timeout", 3600.0, True),
+        ("timeout", 4.99, False),
+        ("timeout", 3600.5, False),
+        ("timeout", 1e300, False),
+    ],
+)
+def test_limits_are_taken_in_their_range_only(monkeypatch, option, value, ok):
+    from harness.batch.options import parse_limits
+
+    monkeypatch.setenv("LP_NUM_THREADS", "0")
+    if ok:
+        timeout, memory = parse_limits(_limits(**{option: value}))
+        assert (timeout if option == "timeout" else memory / 2**30) == value
+    else:
+        with pytest.raises(UsageError, match=f"--{option.replace('_', '-')} "):
+            parse_limits(_limits(**{option: value}))
+
+
+def test_rasterizer_threads_need_a_larger_memory_limit(monkeypatch):
+    from harness.batch.options import MIN_MEMORY_GIB_THREADED, parse_limits
+
+    monkeypatch.setenv("LP_NUM_THREADS", "16")
+    with pytest.raises(UsageError, match="LP_NUM_THREADS"):
+        parse_limits(_limits(memory_limit=2.0))
+    assert parse_limits(_limits(memory_limit=MIN_MEMORY_GIB_THREADED))[1] == 3 * 2**30
+
+
+def test_jobs_are_bounded_by_the_machines_memory():
+    from harness.batch.options import MAX_JOBS, max_jobs, parse_jobs
+
+    assert 1 <= max_jobs() <= MAX_JOBS
+    assert parse_jobs(1) == 1 and parse_jobs(max_jobs()) == max_jobs()
+    for bad in (0, -1, max_jobs() + 1, 10**6):
+        with pytest.raises(UsageError, match=f"--jobs {bad}"):
+            parse_jobs(bad)

@@ -247,6 +247,62 @@ def test_corrupt_cache_file_is_recomputed(tmp_path, damage):
     assert refcache.total_rendered() - before == 1
 
 
+@pytest.mark.parametrize("kind", ["fifo", "dev-zero", "folder", "sparse-huge"])
+def test_a_cache_file_that_is_not_a_regular_file_is_skipped_and_made_again(tmp_path, kind):
+    """A FIFO would make OpenImageIO (and any plain read) wait forever, /dev/zero never end: a
+    reference EXR, the pack and a note replaced by one are made again, never waited on."""
+    good = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+    refcache.save_note("n", {"a": 1}, tmp_path)
+    (pack,) = (tmp_path / "analytic").glob("pack-*.bin")
+    victims = [refcache.cache_path(CHEAP[1], "analytic", tmp_path), pack, tmp_path / "notes" / "n.json"]
+    for v in victims:
+        v.unlink()
+        if kind == "fifo":
+            os.mkfifo(v)
+        elif kind == "dev-zero":
+            os.symlink("/dev/zero", v)
+        elif kind == "folder":
+            v.mkdir()
+        else:  # sparse: no disk, but over every cap
+            with open(v, "wb") as f:
+                f.truncate(300 * 2**20)
+    before, nrej = refcache.total_rendered(), len(refcache.rejected)
+    again = refcache.get_references(CHEAP, "analytic", tmp_path, pack=True)
+    assert refcache.total_rendered() - before == 1  # the EXR only; the pack is rebuilt from the EXRs
+    assert refcache.rejected[nrej:] and refcache.rejected[-1][0] == CHEAP[1].id
+    for c in CHEAP:
+        assert np.array_equal(again[c.id].shade, good[c.id].shade)
+    assert refcache.load_note("n", tmp_path) is None  # not waited on: absent, as far as the cache goes
+    if kind != "folder":  # a folder in the way stays; the others are replaced by the harness's own files
+        exr.read_reference_exr(victims[0])
+
+
+def test_a_cache_that_cannot_be_written_costs_time_only(tmp_path):
+    """A cache whose folder is a file (ENOTDIR), as a full or read-only one (ENOSPC, EROFS, tested
+    on a real tmpfs in hostile_inputs): every reference is made, the same, and nothing raised."""
+    good = refcache.get_references(CHEAP, "analytic", tmp_path / "good", pack=True)
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder")
+    before = refcache.total_rendered()
+    got = refcache.get_references(CHEAP, "analytic", blocked, pack=True)
+    assert refcache.total_rendered() - before == len(CHEAP)
+    for c in CHEAP:
+        for field in ("shade", "depth", "coverage"):
+            assert np.array_equal(getattr(got[c.id], field), getattr(good[c.id], field))
+    refcache.save_note("n", {"a": 1}, blocked)  # skipped, not raised
+    assert blocked.read_text() == "not a folder"
+
+
+@pytest.mark.pyrender
+def test_pyrender_references_on_a_cache_that_cannot_be_written(tmp_path):
+    """pyrender's child renders into the cache's folder where it can, elsewhere where it cannot."""
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a folder")
+    got = refcache.get_references(CHEAP[:1], "pyrender", blocked)
+    good = refcache.get_references(CHEAP[:1], "pyrender", tmp_path / "good")
+    assert np.array_equal(got[CHEAP[0].id].shade, good[CHEAP[0].id].shade)
+
+
 def _no_exr_decoding(monkeypatch):
     def refuse(path):
         raise AssertionError(f"decoded {path}: the pack should have served it")

@@ -179,7 +179,7 @@ def _stamp(path: Path, what: str, fix: str) -> tuple[int, int]:
         raise RubricError(f"{path}: cannot read the {what}: {e.strerror}; {fix}") from None
     if not stat.S_ISREG(st.st_mode):
         raise RubricError(
-            f"{path}: {describe_read_error(NotRegularFile(path, file_kind(st.st_mode)), what)}"
+            f"{path}: {describe_read_error(NotRegularFile(path, file_kind(st.st_mode)), what + ' file')}"
             if not stat.S_ISDIR(st.st_mode)
             else f"{path}: is a folder, not the {what} file; {fix}"
         )
@@ -192,7 +192,7 @@ def _read_toml(path: Path, what: str) -> dict:
     except FileNotFoundError:
         raise RubricError(f"{path}: {what} not found") from None
     except OSError as e:
-        raise RubricError(f"{path}: {describe_read_error(e, what)}") from None
+        raise RubricError(f"{path}: {describe_read_error(e, what + ' file')}") from None
     return toml_document(data, path, what, RubricError)
 
 

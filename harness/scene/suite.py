@@ -550,7 +550,7 @@ def _file_bytes(path: Path) -> bytes:
         hint = f" such as {path / inside[0]}" if inside else ""
         raise SceneError(f"{path}: is a folder, not a {what} file; give the suite's .toml file{hint}") from None
     except OSError as e:
-        raise SceneError(f"{path}: {describe_read_error(e, what)}") from None
+        raise SceneError(f"{path}: {describe_read_error(e, what + ' file')}") from None
 
 
 def _read(path: Path, data: bytes) -> dict:
