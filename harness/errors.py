@@ -43,6 +43,12 @@ def path_error(what: str, path: str | os.PathLike, e: OSError) -> UsageError:
     return UsageError(f"{what} {shown(path)}: {reason.lower()}; {hint}".lstrip())
 
 
+class EnvironmentProblem(RuntimeError):
+    """The machine the harness runs on lacks what grading needs (a GL device, a system library):
+    the harness's environment, never the student's fault (status "error", exit 3). The message is
+    one line that says what to install or change."""
+
+
 # What a writer adds to a name for its temporary file beside the target (harness.atomic's
 # ".{stem}.XXXXXXXX.tmp" and the report's ".{name}.tmp-XXXXXXXX" / ".{name}.old-XXXXXXXX").
 _TEMP_EXTRA = 16

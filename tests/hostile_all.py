@@ -8,7 +8,13 @@ import importlib
 import hostile_corpus
 from hostile_corpus import Hostile, Run, Usage
 
-TOPICS: tuple[str, ...] = ("hostile_batchsafe", "hostile_outputs", "hostile_verdicts2", "hostile_cpplex")
+TOPICS: tuple[str, ...] = (
+    "hostile_batchsafe",
+    "hostile_outputs",
+    "hostile_verdicts2",
+    "hostile_cpplex",
+    "hostile_inputs",
+)
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
 USAGE: list[Usage] = list(hostile_corpus.USAGE)

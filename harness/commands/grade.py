@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from harness.batch.options import BatchError, BatchOptions, check_include_dirs, parse_limits
+    from harness.batch.options import BatchError, BatchOptions, check_include_dirs, parse_jobs, parse_limits
     from harness.batch.run import grade_batch, lock_output
     from harness.batch.submissions import find_submissions
     from harness.scene.suite import load_suite
@@ -137,8 +137,7 @@ def _run(args: argparse.Namespace) -> int:
         raise path_error("SUBMISSIONS", root, e) from None
     if not root.is_dir():
         raise UsageError(f"{shown(root)} is not a folder; give the folder that holds the submissions")
-    if args.jobs < 1:
-        raise UsageError("--jobs must be at least 1")
+    parse_jobs(args.jobs)
     timeout, memory_limit = parse_limits(args)
     check_include_dirs(args.include_dir)
     args.out = str(_check_out(args, root))
