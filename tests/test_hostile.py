@@ -189,7 +189,9 @@ def test_two_hundred_hand_ins_killed_and_resumed_give_the_same_results(tmp_path)
     p = grade(subs, whole, env)
     assert p.returncode in (1, 3) and "Traceback" not in p.stderr, p.stderr[-3000:]
     expected = rows(whole)
-    assert len(expected) >= 190
+    # every hand-in of the corpus is a row (however many entries make one), and so is most of
+    # the filling: a copy of one loose file of a pair is a hand-in with one shader, itself a row
+    assert len(expected) >= sum(1 for h in SUBMISSIONS if h.student) + i // 2, len(expected)
 
     killed = base / "killed"
     proc = grade(subs, killed, env, popen=True)
