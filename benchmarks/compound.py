@@ -48,6 +48,8 @@ MUTANT_LABELS: dict[str, dict[str, str | None]] = {
     "compile-error": "gate",
     "link-error": "gate",
     "binding": "gate",
+    "core-profile": "gate",
+    "too-slow": "gate",
     # debug output abs(n): not Lambert, and no light at all; the vertex stage is right
     "unexplained": {
         "builds": "pass",

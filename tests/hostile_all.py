@@ -8,7 +8,7 @@ import importlib
 import hostile_corpus
 from hostile_corpus import Hostile, Run, Usage
 
-TOPICS: tuple[str, ...] = ()  # module names, e.g. "hostile_outputs"
+TOPICS: tuple[str, ...] = ("hostile_verdicts1",)  # module names, e.g. "hostile_outputs"
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
 USAGE: list[Usage] = list(hostile_corpus.USAGE)

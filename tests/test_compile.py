@@ -59,3 +59,115 @@ def test_link_errors_are_link_errors(renderer):
 def test_prepare_leaves_a_first_line_version_alone():
     src = ShaderSource("#version 450\nvoid main(){}\n", "x")
     assert prepare(src).text == src.text
+
+
+# ---- what the course's compiler rejects, or the course's setting cannot run (issue 24, item 6)
+REF_V = (ROOT_SHADERS := __import__("helpers").SHADERS / "reference" / "task3.vert").read_text()
+REF_F = (ROOT_SHADERS.parent / "task3.frag").read_text()
+
+
+@pytest.mark.parametrize(
+    "before, line",
+    [
+        ("float x;\n", 2),  # a declaration
+        ("#define N 3\n", 2),  # a directive
+        ("// a comment\n;\n", 3),  # a stray ';' after a comment
+        ("precision mediump float;\n\n", 3),  # GLSL ES habit
+        ("#extension GL_ARB_separate_shader_objects : enable\n", 2),
+    ],
+)
+def test_code_before_version_is_the_compilers_error_at_the_students_line(renderer, before, line):
+    with pytest.raises(BuildError) as e:
+        build(renderer, (before + REF_V).encode(), REF_F.encode())
+    err = e.value.errors[0]
+    assert (err.kind, err.file, err.line, err.stage) == ("compile-error", "s.vert", line, "vertex")
+    assert "#version must appear on the first line" in err.message
+
+
+@pytest.mark.parametrize("before", ["\n\n", "// c\n/* a\n block */\n", "   \t\n"])
+def test_blank_lines_and_comments_before_version_still_build(renderer, before):
+    build(renderer, (before + REF_V).encode(), REF_F.encode()).release()
+
+
+COMPAT_V = """#version 120
+attribute vec3 position;
+attribute vec3 normal;
+varying vec3 worldPosition;
+varying vec3 worldNormal;
+uniform mat4 model, view, projection;
+void main() {
+    worldPosition = (model * vec4(position, 1.0)).xyz;
+    worldNormal = mat3(model) * normal;
+    gl_Position = EXPR;
+}
+"""
+COMPAT_F = """#version 120
+varying vec3 worldPosition;
+varying vec3 worldNormal;
+void main() { gl_FragColor = vec4(normalize(worldNormal), 1.0); }
+"""
+
+
+@pytest.mark.parametrize(
+    "expr",
+    [
+        "gl_ModelViewProjectionMatrix * vec4(position, 1.0)",
+        "gl_ProjectionMatrix * gl_ModelViewMatrix * vec4(position, 1.0)",
+        "projection * view * model * gl_Vertex",
+        "projection * vec4(gl_NormalMatrix * normal, 1.0)",
+        "projection * view * model * vec4(gl_Normal, 1.0)",
+        "gl_ModelViewMatrixInverseTranspose * vec4(position, 1.0)",
+        "projection * view * model * gl_MultiTexCoord0",
+    ],
+)
+def test_compatibility_builtins_fail_the_gate_with_the_core_profile_message(renderer, expr):
+    with pytest.raises(BuildError) as e:
+        build(renderer, COMPAT_V.replace("EXPR", expr).encode(), COMPAT_F.encode())
+    err = e.value.errors[0]
+    assert (err.kind, err.file, err.line, err.stage) == ("core-profile", "s.vert", 10, "vertex")
+    assert "uniforms" in err.message and "compatibility" in err.message
+
+
+def test_a_compatibility_builtin_in_a_comment_is_not_one(renderer):
+    text = COMPAT_V.replace("EXPR", "projection * view * model * /* not gl_ModelViewMatrix */ vec4(position, 1.0)")
+    text = text.replace("void main", "// gl_Vertex, gl_NormalMatrix: old habits\nvoid main")
+    build(renderer, text.encode(), COMPAT_F.encode()).release()
+
+
+def _with_array(decl: str) -> str:
+    return REF_F.replace(
+        "void main()\n{\n",
+        decl + "\nvoid main()\n{\n" if decl.startswith("const") else "void main()\n{\n    " + decl + "\n",
+        1,
+    )
+
+
+@pytest.mark.parametrize(
+    "decl, values",
+    [
+        ("float big[100000];", 100_000),
+        ("float big[65536];", 65_536),
+        ("vec4 big[16384];", 65_536),
+        ("mat4 big[4096];", 65_536),
+        ("float[70000] big;", 70_000),
+        ("int big[100000u];", 100_000),
+    ],
+)
+def test_an_array_the_driver_cannot_compile_is_a_compile_error_with_its_size(renderer, decl, values):
+    with pytest.raises(BuildError) as e:
+        build(renderer, REF_V.encode(), _with_array(decl).encode())
+    err = e.value.errors[0]
+    assert (err.kind, err.file, err.line, err.stage) == ("compile-error", "s.frag", 20, "fragment")
+    assert f"{values:,} values" in err.message
+
+
+def test_an_array_sized_by_a_constant_is_measured(renderer):
+    frag = REF_F.replace("void main()\n{\n", "const int N = 200000;\nvoid main()\n{\n    float big[N];\n", 1)
+    with pytest.raises(BuildError) as e:
+        build(renderer, REF_V.encode(), frag.encode())
+    assert "200,000 values" in e.value.errors[0].message and e.value.errors[0].line == 21
+
+
+@pytest.mark.parametrize("decl", ["float a[65535];", "vec4 a[16383];", "mat4 a[4095];", "float a[8];"])
+def test_arrays_below_the_limit_build(renderer, decl):
+    build(renderer, REF_V.encode(), _with_array(decl).encode()).release()

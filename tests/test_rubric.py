@@ -83,7 +83,7 @@ def test_families_give_the_sets_the_grading_used_before_them(rubric):
     """The literal sets rubric.py, diagnosis.py and benchmarks/thresholds.py held before."""
     from harness.judge.rubric_data import LIGHTING_FAMILIES, SHADED_FAMILIES
 
-    assert rubric.gate_codes == {"compile-error", "link-error", "binding"}
+    assert rubric.gate_codes == {"compile-error", "link-error", "binding", "core-profile", "too-slow"}
     assert rubric.ids(*SHADED_FAMILIES) == {"normals", "lambert", "point-light", "model-matrix", "radiometry"}
     assert rubric.ids(*LIGHTING_FAMILIES) == {"normals", "lambert", "point-light", "model-matrix"}
     assert rubric.ids("geometry") == {"transform"}
@@ -102,7 +102,10 @@ def test_gate_codes_are_the_error_kinds_that_stop_grading(rubric):
     text = (ROOT / "harness" / "program" / "compile.py").read_text()
     assert '"compile-error"' in text and '"link-error"' in text
     assert 'ErrorInfo("binding"' in (ROOT / "harness" / "judge" / "checker.py").read_text()
-    assert {"compile-error", "link-error", "binding"} == rubric.gate_codes
+    # source_checks.py "core-profile" (compatibility built-ins), checker.py "too-slow" (the draw budget)
+    assert '"core-profile"' in (ROOT / "harness" / "program" / "source_checks.py").read_text()
+    assert 'ErrorInfo("too-slow"' in (ROOT / "harness" / "judge" / "checker.py").read_text()
+    assert {"compile-error", "link-error", "binding", "core-profile", "too-slow"} == rubric.gate_codes
 
 
 def test_rubric_is_read_once_per_version_of_the_file(tmp_path):

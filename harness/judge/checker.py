@@ -20,6 +20,7 @@ from harness.errors import CONFIGURATION, ConfigurationError
 from harness.judge.calibration import calibrate, uncalibrated_note, undecided_matrices
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.binding import Binding, assign_roles, describe
+from harness.program.budget import VERTEX, RenderTooSlow
 from harness.program.compile import BuildError, build_program
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
@@ -179,17 +180,34 @@ class Checker:
             self._grade_unbuilt(result)
             result.timings["total"] = time.perf_counter() - t0
             return result
+        self.renderer.budget = self.budget  # every draw of the student's shaders is timed
         try:
             self._check_program(prog, result, bindings, keep_images, vertex, fragment, class_bindings)
+        except RenderTooSlow as e:  # an endless loop: a GPU would hang; no more draws
+            self._too_slow(result, e, vertex, fragment)
         except ConfigurationError as e:  # the course's bindings do not fit: never the student's failure
             self._configuration_problem(result, [str(e)])
         except RefCacheError as e:  # references could not be made: never the student's fault
             result.errors.append(ErrorInfo("harness", f"reference images unavailable: {e}"))
             result.status, result.passed = ERROR, False
         finally:
+            self.renderer.budget = None
             prog.release()
         result.timings["total"] = time.perf_counter() - t0
         return result
+
+    @cached_property
+    def budget(self):
+        from harness.judge.budget import render_budget
+
+        return render_budget(self.renderer)
+
+    def _too_slow(self, result: CheckResult, e: RenderTooSlow, vertex: ShaderSource, fragment: ShaderSource) -> None:
+        """The gate's failure "too-slow": nothing else is judged (the program never finishes on a GPU)."""
+        stage, src = ("vertex", vertex) if e.kind == VERTEX else ("fragment", fragment)
+        result.cases, result.checks = [], []
+        result.errors = [ErrorInfo("too-slow", str(e), src.path, None, stage)]
+        self._grade_unbuilt(result)
 
     @staticmethod
     def _configuration_problem(result: CheckResult, messages: list[str]) -> None:

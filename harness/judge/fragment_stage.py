@@ -35,6 +35,7 @@ import numpy as np
 from harness.judge.compare import PreparedReference, StudentImage
 from harness.judge.rubric_data import Rubric, load_rubric
 from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, Binding
+from harness.program.budget import RenderTooSlow
 from harness.program.feeder import Feeder, FeedOutput, Probe, Written, build_feeder, make_probe, surface
 from harness.program.render import Renderer
 from harness.reference.image import RefImage
@@ -886,6 +887,8 @@ def judge_fragment(
         if stage.transform_correct is False or any(w.replaced for w in feeder.written):
             _recalibrate(feeder, binding, suite, references, result.notes)
         _run(result, feeder, feeds, binding, suite, cases, probe, rubric)
+    except RenderTooSlow:  # the student's fragment shader over its draw budget: the check stops
+        raise
     except Exception as e:
         result = FragmentStage(
             False, f"the fragment stage failed: {type(e).__name__}: {' '.join(str(e).split())[:300]}"

@@ -29,6 +29,7 @@ import numpy as np
 
 from harness.program import glcalls
 from harness.program.binding import Binding, assign_roles
+from harness.program.budget import VERTEX, RenderTooSlow, charged
 from harness.program.compile import prepare
 from harness.program.glcalls import GLUnavailable
 from harness.program.introspect import GL_TYPES, Input, inputs_of
@@ -355,10 +356,14 @@ class CaptureProgram:
             total = int(rows[-1]) * part.stride
             buf = self._buffer(k, total)
             buf.write(b"\xff" * total)
-            with self.renderer.instances(part.prog, part.binding, case, chosen) as each:
-                for i, vao, n in each:
-                    vao.transform(buf, mode=moderngl.POINTS, vertices=n, buffer_offset=int(rows[i]) * part.stride)
-                raw = buf.read(size=total)
+
+            def draw(part=part, buf=buf, total=total) -> bytes:
+                with self.renderer.instances(part.prog, part.binding, case, chosen) as each:
+                    for i, vao, n in each:
+                        vao.transform(buf, mode=moderngl.POINTS, vertices=n, buffer_offset=int(rows[i]) * part.stride)
+                    return buf.read(size=total)
+
+            raw = charged(self.renderer.budget, VERTEX, part.prog, case, draw)
             error = ctx.error
             if error != "GL_NO_ERROR":
                 raise CaptureError(f"transform feedback failed in case {case.id}: {error}")
@@ -411,6 +416,8 @@ def capture(
         result.cases = {c.id: program.capture(c, chosen) for c in cases}
     except CaptureError as e:
         result.cases, result.reason = None, str(e)
+    except RenderTooSlow:  # the student's shader is too slow: the check stops, not only the capture
+        raise
     except Exception as e:  # a driver or binding surprise must not take the check down
         result.cases, result.reason = None, f"capture failed: {type(e).__name__}: {_text(str(e))}"
     finally:

@@ -2,7 +2,11 @@
 
 The compiler sees a normalised text: ``#version`` first (added as ``330 core`` when missing,
 moved up when blank lines or comments precede it), then a ``#line`` directive so that Mesa's
-``0:LINE(COL)`` numbers stay the student's.
+``0:LINE(COL)`` numbers stay the student's. Code before ``#version`` (a declaration, a
+``#define``, a stray ``;``) is handed over as it is: every GLSL compiler rejects it ("#version
+must appear on the first line"), so the student gets that error at their own line. Before
+compiling, :mod:`harness.program.source_checks` refuses what the course's setting cannot run
+(compatibility built-ins, arrays too large for the driver), with its own message.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from dataclasses import dataclass
 
 import moderngl
 
+from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays
 from harness.result import ErrorInfo
 from harness.submission.source import ShaderSource
 
@@ -42,7 +47,7 @@ def prepare(src: ShaderSource) -> Prepared:
         return Prepared(f"{DEFAULT_VERSION}\n#line 1\n{text}", src, 0)
     before = text[: m.start()]
     version_line = before.count("\n") + 1
-    if version_line == 1:
+    if version_line == 1 or code_before_version(text, m.start()):
         return Prepared(text, src, 0)
     # drop what precedes #version (blank lines, comments) but keep the line count
     after = text[m.end() :]
@@ -80,7 +85,17 @@ def parse_log(log: str, stage_sources: dict[str, ShaderSource], kind: str) -> li
 
 def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; raise :class:`BuildError` with mapped messages on failure."""
+    refused = [e for stage, src in (("vertex", vertex), ("fragment", fragment)) for e in huge_arrays(src, stage)]
+    if not refused:
+        refused = compatibility_builtins(vertex, "vertex") + compatibility_builtins(fragment, "fragment")
     v, f = prepare(vertex), prepare(fragment)
+    if refused:
+        try:  # what the compiler says comes first: a shader that does not compile is that
+            ctx.program(vertex_shader=v.text, fragment_shader=f.text).release()
+        except moderngl.Error:
+            pass
+        else:
+            raise BuildError(refused)
     try:
         return ctx.program(vertex_shader=v.text, fragment_shader=f.text)
     except moderngl.Error as e:

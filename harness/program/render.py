@@ -17,6 +17,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import moderngl  # noqa: E402
 
 from harness.program.binding import Binding, Frame, role_value  # noqa: E402
+from harness.program.budget import RENDER, RenderBudget, charged  # noqa: E402
 from harness.program.introspect import Input, block_sizes  # noqa: E402
 from harness.scene.solids import solid  # noqa: E402
 from harness.scene.suite import RenderCase  # noqa: E402
@@ -102,6 +103,10 @@ class Renderer:
         self._read_bufs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}  # (w, h) -> colour, depth
         self._meshes: dict[str, dict[str, moderngl.Buffer]] = {}
         self._values: dict[tuple, tuple] = {}  # (case id, instance, role, ...) -> (case, value, bytes)
+        # each case's draw (render, render_at, capture) charged to it where set: the judge sets it
+        # for a check; render_arrays (the fragment probes) is not charged, as its triangles are not
+        # a case's, and a check's case renders have charged the same fragment shader before it
+        self.budget: RenderBudget | None = None
 
     def _fbo(self, w: int, h: int) -> moderngl.Framebuffer:
         """Float RGB colour where the driver renders to it, else RGBA (GL does not require RGB32F
@@ -246,8 +251,12 @@ class Renderer:
         chosen: dict[str, str] | None = None,
         extra: dict[str, int] | None = None,
     ) -> Image:
-        with self._drawn(prog, binding, case, chosen, extra) as fbo:
-            return self._read(fbo, case)
+
+        def draw() -> Image:
+            with self._drawn(prog, binding, case, chosen, extra) as fbo:
+                return self._read(fbo, case)
+
+        return charged(self.budget, RENDER, prog, case, draw)
 
     def render_at(
         self,
@@ -261,8 +270,12 @@ class Renderer:
     ) -> Samples:
         """:meth:`render` read only at some pixels (rows top-down), the same values: the fragment
         stage reads 400 pixels of each case (0.3 ms a render less)."""
-        with self._drawn(prog, binding, case, chosen, extra) as fbo:
-            return self._read_at(fbo, case, rows, cols)
+
+        def draw() -> Samples:
+            with self._drawn(prog, binding, case, chosen, extra) as fbo:
+                return self._read_at(fbo, case, rows, cols)
+
+        return charged(self.budget, RENDER, prog, case, draw)
 
     @contextmanager
     def _drawn(
