@@ -61,6 +61,14 @@ class ReferenceTimer:
         return ShaderSource.from_file(GLSL / "reference.vert"), ShaderSource.from_file(GLSL / "reference.frag")
 
     def __call__(self, kind: str, case: RenderCase) -> float:
+        """The reference's least CPU seconds for this draw; infinite (no budget) where the
+        harness's own pair cannot be drawn here: the harness's failure is never the student's."""
+        try:
+            return self._measure(kind, case)
+        except Exception:
+            return float("inf")
+
+    def _measure(self, kind: str, case: RenderCase) -> float:
         r = self.renderer
         r.make_current()
         if self._program is None:
