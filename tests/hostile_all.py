@@ -14,6 +14,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_verdicts2",
     "hostile_cpplex",
     "hostile_inputs",
+    "hostile_verdicts1",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
