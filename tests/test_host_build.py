@@ -32,7 +32,12 @@ def test_include_lines_spelled_for_windows_are_fixed_and_reported(tmp_path):
     (tmp_path / "own/Renderer.h").write_text("")
     text = '#include <vector>\n#include <GL\\GL.h>\n  #include "renderer.h"\n#include "Renderer.h"\n'
     fixed, notes = fix_includes(text, "Renderer.cpp", tmp_path / "own", tmp_path)
-    assert fixed.splitlines() == ["#include <vector>", "#include <GL/gl.h>", '  #include "Renderer.h"', '#include "Renderer.h"']
+    assert fixed.splitlines() == [
+        "#include <vector>",
+        "#include <GL/gl.h>",
+        '  #include "Renderer.h"',
+        '#include "Renderer.h"',
+    ]
     assert [n.split(":")[1] for n in notes] == ["2", "3"]
     assert "Renderer.cpp:2: #include <GL\\GL.h> read as <GL/gl.h>" in notes[0]
 
@@ -47,7 +52,9 @@ def test_the_recorder_wraps_every_function_of_the_frameworks_gl_h():
     assert defined == {f.name for f in functions} - recorder.OWN
     # every glUniform*/glProgramUniform* records what it is given
     uniform = [f.name for f in functions if re.match(r"gl(Program)?Uniform(Matrix)?\d", f.name)]
-    assert len(uniform) > 90 and all(f'"{name}"' in code.split(f" {name}(", 1)[1].split("}\n", 1)[0] for name in uniform)
+    assert len(uniform) > 90 and all(
+        f'"{name}"' in code.split(f" {name}(", 1)[1].split("}\n", 1)[0] for name in uniform
+    )
 
 
 @needs_framework
@@ -55,13 +62,21 @@ def test_the_framework_part_is_built_once_and_then_reused(tmp_path):
     fw = framework()
     first = framework_part(fw, part_cache())
     objects = {p.name: p.stat().st_mtime_ns for p in (first / "obj").iterdir()}
-    assert set(objects) == {"BasicRenderer.o", "DefaultDisplayHandler.o", "headless.o", "recorder_gen.o", "recorder_hooks.o"}
+    assert set(objects) == {
+        "BasicRenderer.o",
+        "DefaultDisplayHandler.o",
+        "headless.o",
+        "recorder_gen.o",
+        "recorder_hooks.o",
+    }
     again = framework_part(fw, part_cache())
     assert again == first and {p.name: p.stat().st_mtime_ns for p in (again / "obj").iterdir()} == objects
     # the headless layer sits where the interface headers include the X11 one; the course's folder is untouched
     window = first / "tree/build/dependencies/GL_platform_tools/source/x11/X11GLWindow.h"
     assert "shader-harness headless platform layer" in window.read_text()
-    assert "shader-harness" not in (fw.root / "build/dependencies/GL_platform_tools/source/x11/X11GLWindow.h").read_text()
+    assert (
+        "shader-harness" not in (fw.root / "build/dependencies/GL_platform_tools/source/x11/X11GLWindow.h").read_text()
+    )
 
 
 @needs_framework
@@ -89,7 +104,13 @@ def test_a_compiler_error_names_the_students_file_and_line_never_a_scratch_path(
 
 @needs_framework
 def test_a_link_error_is_the_students_and_names_no_scratch_path(tmp_path):
-    h = handin(tmp_path / "h", Renderer_cpp=("void Renderer::resize(int width, int height)\n{", "void helper();\nvoid Renderer::resize(int width, int height)\n{\n\thelper();"))
+    h = handin(
+        tmp_path / "h",
+        Renderer_cpp=(
+            "void Renderer::resize(int width, int height)\n{",
+            "void helper();\nvoid Renderer::resize(int width, int height)\n{\n\thelper();",
+        ),
+    )
     result = build(h, framework(), tmp_path / "work", part_cache())
     assert not result.ok
     assert any("undefined reference" in d.message and "helper" in d.message for d in result.diagnostics)

@@ -13,7 +13,16 @@ import pytest
 from harness.host import run_handin
 from harness.host.build import build
 from harness.host.run import run_program
-from tests.host_helpers import FRAMEWORK_DIR, RENDERER, framework, handin, line_of, needs_bwrap, needs_framework, part_cache
+from tests.host_helpers import (
+    FRAMEWORK_DIR,
+    RENDERER,
+    framework,
+    handin,
+    line_of,
+    needs_bwrap,
+    needs_framework,
+    part_cache,
+)
 
 pytestmark = [needs_framework, needs_bwrap]
 GL_COLOR_DEPTH = 0x4000 | 0x0100
@@ -62,13 +71,17 @@ def test_each_draw_records_program_uniforms_as_glsl_sees_them_buffers_and_state(
     # uploaded row-major with transpose=GL_TRUE; GLSL holds the matrix column-major
     up = next(u for u in rec.uploads if u.location == d0.uniforms["projection"].location and u.frame == 0)
     assert up.function == "glUniformMatrix4fv" and up.transpose and up.count == 1
-    np.testing.assert_array_equal(np.array(d0.uniforms["projection"].value).reshape(4, 4), np.array(up.value).reshape(4, 4).T)
+    np.testing.assert_array_equal(
+        np.array(d0.uniforms["projection"].value).reshape(4, 4), np.array(up.value).reshape(4, 4).T
+    )
     assert up.value[0] == pytest.approx(1 / math.tan(math.pi / 6) / (800 / 600), rel=1e-6)
     # the clock advances one step a frame: the model matrix's angle is 2 t
     assert rec.time_step == pytest.approx(1 / 60)
     assert d0.uniforms["model"].value[0] == 1.0
     assert d1.uniforms["model"].value[0] == pytest.approx(math.cos(2 / 60), abs=1e-6)
-    assert rec.uniform_locations == tuple((d0.program, n, d0.uniforms[n].location) for n in ("model", "view", "projection"))
+    assert rec.uniform_locations == tuple(
+        (d0.program, n, d0.uniforms[n].location) for n in ("model", "view", "projection")
+    )
     assert sorted(rec.buffer_sizes.values()) == [6, 36]
     assert [(s.stage, s.compiled) for s in rec.shaders] == [("vertex", True), ("fragment", True)]
     assert "uniform mat4 projection;" in rec.shaders[0].source
@@ -99,7 +112,13 @@ def test_frames_are_byte_identical_without_the_recorder(correct, tmp_path):
 
 
 def test_a_crash_is_the_students_with_the_trace_naming_the_line(tmp_path):
-    h = handin(tmp_path / "h", Renderer_cpp=("\tswapBuffers();\n}", "\tswapBuffers();\n\tif (t > 0.0f)\n\t\t*static_cast<volatile int*>(nullptr) = 1;\n}"))
+    h = handin(
+        tmp_path / "h",
+        Renderer_cpp=(
+            "\tswapBuffers();\n}",
+            "\tswapBuffers();\n\tif (t > 0.0f)\n\t\t*static_cast<volatile int*>(nullptr) = 1;\n}",
+        ),
+    )
     result, rec = run_handin(h, FRAMEWORK_DIR, tmp_path / "work", cache=part_cache())
     assert result.ok
     assert (rec.outcome, rec.signal, rec.exit_status) == ("crashed", "SIGSEGV", None)
@@ -108,7 +127,10 @@ def test_a_crash_is_the_students_with_the_trace_naming_the_line(tmp_path):
 
 
 def test_a_frame_that_never_returns_is_a_timeout(tmp_path):
-    h = handin(tmp_path / "h", Renderer_cpp=("\tswapBuffers();\n}", "\tswapBuffers();\n\tfor (volatile int i = 0; t > 0.0f; )\n\t\ti = 0;\n}"))
+    h = handin(
+        tmp_path / "h",
+        Renderer_cpp=("\tswapBuffers();\n}", "\tswapBuffers();\n\tfor (volatile int i = 0; t > 0.0f; )\n\t\ti = 0;\n}"),
+    )
     result, rec = run_handin(h, FRAMEWORK_DIR, tmp_path / "work", cache=part_cache(), timeout=3.0)
     assert result.ok
     assert rec.outcome == "timeout" and rec.exit_status is None
@@ -116,6 +138,8 @@ def test_a_frame_that_never_returns_is_a_timeout(tmp_path):
 
 
 def test_exit_minus_one_is_the_programs_own_exit(tmp_path):
-    h = handin(tmp_path / "h", Renderer_cpp=("\tswapBuffers();\n}", "\tswapBuffers();\n\tif (t > 0.0f)\n\t\tstd::exit(-1);\n}"))
+    h = handin(
+        tmp_path / "h", Renderer_cpp=("\tswapBuffers();\n}", "\tswapBuffers();\n\tif (t > 0.0f)\n\t\tstd::exit(-1);\n}")
+    )
     _, rec = run_handin(h, FRAMEWORK_DIR, tmp_path / "work", cache=part_cache())
     assert (rec.outcome, rec.exit_status) == ("exited", 255) and len(rec.frames) == 2
