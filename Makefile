@@ -6,13 +6,16 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: system system-test setup run test quick lint bench references clean
+.PHONY: system system-test system-host setup run test quick lint bench references clean
 
 system:
 	@PYTHON=$(PYTHON) scripts/system-packages.sh
 
 system-test:
 	@PYTHON=$(PYTHON) scripts/system-packages.sh --test
+
+system-host:
+	@PYTHON=$(PYTHON) scripts/system-packages.sh --host
 
 $(BIN)/harness: pyproject.toml
 	$(PYTHON) -m venv $(VENV)

@@ -5,7 +5,9 @@
 # anyone else it stops at once and prints the exact command. Nothing is done when all is there.
 #
 #   scripts/system-packages.sh          # what `make run` needs
-#   scripts/system-packages.sh --test   # and what `make test` needs (Chromium)
+#   scripts/system-packages.sh --test   # and what `make test` needs (Chromium, and --host's)
+#   scripts/system-packages.sh --host   # and what grading a hand-in's C++ needs (--framework):
+#                                       # g++, EGL/GL and X11 key headers, bubblewrap
 set -euo pipefail
 PYTHON=${PYTHON:-python3}
 
@@ -17,6 +19,19 @@ compgen -G '/usr/lib/*/dri/swrast_dri.so' >/dev/null || compgen -G '/usr/lib/*/l
 "$PYTHON" -c 'import ensurepip, venv' 2>/dev/null || need+=(python3-venv)
 if [ "${1:-}" = "--test" ]; then
   command -v chromium >/dev/null || command -v chromium-browser >/dev/null || need+=(chromium)
+fi
+if [ "${1:-}" = "--test" ] || [ "${1:-}" = "--host" ]; then
+  # harness/host: g++ builds the hand-in; libegl-dev (EGL headers and libEGL.so to link), the
+  # framework's GL/gl.h needs no system GL header but libopengl-dev gives the recorder-less test
+  # build its libOpenGL.so; x11proto-dev holds X11/keysym.h (the framework's input header);
+  # binutils' addr2line names a crash's lines; bubblewrap is the sandbox.
+  command -v g++ >/dev/null || need+=(g++)
+  [ -e /usr/include/EGL/egl.h ] || need+=(libegl-dev)
+  ldconfig -p 2>/dev/null | grep -q 'libOpenGL.so ' || [ -e /usr/lib/x86_64-linux-gnu/libOpenGL.so ] \
+    || compgen -G '/usr/lib/*/libOpenGL.so' >/dev/null || need+=(libopengl-dev)
+  [ -e /usr/include/X11/keysym.h ] || need+=(x11proto-dev)
+  command -v addr2line >/dev/null || need+=(binutils)
+  command -v bwrap >/dev/null || need+=(bubblewrap)
 fi
 [ ${#need[@]} -eq 0 ] && exit 0
 

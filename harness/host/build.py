@@ -11,9 +11,10 @@ Leniencies (a Windows ``#include <GL\\GL.h>``, a header named in another letter 
 the scratch copy only, each reported; the student's line numbers never move. Compiler messages
 name the student's file as handed in (``Renderer.cpp``), never a scratch path.
 
-Measured on the 2-core machine (g++ 12, -O0 -g): the framework part cold 5.9 s (the recorder's
-652 wrappers most of it), cached 0.01 s; a 2-file hand-in 1.0 s (its files compiled in parallel
-and linked); see the commit message for the run and load.
+Measured on the 2-core machine (g++ 12, -O0 -g1), quiet / shared with other work (load 2.4-4):
+the framework part cold 2.1 s / 6.7 s (the recorder's 652 wrappers most of it), cached 0.005 s;
+the 2-file fixture hand-in's build 0.8-1.05 s / 2.0-2.3 s (its files compiled in parallel, linked
+in 0.12 s), its 4 frames run in the sandbox and loaded 0.14-0.19 s / 0.35-0.4 s (load alone 0.01 s).
 """
 
 from __future__ import annotations
@@ -59,8 +60,8 @@ REPLACED = {
     "x11/X11GLApplication.h": "build/dependencies/GL_platform_tools/source/x11/X11GLApplication.h",
 }
 # -O0: a hand-in runs 4 frames, so compile time is all that counts (-O2 doubles it); -g: line
-# tables, so a crash's backtrace names the student's line (addr2line in run.py).
-CXXFLAGS = ("-O0", "-g", "-pthread")
+# tables only (-g1: enough for addr2line in run.py to name a crash's line, and cheaper than -g).
+CXXFLAGS = ("-O0", "-g1", "-pthread")
 LDFLAGS = ("-pthread", "-static-libstdc++", "-static-libgcc", "-ldl")
 TASK = "source/task3"
 _INCLUDE = re.compile(r'^(\s*#\s*include\s*)([<"])([^>"\n]+)([>"])', re.M)
