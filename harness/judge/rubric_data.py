@@ -17,7 +17,7 @@ import math
 import os
 import stat
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -40,6 +40,11 @@ FAMILIES: Mapping[str, str] = MappingProxyType(
         "radiometry": "the absolute brightness c_d / pi * E_L, where the harness sets c_d and E_L",
     }
 )
+# The family of the hand-in's own checks (rubric.toml's [handin]): judged from the recording of
+# the student's C++ program (harness.judge.host), never by renders of the suite's cases.
+HANDIN_FAMILIES: Mapping[str, str] = MappingProxyType(
+    {"host": "what the student's C++ program did: buffers, VAO, uniforms, camera, model matrix, draw"}
+)
 # Families judged by the shaded colour. A wrong normal or light makes all of them fail, so a
 # diagnosed mistake in one of them costs its own check only and excuses the others.
 SHADED_FAMILIES = frozenset({"normals", "shading", "radiometry"})
@@ -55,10 +60,11 @@ REQUIRES: Mapping[str, str] = MappingProxyType(
 
 CHECK_KEYS = ("id", "title", "bullet", "points", "family", "gate", "cases", "metrics", "codes", "requires")
 RUBRIC_KEYS = ("total", "diagnosis_cases")
-TOP_KEYS = ("rubric", "check", "minor", "not_assessed")
+TOP_KEYS = ("rubric", "check", "minor", "not_assessed", "handin")
+HANDIN_KEYS = ("total", "points", "check", "not_assessed")
 MINOR_KEYS = ("id", "check", "cost", "note")
 # the minor deviations the stages can recognise (harness/judge/stages.py says how)
-MINOR_IDS = ("direction-normalized-per-vertex", "unclamped")
+MINOR_IDS = ("direction-normalized-per-vertex", "unclamped", "objects-per-frame")
 ENTRY_KEYS = ("message", "hint", "unattached")
 
 
@@ -106,6 +112,16 @@ class Rubric:
     checks: tuple[RubricCheck, ...]
     not_assessed: tuple[str, ...]  # bullets listed in every report for the TA
     minor: tuple[MinorDeviation, ...] = ()
+    handin: Handin | None = None  # the whole hand-in's points, where a framework is given
+
+    def for_handin(self) -> Rubric:
+        """The rubric of a whole hand-in (C++ over the course's framework): the shader checks at
+        their [handin] points, then the host checks; the shader-only rubric is ``self``."""
+        if self.handin is None:
+            raise RubricError(f"{self.path}: no [handin] section; a hand-in with a framework needs one")
+        h = self.handin
+        checks = tuple(replace(c, points=h.points[c.id]) for c in self.checks) + h.checks
+        return Rubric(self.path, h.total, self.diagnosis_cases, checks, h.not_assessed, self.minor, None)
 
     def minor_deviation(self, deviation: str) -> MinorDeviation | None:
         return next((m for m in self.minor if m.id == deviation), None)
@@ -127,6 +143,17 @@ class Rubric:
     def owner(self, code: str) -> RubricCheck | None:
         """The check a diagnosis belongs to (at most one: validated), or None."""
         return next((c for c in self.checks if code in c.codes), None)
+
+
+@dataclass(frozen=True)
+class Handin:
+    """rubric.toml's ``[handin]``: the points of a whole hand-in (shader checks re-weighted,
+    host checks added) and what its report still leaves to the TA."""
+
+    total: float
+    points: Mapping[str, float]  # shader check id -> its points in a hand-in
+    checks: tuple[RubricCheck, ...]  # family "host"
+    not_assessed: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -343,8 +370,11 @@ def _case_names(names: list[str], suite: SuiteNames, where: str, key: str) -> No
             )
 
 
-def _check(raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteNames) -> RubricCheck:
-    where = f"{path}: [[check]] #{index + 1}"
+def _check(
+    raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteNames, section: str = "check"
+) -> RubricCheck:
+    where = f"{path}: [[{section}]] #{index + 1}"
+    families = HANDIN_FAMILIES if section == "handin.check" else FAMILIES
     if not isinstance(raw, dict):
         raise RubricError(f"{where}: must be a table, not {_toml_type(raw)}")
     if isinstance(raw.get("id"), str) and raw["id"]:
@@ -352,9 +382,9 @@ def _check(raw: Any, index: int, path: Path, catalogue: Catalogue, suite: SuiteN
     _known_keys(raw, CHECK_KEYS, where)
     check_id = _key(raw, "id", where)
     family = _key(raw, "family", where)
-    if family not in FAMILIES:
+    if family not in families:
         raise RubricError(
-            f"{where}: key 'family' is {family!r}, not one of {', '.join(FAMILIES)}; "
+            f"{where}: key 'family' is {family!r}, not one of {', '.join(families)}; "
             "choose the one this check judges (they are described at the top of the harness's "
             "reference_scenes/rubric.toml)"
         )
@@ -460,8 +490,62 @@ def parse_rubric(doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames)
     not_assessed = _table(doc, "not_assessed", str(path))
     _known_keys(not_assessed, ("items",), f"{path}: [not_assessed]")
     items = _key(not_assessed, "items", f"{path}: [not_assessed]", [])
-    minor = _minor(doc.get("minor", []), path, set(seen_ids))
-    return Rubric(path, total, tuple(diagnosis_cases), tuple(checks), tuple(items), minor)
+    handin = _handin(doc, path, catalogue, suite, checks, owners) if "handin" in doc else None
+    check_ids = set(seen_ids) | ({c.id for c in handin.checks} if handin else set())
+    minor = _minor(doc.get("minor", []), path, check_ids)
+    return Rubric(path, total, tuple(diagnosis_cases), tuple(checks), tuple(items), minor, handin)
+
+
+def _handin(
+    doc: dict, path: Path, catalogue: Catalogue, suite: SuiteNames, shader: list[RubricCheck], owners: dict[str, str]
+) -> Handin:
+    where = f"{path}: [handin]"
+    head = _table(doc, "handin", str(path))
+    _known_keys(head, HANDIN_KEYS, where)
+    total = float(_key(head, "total", where))
+    points = head.get("points", {})
+    if not isinstance(points, dict):
+        raise RubricError(f"{where}: key 'points' must be a table of shader check id = points, not {_toml_type(points)}")
+    ids = [c.id for c in shader]
+    missing = [i for i in ids if i not in points]
+    extra = [k for k in points if k not in ids]
+    if missing or extra:
+        raise RubricError(
+            f"{where}: key 'points' must give every shader check its points in a hand-in, and only them: "
+            + (f"add {missing[0]} = N" if missing else f"{extra[0]!r} is not a [[check]] id ({', '.join(ids)})")
+        )
+    for k, v in points.items():
+        if not _is_points(v):
+            raise RubricError(f"{where}: points.{k} must be a number >= 0, not {_toml_type(v)}")
+    raw = head.get("check", [])
+    if not isinstance(raw, list) or not raw:
+        raise RubricError(f"{where}: no [[handin.check]] entries; add one per C++ bullet of the assignment")
+    checks = [_check(r, i, path, catalogue, suite, "handin.check") for i, r in enumerate(raw)]
+    for i, c in enumerate(checks):
+        if c.id in ids or c.id in [x.id for x in checks[:i]]:
+            raise RubricError(f"{path}: [[handin.check]] #{i + 1}: key 'id' {c.id!r} is already a check's id")
+        if c.cases:
+            raise RubricError(
+                f"{path}: [[handin.check]] #{i + 1} (id {c.id!r}): a host check is judged from the program's "
+                "recording, not by cases: remove 'cases' and 'metrics'"
+            )
+        for code in c.codes:
+            if code in owners:
+                raise RubricError(
+                    f"{path}: [[handin.check]] #{i + 1} (id {c.id!r}): key 'codes' names {code!r}, which "
+                    f"check {owners[code]!r} already lists; a diagnosis belongs to one check"
+                )
+            owners[code] = c.id
+    got = sum(float(v) for v in points.values()) + sum(c.points for c in checks)
+    if not math.isclose(got, total):
+        raise RubricError(
+            f"{where}: the hand-in's points (points + [[handin.check]]) add up to {got:g}, but key "
+            f"'total' is {total:g}; make them add up"
+        )
+    raw_na = head.get("not_assessed", [])
+    if not _is_names(raw_na):
+        raise RubricError(f"{where}: key 'not_assessed' must be an array of strings")
+    return Handin(total, MappingProxyType({k: float(v) for k, v in points.items()}), tuple(checks), tuple(raw_na))
 
 
 def _minor(raw: Any, path: Path, check_ids: set[str]) -> tuple[MinorDeviation, ...]:

@@ -98,17 +98,17 @@ class Projection:
 
     def to_json(self) -> dict:
         return {
-            "fov_deg": _num(math.degrees(self.fov)),
-            "aspect": _num(self.aspect),
-            "near": _num(self.near),
-            "far": _num(self.far),
+            "fov_deg": number(math.degrees(self.fov)),
+            "aspect": number(self.aspect),
+            "near": number(self.near),
+            "far": number(self.far),
             "wrong_signs": list(self.signs),
         }
 
 
 _P_ENTRIES = ((0, 0), (1, 1), (2, 2), (2, 3), (3, 2))
 # eq. (4)'s sign of each non-zero entry, and how a message names it
-_P_SIGNS = {
+P_SIGNS = {
     (0, 0): (1, "P[0][0] = 1 / (a tan(beta/2))"),
     (1, 1): (1, "P[1][1] = 1 / tan(beta/2)"),
     (2, 2): (-1, "P[2][2] = -(z_f + z_n) / (z_f - z_n)"),
@@ -117,7 +117,7 @@ _P_SIGNS = {
 }
 
 
-def _num(x: float) -> float | None:
+def number(x: float) -> float | None:
     return round(float(x), 6) if math.isfinite(x) else None
 
 
@@ -137,7 +137,7 @@ def recover_projection(p: np.ndarray) -> Projection:
         aspect = sy / sx if sx > 0 else math.inf
         near = b / (a - 1) if a != 1 else math.nan
         far = b / (a + 1) if a != -1 else math.inf
-    signs = tuple(what for ij, (sign, what) in _P_SIGNS.items() if p[ij] * sign < 0)
+    signs = tuple(what for ij, (sign, what) in P_SIGNS.items() if p[ij] * sign < 0)
     return Projection(p, fov, aspect, near, far, shape, signs)
 
 
@@ -214,10 +214,10 @@ class View:
 
     def to_json(self) -> dict:
         return {
-            "camera": [_num(x) for x in self.camera],
-            "row_lengths": [_num(x) for x in self.row_norms],
-            "orthogonality": _num(self.orthogonality),
-            "det": _num(self.det),
+            "camera": [number(x) for x in self.camera],
+            "row_lengths": [number(x) for x in self.row_norms],
+            "orthogonality": number(self.orthogonality),
+            "det": number(self.det),
         }
 
 
