@@ -39,7 +39,7 @@ void main() { n = normal; gl_Position = projection * view * model * vec4(positio
 FRAGMENT = """#version 330
 in vec3 n;
 out vec4 colour;
-void main() { colour = vec4(0.8, 0.6, 0.4, 1.0); }
+void main() { colour = vec4(vec3(0.8, 0.6, 0.4) * (0.6 + 0.4 * abs(n.y)), 1.0); }
 """
 LOCATIONS = {"model": 0, "view": 1, "projection": 2}
 EYE, TARGET, UP = (0.5, 1.5, 4.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)
@@ -84,7 +84,7 @@ void Renderer::render()
 \t{swap}
 }
 """
-LINES = {"aspect": 18, "fov": 19, "cross": 25, "uniform_location": 11, "depth": 12, "proj_upload": 33, "swap": 37}
+LINES = {"aspect": 18, "fov": 19, "cross": 26, "uniform_location": 11, "depth": 12, "proj_upload": 33, "swap": 37}
 
 
 def source(**kw) -> dict[str, str]:
@@ -200,6 +200,7 @@ class FrameMaker:
         import moderngl
 
         ctx = self.ctx
+        ctx.__enter__()
         colour = ctx.renderbuffer((w, h), components=4)
         depth = ctx.depth_renderbuffer((w, h)) if depth_bits else None
         fbo = ctx.framebuffer([colour], depth)
@@ -311,9 +312,7 @@ def record(s: Student, with_frames: bool = True) -> Recording:
             rgba, depth = maker().frame(w, h, gl_draws, inter, s.depth_test, s.depth_bits)
         else:
             rgba, depth = np.zeros((h, w, 4), np.uint8), (np.ones((h, w), np.float32) if s.depth_bits else None)
-        frames.append(
-            Frame(f, w, h, s.swap, (GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,), rgba, depth, tuple(draws))
-        )
+        frames.append(Frame(f, w, h, s.swap, (GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT,), rgba, depth, tuple(draws)))
     sizes = {}
     for fr in frames:
         for d in fr.draws:

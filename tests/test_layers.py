@@ -32,10 +32,11 @@ ALLOWED = {
     "submission": set(),
     "program": {"scene", "submission"},
     "reference": {"scene"},
-    "judge": {"scene", "submission", "program", "reference"},
+    "host": {"scene", "submission", "program"},
+    "judge": {"scene", "submission", "program", "reference", "host"},
     "report": {"submission"},
-    "batch": {"scene", "submission", "program", "reference", "judge", "report"},
-    "top": {"scene", "submission", "program", "reference", "judge", "report", "batch", "top"},
+    "batch": {"scene", "submission", "program", "reference", "host", "judge", "report"},
+    "top": {"scene", "submission", "program", "reference", "host", "judge", "report", "batch", "top"},
 }
 # third-party packages a stage must not touch: a scene knows no GL, a report no moderngl
 FORBIDDEN = {

@@ -43,21 +43,27 @@ def mutant_codes() -> dict[str, str]:
 
 # ---------------------------------------------------------------------- consistency
 def test_every_code_belongs_to_exactly_one_check_or_is_marked_unattached(rubric, catalogue):
+    everything = rubric.for_handin()  # the shader checks and the host checks of [handin]
     for code in catalogue:
-        owners = [c.id for c in rubric.checks if code in c.codes]
+        owners = [c.id for c in everything.checks if code in c.codes]
         if catalogue[code].unattached:
             assert owners == [], f"{code} is marked unattached but checks {owners} list it"
         else:
             assert len(owners) == 1, f"diagnosis {code} belongs to checks {owners}, not exactly one"
     assert catalogue.unattached == {"unexplained"}
-    listed = [code for c in rubric.checks for code in c.codes]
+    listed = [code for c in everything.checks for code in c.codes]
     assert sorted(listed) == sorted(set(listed)) and set(listed) <= set(catalogue)
 
 
-def test_every_code_has_a_mutant_and_every_mutant_is_catalogued(catalogue):
+def test_every_code_has_a_mutant_and_every_mutant_is_catalogued(rubric, catalogue):
+    from harness.judge.rubric_data import HANDIN_FAMILIES
+
     planted = set(mutant_codes().values())
+    # the host checks' codes are planted in C++ hand-ins (tests/test_host_judge.py), not shaders
+    host = {code for c in rubric.for_handin().checks if c.family in HANDIN_FAMILIES for code in c.codes}
     assert planted - set(catalogue) == set(), "mutants whose code has no catalogue entry"
-    assert set(catalogue) - planted == set(), "catalogue codes with no mutant in shaders/mutants"
+    assert set(catalogue) - planted - host == set(), "catalogue codes with no mutant in shaders/mutants"
+    assert not planted & host
 
 
 def test_rubric_names_only_cases_of_the_suite(rubric, suite):

@@ -505,7 +505,9 @@ def _handin(
     total = float(_key(head, "total", where))
     points = head.get("points", {})
     if not isinstance(points, dict):
-        raise RubricError(f"{where}: key 'points' must be a table of shader check id = points, not {_toml_type(points)}")
+        raise RubricError(
+            f"{where}: key 'points' must be a table of shader check id = points, not {_toml_type(points)}"
+        )
     ids = [c.id for c in shader]
     missing = [i for i in ids if i not in points]
     extra = [k for k in points if k not in ids]

@@ -47,7 +47,9 @@ class HostJudgement:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "checks": {i.id: ("passed" if i.passed else "failed") if i.assessed else "not assessed" for i in self.items},
+            "checks": {
+                i.id: ("passed" if i.passed else "failed") if i.assessed else "not assessed" for i in self.items
+            },
             "findings": [f.to_json() for f in self.findings],
             "minor": [f.to_json() for f in self.minor],
             "projection": self.projection,
@@ -130,13 +132,16 @@ def _items(host, found: list[Finding], minor: list[Finding], rubric: Rubric, cat
             )
         by_check.setdefault(owner.id, []).append(f)
     items = []
+    nothing = any(f.code == "no-draw" for f in found)
     for spec in host:
         mine = by_check.get(spec.id, [])
         item = CheckItem(spec.id, spec.title, not mine, spec.points if not mine else 0.0, spec.points)
         if mine:
             first = mine[0]
             entry = catalogue.get(first.code)
-            item.diagnosis = Diagnosis(first.code, f"{first.message}. {entry.message}", entry.hint, list(first.evidence))
+            item.diagnosis = Diagnosis(
+                first.code, f"{first.message}. {entry.message}", entry.hint, list(first.evidence)
+            )
             item.notes += [f"also: {f.message} ({f.code})" for f in mine[1:]]
         for f in minor:
             m = rubric.minor_deviation(f.code)
@@ -144,5 +149,8 @@ def _items(host, found: list[Finding], minor: list[Finding], rubric: Rubric, cat
                 if item.passed:
                     item.points = round(spec.points * (1 - m.cost), 6)
                 item.notes.append(f"{f.message}. {m.note}")
+        if nothing and not mine:  # nothing drawn: no check can see what it judges
+            item.passed, item.points = False, 0.0
+            item.notes.append("not shown: the program drew nothing (see the draw check)")
         items.append(item)
     return items

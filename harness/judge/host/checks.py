@@ -191,9 +191,7 @@ class Context:
 
 def check_buffers(ctx: Context) -> list[Finding]:
     found: list[Finding] = []
-    client = [
-        (r, a) for r in ctx.readings for a in r.draw.attributes if a.name and a.enabled and not a.buffer
-    ]
+    client = [(r, a) for r in ctx.readings for a in r.draw.attributes if a.name and a.enabled and not a.buffer]
     client_indices = [r for r in ctx.readings if r.draw.call.startswith("glDrawElements") and not r.draw.element_buffer]
     if client or client_indices:
         what = sorted({a.name for _, a in client} | ({"the indices"} if client_indices else set()))
@@ -202,7 +200,10 @@ def check_buffers(ctx: Context) -> list[Finding]:
             Finding(
                 "client-memory",
                 _at(site, f"{', '.join(what)} read from client memory, not from a buffer object"),
-                [f"frame {r.draw.frame} draw {r.draw.index}: attribute {a.name} has no buffer bound" for r, a in client[:3]],
+                [
+                    f"frame {r.draw.frame} draw {r.draw.index}: attribute {a.name} has no buffer bound"
+                    for r, a in client[:3]
+                ],
                 site,
             )
         )
@@ -306,7 +307,9 @@ def check_vao(ctx: Context) -> list[Finding]:
     if beyond:
         site = ctx.src.first_call("glDraw")
         found.append(
-            Finding("vertex-count", _at(site, f"the draw reads past the end of its vertex buffer: {beyond[0]}"), [], site)
+            Finding(
+                "vertex-count", _at(site, f"the draw reads past the end of its vertex buffer: {beyond[0]}"), [], site
+            )
         )
     return found
 
@@ -418,7 +421,8 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
                         "projection-sign",
                         f"a wrong sign in P: {'; '.join(sorted(signs))} in eq. (4)",
                         ctx.src.fov(),
-                        "signs of P against eq. (4): " + ", ".join(f"{x:.4g}" for x in (p[0, 0], p[1, 1], p[2, 2], p[2, 3], p[3, 2])),
+                        "signs of P against eq. (4): "
+                        + ", ".join(f"{x:.4g}" for x in (p[0, 0], p[1, 1], p[2, 2], p[2, 3], p[3, 2])),
                     )
                 )
             ratio = pr.aspect / (w / h) if w > 0 and h > 0 else math.nan
@@ -499,8 +503,7 @@ def check_view(ctx: Context) -> tuple[list[Finding], list[dict]]:
             codes.append(
                 (
                     "view-unnormalized",
-                    f"w is not normalized: V's row w is {norms[2]:.4g} long (eq. 5 divides by "
-                    "||p_camera - p_lookat||)",
+                    f"w is not normalized: V's row w is {norms[2]:.4g} long (eq. 5 divides by ||p_camera - p_lookat||)",
                     ctx.src.cross(),
                     f"row lengths {norms.round(4).tolist()}",
                 )
@@ -565,8 +568,8 @@ def check_animation(ctx: Context) -> list[Finding]:
     for m in mats:
         if all(mx.relative_difference(m, d) > lim.model_change for d in distinct):
             distinct.append(m)
-    if len(distinct) >= 2:
-        return []
+    if len(distinct) >= 2 or (not mats and ctx.unset):
+        return []  # animated, or its matrix never reached the shader (the uniforms check's)
     site = ctx.src.uniform_matrix(ROLE_WORDS["model"])
     frames = len({r.draw.frame for r in ctx.readings})
     words = (
@@ -654,7 +657,10 @@ def check_draw(ctx: Context, renderer: FrameRenderer | None) -> tuple[list[Findi
             seen = [(r.draw, r.seen_camera.clip, r.position) for r in rs if r.seen_camera.clip is not None]
             if len(seen) == len(rs):
                 s = compare(frame, renderer.render(frame, seen), from_depth)
-                row["as_glsl_receives"] = {"coverage_mismatch": mx.number(s.coverage_mismatch), "depth_p99": s.depth_p99}
+                row["as_glsl_receives"] = {
+                    "coverage_mismatch": mx.number(s.coverage_mismatch),
+                    "depth_p99": s.depth_p99,
+                }
                 if s.within(lim.frame_coverage, lim.frame_depth_p99):
                     transposed_fits.append(frame.index)
         table.append(row)

@@ -56,6 +56,7 @@ class FrameRenderer:
         import moderngl
 
         ctx = self.ctx
+        ctx.__enter__()  # current: another context (the checker's Renderer) may be
         w, h = frame.width, frame.height
         colour = ctx.renderbuffer((w, h), components=4)
         depth = ctx.depth_renderbuffer((w, h))

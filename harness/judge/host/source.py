@@ -93,7 +93,9 @@ class Sources:
             if n.type == "call_expression":
                 args = n.child_by_field_name("arguments")
                 texts = tuple(
-                    a.text.decode("utf-8", "replace") for a in (args.named_children if args else []) if a.type != "comment"
+                    a.text.decode("utf-8", "replace")
+                    for a in (args.named_children if args else [])
+                    if a.type != "comment"
                 )
                 site = Site(file, n.start_point[0] + 1, _shown(n.text.decode("utf-8", "replace")))
                 self.calls.append(Call(site, _callee(n), texts))
@@ -132,7 +134,9 @@ class Sources:
     def uniform_matrix(self, words: tuple[str, ...] = (), transpose: bool | None = None) -> Site | None:
         """A glUniformMatrix*fv call (its transpose argument false where ``transpose`` is False),
         the one whose text names one of ``words`` first."""
-        calls = [c for c in self.calls if c.name.startswith("glUniformMatrix") or c.name.startswith("glProgramUniformMatrix")]
+        calls = [
+            c for c in self.calls if c.name.startswith("glUniformMatrix") or c.name.startswith("glProgramUniformMatrix")
+        ]
         if transpose is not None:
             calls = [c for c in calls if _transpose_arg(c) is not None and _transpose_arg(c) == transpose] or calls
         named = [c for c in calls if any(w.lower() in c.site.text.lower() for w in words)]
