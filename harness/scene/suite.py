@@ -548,7 +548,9 @@ def _file_bytes(path: Path) -> bytes:
             f"{path}: scene file not found; give the suite's .toml file (default {DEFAULT_SUITE})"
         ) from None
     except IsADirectoryError:
-        inside = sorted(p.name for p in path.glob("*.toml") if p.name not in ("rubric.toml", "diagnoses.toml", "host.toml"))
+        inside = sorted(
+            p.name for p in path.glob("*.toml") if p.name not in ("rubric.toml", "diagnoses.toml", "host.toml")
+        )
         hint = f" such as {path / inside[0]}" if inside else ""
         raise SceneError(f"{path}: is a folder, not a {what} file; give the suite's .toml file{hint}") from None
     except OSError as e:
