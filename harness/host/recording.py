@@ -14,6 +14,7 @@ them; an array's name loses the ``[0]`` GL gives it ("lights[0].pos" keeps its i
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +35,14 @@ _DTYPES = {
     GL_DOUBLE: np.float64,
     GL_HALF_FLOAT: np.float16,
 }
+
+
+def gl_dtype(gl_type: int) -> np.dtype | None:
+    """The numpy type of a GL component type, None for one this reader does not know."""
+    found = _DTYPES.get(gl_type)
+    return np.dtype(found) if found is not None else None
+
+
 # A recording's files are the student program's output: each read with a cap (harness.safefile).
 # 64 MiB is the recorder's own cap on a buffer (native/recorder_hooks.cpp); a frame is w*h*4.
 _MAX_FILE = 64 * 2**20 + 1
@@ -96,11 +105,11 @@ class Draw:
     cull_face: bool
     viewport: tuple[int, int, int, int]
     # buffer name -> its bytes at this draw (not in the contract's fields: read with buffer())
-    _buffers: dict[int, bytes] = field(default_factory=dict, repr=False, compare=False)
+    contents: Mapping[int, bytes] = field(default_factory=dict, repr=False, compare=False)
 
     def buffer(self, name: int) -> bytes:
         """The buffer's contents at this draw (b"" if it was not recorded)."""
-        return self._buffers.get(name, b"")
+        return self.contents.get(name, b"")
 
     def indices(self) -> np.ndarray | None:
         """The element indices the draw read (int64), None for a non-indexed draw. Where the
@@ -113,6 +122,11 @@ class Draw:
         start = min(self.index_offset, len(data))
         n = max(0, min(self.count, (len(data) - start) // dtype.itemsize))
         return np.frombuffer(data, dtype=dtype, count=n, offset=start).astype(np.int64)
+
+    def vertex_ids(self) -> np.ndarray:
+        """The vertex numbers the draw reads, in order: its indices, or first .. first + count."""
+        ind = self.indices()
+        return ind if ind is not None else np.arange(self.first, self.first + max(self.count, 0), dtype=np.int64)
 
     def vertices(self, attribute: str) -> np.ndarray:
         """(n, components) float64 as the shader reads the attribute: the draw's vertices in order
