@@ -85,6 +85,18 @@ class CaseImages:
 
 
 @dataclass
+class FrameImages:
+    """One frame of a hand-in's program beside the harness's render of its scene (issue 23),
+    kept in memory for reports only (never serialized), as :class:`CaseImages` are."""
+
+    student: np.ndarray  # (H, W, 4) uint8 RGBA, rows top-down: the frame the program presented
+    harness: np.ndarray | None  # (H, W) float32 window depth of the harness's render, 1.0 = nothing drawn
+    # (H, W) float32 0..1: the student's frame against the harness's render, 1 = at or over the
+    # judge's limit (silhouettes differ, or the depth differs by frame_depth_p99 or more)
+    difference: np.ndarray | None
+
+
+@dataclass
 class CheckResult:
     passed: bool
     status: Status  # its meaning for every output: harness.status
@@ -108,6 +120,7 @@ class CheckResult:
     stages: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     images: dict[str, CaseImages] = field(default_factory=dict, repr=False)
+    host_images: dict[int, FrameImages] = field(default_factory=dict, repr=False)  # frame -> pictures
 
     @property
     def main_diagnosis(self) -> Diagnosis | None:
@@ -119,7 +132,7 @@ class CheckResult:
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> CheckResult:
         """A result rebuilt from its ``to_json()`` document (images are not kept)."""
-        d = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k != "images"}
+        d = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k not in ("images", "host_images")}
         d["status"] = Status.of(d.get("status"))
         d["checks"] = [
             CheckItem(**{**c, "diagnosis": Diagnosis(**c["diagnosis"]) if c.get("diagnosis") else None})
@@ -132,6 +145,7 @@ class CheckResult:
         return cls(**d)
 
     def to_json(self) -> dict[str, Any]:
-        d = asdict(replace(self, images={}))  # asdict would deep-copy every case's images
+        d = asdict(replace(self, images={}, host_images={}))  # asdict would deep-copy every image
         d.pop("images")
+        d.pop("host_images")
         return d
