@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.atomic import atomic_write
+from harness.report.host_view import check_lines, host_view
 from harness.report.sanitize import for_text
 from harness.report.verdict import verdict
 from harness.result import CheckResult
@@ -116,6 +117,7 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
             )
         top = detail
     elif result.checks:
+        host = host_view(result)  # a hand-in graded with its framework: findings at their C++ lines, the matrices
         for c in result.checks:
             if not c.assessed:
                 continue  # graded by hand; listed in the top-level output
@@ -132,6 +134,8 @@ def build_results(result: CheckResult | None, error: str | None = None) -> dict[
             lines += [f"Note: {n}" for n in c.notes]  # a minor deviation and its cost, or why the renders differ
             if c.cases:
                 lines.append("Cases: " + ", ".join(c.cases))
+            extra = check_lines(host, c.id) if host is not None else []
+            lines += [""] + extra if extra else []
             tests.append(
                 {
                     "name": c.title or c.id,

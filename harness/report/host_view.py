@@ -111,6 +111,7 @@ class HostView:
     model: tuple[str, str]  # (css, words): does M change
     frames: list[FrameBlock]
     notes: list[str]
+    legend_src: str = ""  # the difference pictures' colour scale, where any is shown
 
 
 def stage_of(result: CheckResult) -> dict | None:
@@ -143,14 +144,19 @@ def host_view(
         title = (item.title if item is not None else "") or str(cid)
         checks.append(HostCheck(str(cid), title, css, mark, label, points, [f for f in findings if f.check == cid]))
     by_check = {c.id: c for c in checks}
+    frames = _frames(stage, by_check.get("draw"), result.host_images, save)
+    legend = ""
+    if save is not None and any(p.src for f in frames for p in f.pictures or []):
+        legend = save(imaging.heatmap_legend(), "legend")
     return HostView(
         checks,
         findings,
         _projection_table(stage, by_check.get("projection")),
         _view_table(stage, by_check.get("view")),
         _model_line(by_check.get("animation")),
-        _frames(stage, by_check.get("draw"), result.host_images, save),
+        frames,
         [str(n) for n in listed(stage.get("notes"))],
+        legend,
     )
 
 
@@ -315,9 +321,11 @@ def _view_table(stage: dict, check: HostCheck | None) -> MatrixTable | None:
         return None
     failed = check is not None and check.css == "fail"
     named = _named_frames(check)
+    # the judge names the first frame a mistake shows in; the frames whose V reads the same share it
+    same = [_view_key(r) for r in rows_in if r.get("frame") in named]
     rows = []
     for r in rows_in:
-        bad = failed and (r.get("frame") in named or not named)
+        bad = failed and (not named or r.get("frame") in named or _view_key(r) in same)
         det, z = r.get("det"), r.get("object_view_z")
         cam = listed(r.get("camera"))
         lengths = listed(r.get("row_lengths"))
@@ -359,6 +367,10 @@ def _view_table(stage: dict, check: HostCheck | None) -> MatrixTable | None:
     )
 
 
+def _view_key(r: dict) -> tuple:
+    return tuple(repr(r.get(k)) for k in ("camera", "row_lengths", "orthogonality", "det", "object_view_z"))
+
+
 def _not_ones(values: list) -> bool:
     return any(not isinstance(v, (int, float)) or fmt_num(v) != "1" for v in values)
 
@@ -389,16 +401,14 @@ def _frames(
         m = metrics.get(n, {})
         rows = []
         if "coverage_mismatch" in m:
-            rows.append(
-                ("silhouette mismatch (of the harness's silhouette; 0 is the same)", _num(m["coverage_mismatch"]))
-            )
+            rows.append(("silhouette mismatch", _num(m["coverage_mismatch"])))
         if "depth_p99" in m:
-            rows.append(("depth difference, 99th percentile (0 is the same)", _num(m["depth_p99"])))
+            rows.append(("depth difference (99th percentile)", _num(m["depth_p99"])))
         seen = m.get("as_glsl_receives")
         if isinstance(seen, dict):
             rows.append(
                 (
-                    "with your matrices as GLSL receives them (transposed where the upload was)",
+                    "drawn with your matrices as GLSL receives them",
                     f"silhouette {_num(seen.get('coverage_mismatch'))}, depth {_num(seen.get('depth_p99'))}",
                 )
             )

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from harness.atomic import atomic_write
 from harness.report.format import total_time
+from harness.report.host_view import check_lines, host_view
 from harness.report.sanitize import for_text
 from harness.report.verdict import verdict
 from harness.result import CheckResult, ErrorInfo
@@ -110,6 +111,7 @@ def _suite_for(student: str, r: CheckResult) -> _Suite:
     outcome = v.policy.junit or "failure"  # what a check that is not passed becomes
     errs = _error_text(r.errors)
     timed_out = v.status == Status.TIMEOUT
+    host = host_view(r)  # a hand-in graded with its framework: findings at their C++ lines, the matrices
     if r.checks:
         for c in r.checks:
             name = f"{c.id}: {c.title}" if c.title and c.title != c.id else c.id
@@ -121,6 +123,7 @@ def _suite_for(student: str, r: CheckResult) -> _Suite:
                 out_lines += [f"evidence: {ev}" for ev in d.evidence]
             if c.cases:
                 out_lines.append("cases: " + ", ".join(c.cases))
+            out_lines += check_lines(host, c.id) if host is not None else []
             out = "\n".join(out_lines)
             if not c.assessed:
                 s.case(name, student, "skipped", "not assessed automatically (graded by hand)", out=out)

@@ -18,6 +18,7 @@ import numpy as np
 from harness.report import images as imaging
 from harness.report.excerpt import SourceRow, source_rows, where
 from harness.report.format import charged_to, exact_cases_line, fmt_num, fmt_points, fmt_seconds, listed, total_time
+from harness.report.host_view import HostView, host_view, stage_of
 from harness.report.sanitize import first_line
 from harness.report.verdict import Verdict, kind_is_harness_fault, verdict
 from harness.result import CaseImages, CaseResult, CheckItem, CheckResult, ErrorInfo
@@ -174,6 +175,7 @@ class ReportView:
     about: list[tuple[str, str]]
     vertex: VertexView | None = None  # result.stages["vertex"], where the check captured it
     fragment: FragmentView | None = None  # result.stages["fragment"], where the check fed it
+    host: HostView | None = None  # result.stages["host"]: a hand-in graded with its framework
 
 
 def metric_limits(limits: Mapping[str, object] | None) -> dict[str, float]:
@@ -235,6 +237,7 @@ def build_view(
         about=_about(r),
         vertex=_vertex(r),
         fragment=_fragment(r),
+        host=host_view(r, sources, save),
     )
 
 
@@ -283,6 +286,7 @@ def _fragment(r: CheckResult) -> FragmentView | None:
 
 def _toc(r: CheckResult) -> list[tuple[str, str]]:
     links = [("#rubric", "Rubric")] if r.checks else []
+    links += [("#host", "Your program")] if stage_of(r) is not None else []
     links += [("#vertex-stage", "Vertex stage")] if _vertex(r) is not None else []
     links += [("#fragment-stage", "Fragment stage")] if _fragment(r) is not None else []
     links += [("#errors", "Errors")] if r.errors else []

@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 from harness.report.format import exact_cases_line, listed, term_tail
+from harness.report.host_view import host_lines, host_view
 from harness.report.sanitize import for_terminal as t
 from harness.report.sanitize import terminal_lines
 from harness.report.verdict import verdict
@@ -137,6 +138,8 @@ def print_result(
         w("\n")
     for line in vertex_stage_lines(result) + fragment_stage_lines(result):
         w(line + "\n")
+    for line in host_lines(host_view(result)):  # a hand-in graded with its framework
+        w(t(line) + "\n")
     if result.cases:
         failing = [c for c in result.cases if not c.passed]
         w(f"\nCases: {len(result.cases) - len(failing)} of {len(result.cases)} pass\n")
