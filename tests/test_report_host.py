@@ -15,6 +15,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 from host_recordings import LINES, maker, record, student
+from test_report_browser import Watched, _all_images_loaded, _browser, need  # noqa: F401  (_browser: a fixture)
 
 from harness.judge.host import judge
 from harness.judge.host_pictures import frame_images
@@ -172,6 +173,7 @@ def test_the_frames_show_where_the_student_differs_from_the_harness(tmp_path, ru
     r, sources = graded(rubric, transpose=False)
     host = section(write_submission_report(r, tmp_path / "carol", sources=sources).read_text(encoding="utf-8"))
     assert "drawn with your matrices as GLSL receives them" in text_of(host)
+    assert re.findall(r'<article class="card case host-frame (\w+)"', host) == ["failed"] * 4
     diff = r.host_images[0].difference
     assert float(np.mean(diff == 1.0)) > 0.01  # the judge measured a coverage mismatch of 0.975
     assert r.stages["host"]["frames"][0]["coverage_mismatch"] > 0.5
@@ -251,3 +253,38 @@ def test_matrix_table_values_follow_the_students_mistakes(rubric):
 def test_no_host_pictures_without_a_picture_folder(failing):
     v = host_view(failing[0])
     assert v is not None and all(f.pictures is None for f in v.frames) and v.legend_src == ""
+
+
+# ------------------------------------------------------------------ in a real browser
+
+
+@pytest.mark.browser
+def test_host_section_in_chromium(_browser, tmp_path, failing):  # noqa: F811  (the imported fixture)
+    """The host section of a failing hand-in's report in headless Chromium: it renders, every
+    picture loads, the C++ line of each finding is on screen, the P table's bad cell stands out."""
+    browser = need(_browser)
+    r, sources = failing
+    index = write_submission_report(r, tmp_path / "bob", sources=sources)
+    w = Watched(browser)
+    page = w.open(index)
+    assert _all_images_loaded(page) == []
+    host = page.locator("#host")
+    assert host.is_visible()
+    pictures = host.locator("article.host-frame img")
+    assert pictures.count() == 12  # 4 frames: yours, the harness's, the difference
+    for i in range(pictures.count()):
+        assert pictures.nth(i).evaluate("e => e.naturalWidth") == 240
+        box = pictures.nth(i).bounding_box()
+        assert max(box["width"], box["height"]) >= 180  # shown in its 240 x 180 frame, not a thumbnail
+    for f in r.stages["host"]["findings"]:
+        assert host.locator(".finding .loc", has_text=f"{f['file']}:{f['line']}").first.is_visible()
+    bad = host.locator("table.matrices.projection td.bad").first
+    normal = host.locator("table.matrices.projection tr:not(.bad) td").nth(3)
+    assert bad.inner_text().startswith("1 (viewport 1.333)")
+    assert bad.evaluate("e => getComputedStyle(e).color") != normal.evaluate("e => getComputedStyle(e).color")
+    # the source excerpt does not push the page sideways: the section fits the window
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1200
+    host.screenshot(path=str(tmp_path / "host-section.png"))
+    assert (tmp_path / "host-section.png").stat().st_size > 20_000
+    assert w.problems == [] and w.remote == []
+    w.close()

@@ -421,7 +421,7 @@ def _frames(
                 n,
                 f"{shown[0]} × {shown[1]}" if len(shown) >= 2 else "",
                 rows,
-                failed and n in named,
+                (failed and n in named) or isinstance(seen, dict),  # the judge redraws only a frame out of its limits
                 None if ims is None or save is None else _pictures(ims, n, save),
             )
         )
