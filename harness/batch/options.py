@@ -165,6 +165,93 @@ def check_include_dirs(dirs: list[str]) -> None:
             raise UsageError(f"--include-dir {shown(d)}: not a folder; give the folder that holds the #include files")
 
 
+FRAMEWORK_ENV = "HARNESS_FRAMEWORK"  # the course setting: the framework folder (Gradescope, CI)
+SANDBOX_ENV = "HARNESS_SANDBOX"  # the course setting: "bwrap" (default) or the fallback it names
+
+
+def add_host_arguments(p: argparse.ArgumentParser) -> None:
+    """``--framework`` and ``--sandbox``, as both commands take them (defaults: the course
+    setting in the environment, :data:`FRAMEWORK_ENV` and :data:`SANDBOX_ENV`)."""
+    from harness.host.sandbox import SETTINGS
+
+    p.add_argument(
+        "--framework",
+        metavar="DIR",
+        default=None,
+        help="the course framework's root (source/, build/): grade the whole hand-in, its C++ built "
+        f"over it and run (default: ${FRAMEWORK_ENV}; without one, the shaders only)",
+    )
+    p.add_argument(
+        "--sandbox",
+        default=None,
+        choices=SETTINGS,
+        help=f"how the student's program is run (default: ${SANDBOX_ENV}, else bwrap); "
+        f"{SETTINGS[1]} runs it without a sandbox where none can be made (a container)",
+    )
+
+
+def parse_host(args: argparse.Namespace) -> dict[str, Any]:
+    """The host options of a task from ``--framework``/``--sandbox`` or the course setting:
+    {} without a framework (shaders only, as before); UsageError (exit 2) naming the option or
+    variable and what to give where the folder is missing, a file or not a framework."""
+    from harness.errors import path_error, shown
+    from harness.host.build import NATIVE
+    from harness.host.framework import Framework
+    from harness.host.sandbox import BWRAP, SETTINGS
+
+    given, where = args.framework, "--framework"
+    if given is None and os.environ.get(FRAMEWORK_ENV, "").strip():
+        given, where = os.environ[FRAMEWORK_ENV].strip(), f"${FRAMEWORK_ENV}"
+    sandbox = args.sandbox
+    if sandbox is None:
+        sandbox = os.environ.get(SANDBOX_ENV, "").strip() or BWRAP
+        if sandbox not in SETTINGS:
+            raise UsageError(f"${SANDBOX_ENV}={sandbox}: give one of {', '.join(SETTINGS)}")
+    if given is None:
+        return {}
+    try:
+        os.stat(given)
+    except FileNotFoundError:
+        raise UsageError(
+            f"{where} {shown(given)}: no such folder; give the course framework's root (the folder with "
+            "source/framework and build/dependencies/GL_platform_tools)"
+        ) from None
+    except (OSError, ValueError) as e:
+        if isinstance(e, OSError):
+            raise path_error(where, given, e) from None
+        raise UsageError(f"{where} {shown(given)}: {e}") from None
+    if not os.path.isdir(given):
+        raise UsageError(
+            f"{where} {shown(given)}: a file, not a folder; give the course framework's root folder (it holds "
+            "source/ and build/), not an archive or a file in it"
+        )
+    try:
+        fw = Framework.open(given)
+        content = fw.content_hash
+    except UsageError as e:
+        text = str(e)
+        raise UsageError(text.replace("framework ", f"{where} ", 1) if text.startswith("framework ") else text) from None
+    except OSError as e:
+        raise path_error(where, given, e) from None
+    from harness.cachedir import code_hash
+
+    return {
+        "framework": str(fw.root),
+        "framework_hash": content,
+        "native_hash": code_hash(NATIVE)[:16],
+        "sandbox": sandbox,
+    }
+
+
+def host_timeout(timeout: float) -> float:
+    """The program's own wall-clock limit inside the task's: a quarter of --timeout, at most
+    10 s (harness.batch.handin.RUN_TIMEOUT) and at least 1 s, so that a hang still leaves the
+    task time to build before it and grade the shaders after it."""
+    from harness.batch.handin import RUN_TIMEOUT
+
+    return max(1.0, min(RUN_TIMEOUT, timeout / 4))
+
+
 def _positive(value: float, option: str, unit: str) -> float:
     if not math.isfinite(value) or value <= 0:
         raise UsageError(f"{option} {value:g}: must be a positive number of {unit}")
@@ -183,10 +270,15 @@ def task_options(
     limits: Limits = DEFAULT_LIMITS,
     checker: str | None = None,
     bindings: dict[str, str] | None = None,
+    host: dict[str, Any] | None = None,
+    timeout: float = DEFAULT_TIMEOUT,
 ) -> dict[str, Any]:
     """The options a task receives (plain data), for a batch and for a single check alike
-    (``suite`` None: the default suite, found by the child)."""
+    (``suite`` None: the default suite, found by the child). ``host``: :func:`parse_host`'s
+    (a framework: the whole hand-in is graded), absent for the shaders only."""
+    extra = {**host, "host_timeout": host_timeout(timeout)} if host else {}
     return {
+        **extra,
         "suite": suite,
         "include_dirs": list(include_dirs),
         "preference": list(preference),
@@ -216,6 +308,7 @@ class BatchOptions:
     limits: Limits = DEFAULT_LIMITS
     checker: str | None = None  # "module:factory" for the Checker (tests use stand-ins)
     bindings: dict[str, str] | None = None  # input name -> role for the whole class (--bindings)
+    host: dict[str, Any] = field(default_factory=dict)  # parse_host(): the framework, the sandbox
     wait: bool = False  # another run holds the output folder: wait for it (--wait) instead of refusing
     progress: bool | None = None  # None: when stderr is a terminal
 
@@ -235,6 +328,8 @@ class BatchOptions:
             limits=self.limits,
             checker=self.checker,
             bindings=dict(self.bindings) if self.bindings else None,
+            host=dict(self.host) or None,
+            timeout=self.timeout,
         )
         if self.bindings:
             opts["class_bindings"] = True  # one file for a whole class: names a hand-in lacks are skipped

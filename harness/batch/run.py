@@ -83,6 +83,8 @@ def options_hash(options: dict[str, Any], timeout: float | None = None) -> str:
         "checker": options.get("checker") or DEFAULT_CHECKER,
         "include": [],
     }
+    if options.get("framework"):  # a hand-in's grade also depends on the framework and the native code
+        doc["host"] = {k: options.get(k) for k in ("framework_hash", "native_hash", "sandbox")}
     cap = options.get("max_source", MAX_SOURCE)
     for d in options.get("include_dirs") or []:
         d = Path(d)

@@ -151,6 +151,10 @@ def verdict(
     return r.to_json()
 
 
+class _NoPair(Exception):
+    """A hand-in with no shader files discovery accepts: graded whole all the same."""
+
+
 def _pair(entry: dict[str, Any], max_source: int) -> tuple[ShaderSource, ShaderSource]:
     """The two files ``harness check VERT FRAG`` names, as they are (no discovery), held to the
     limits discovery holds every stage to: size and text. Returns (vertex, fragment)."""
@@ -231,7 +235,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
     error excerpts in the terminal. A submission's own failure is in the result; a harness
     failure gives status "error".
     """
-    from harness.result import CheckResult
+    from harness.result import CheckResult, ErrorInfo
     from harness.submission import discovery
     from harness.submission.limits import MAX_SOURCE
     from harness.submission.pairing import DEFAULT_PREFERENCE
@@ -249,6 +253,9 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         sources = None
         shown = None
         stands_for: dict[str, str] = {}
+        handin_root: Path | None = None  # with a framework: the unpacked hand-in, graded whole
+        handin_error = None  # with a framework: why discovery found no pair (the program's may serve)
+        result_doc = None
         try:
             if entry["kind"] == "pair":
                 vs, fs = _pair(entry, options.get("max_source", MAX_SOURCE))
@@ -257,13 +264,24 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
             else:
                 include_dirs, stands_for = _include_dirs(options)
                 root, notes = _materialize(entry, tmp / "sub", limits)
-                vs, fs, more = discovery.discover(
-                    root,
-                    options.get("preference") or DEFAULT_PREFERENCE,
-                    include_dirs,
-                    options.get("max_source", MAX_SOURCE),
-                    notes,
-                )
+                handin_root = root if options.get("framework") else None
+                try:
+                    vs, fs, more = discovery.discover(
+                        root,
+                        options.get("preference") or DEFAULT_PREFERENCE,
+                        include_dirs,
+                        options.get("max_source", MAX_SOURCE),
+                        notes,
+                    )
+                except discovery.DiscoveryError as e:
+                    if handin_root is None:
+                        raise
+                    # a hand-in: the program's own compiled shaders may still be graded
+                    handin_error = ErrorInfo(
+                        "discovery", _as_given(str(e), stands_for), e.file and _as_given(e.file, stands_for),
+                        e.line, e.stage,
+                    )  # fmt: skip
+                    raise _NoPair() from None
                 for src in (vs, fs):  # messages name the include folder the user gave, not a copy
                     if stands_for and src.line_map:
                         src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
@@ -275,6 +293,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                         shown[stage] = (src.path, decode((root / src.path).read_bytes()[:400_000]))
                     except OSError:
                         shown[stage] = (src.path, src.text)
+        except _NoPair:
+            pass
         except UnpackError as e:
             said = str(e) if e.reason == "unreadable" else f"the submission cannot be unpacked: {e}"
             result_doc = verdict("failed", "discovery", said, options)
@@ -302,7 +322,29 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 full = f"unpacking {student}'s submission in the scratch folder"
         t_disc = time.monotonic() - t0
         result = None
-        if sources is not None:
+        if handin_root is not None and result_doc is None:
+            try:
+                from harness.batch.handin import grade_handin
+
+                checker = get_checker(options)
+                result = grade_handin(
+                    checker, handin_root, sources, shown, handin_error, tmp / "host", options
+                )
+                if notes:
+                    result.interpretation["submission"] = "; ".join(notes)
+                result_doc = result.to_json()
+            except MemoryError:
+                raise
+            except Exception as e:
+                result_doc = verdict(
+                    "error",
+                    "harness",
+                    f"grading the hand-in failed inside the harness (not the student's fault): {type(e).__name__}: {e}",
+                    options,
+                )
+                notes.append(traceback.format_exc())
+                result = None
+        elif sources is not None:
             try:
                 checker = get_checker(options)
                 result = checker.check(

@@ -33,7 +33,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from harness.atomic import MARKER, replace_dir
-from harness.batch.options import add_limit_arguments, check_include_dirs, parse_limits, task_options
+from harness.batch.options import (
+    FRAMEWORK_ENV,
+    add_host_arguments,
+    add_limit_arguments,
+    check_include_dirs,
+    parse_host,
+    parse_limits,
+    task_options,
+)
 from harness.cli import EXIT_USAGE
 from harness.errors import CONFIGURATION, RunInput, UsageError, check_output_path, data_inputs, path_error, shown
 
@@ -66,6 +74,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="where `#include` files are found besides the submission (the course framework's)",
     )
     add_limit_arguments(p, "for the check")
+    add_host_arguments(p)
 
 
 class _Interrupted(BaseException):
@@ -164,6 +173,9 @@ def _inputs(args: argparse.Namespace) -> list[RunInput]:
         found.append(RunInput("--bindings", args.bindings))
     found += data_inputs("the suite", args.suite or DEFAULT_SUITE)
     found += [RunInput("--include-dir", d) for d in args.include_dir]
+    framework = args.framework or os.environ.get(FRAMEWORK_ENV, "").strip()
+    if framework:
+        found.append(RunInput("--framework", framework))
     return found
 
 
@@ -222,6 +234,7 @@ def _run(args: argparse.Namespace) -> int:
     timeout, memory = parse_limits(args)
     entry = _entry(args.paths)
     check_include_dirs(args.include_dir)
+    host = parse_host(args) if entry["kind"] != "pair" else {}  # a plain shader pair: as without one
     student = Path(args.paths[0]).stem
     bindings = None
     if args.bindings:
@@ -238,6 +251,8 @@ def _run(args: argparse.Namespace) -> int:
             scratch=scratch,
             checker=os.environ.get(CHECKER_ENV) or None,
             bindings=bindings,
+            host=host,
+            timeout=timeout,
         )
         wp = take_early(options) or WorkerProcess(options, name="check")  # the one the command line started
         done = False

@@ -98,6 +98,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from harness.batch.options import add_limit_arguments
 
     add_limit_arguments(p, "per submission")  # --timeout, --memory-limit: as `harness check` takes them
+    from harness.batch.options import add_host_arguments
+
+    add_host_arguments(p)  # --framework, --sandbox: the whole hand-in, its C++ built and run
 
 
 def _summary_line(text: str | None, n: int = 60) -> str:
@@ -124,7 +127,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from harness.batch.options import BatchError, BatchOptions, check_include_dirs, parse_jobs, parse_limits
+    from harness.batch.options import (
+        BatchError,
+        BatchOptions,
+        check_include_dirs,
+        parse_host,
+        parse_jobs,
+        parse_limits,
+    )
     from harness.batch.run import grade_batch, lock_output
     from harness.batch.submissions import find_submissions
     from harness.scene.suite import load_suite
@@ -140,6 +150,13 @@ def _run(args: argparse.Namespace) -> int:
     parse_jobs(args.jobs)
     timeout, memory_limit = parse_limits(args)
     check_include_dirs(args.include_dir)
+    host = parse_host(args)
+    if host and args.dask:
+        raise UsageError(
+            "--dask with --framework: the workers would need the framework and a sandbox of their own; "
+            "grade hand-ins with a framework on this machine (--jobs N)"
+        )
+    args.framework = host.get("framework")
     args.out = str(_check_out(args, root))
     bindings = None
     if args.bindings:
@@ -173,6 +190,7 @@ def _run(args: argparse.Namespace) -> int:
         reports=not args.no_reports,
         memory_limit=memory_limit,
         bindings=bindings,
+        host=host,
         wait=args.wait,
     )
     reports = not args.no_reports
@@ -288,6 +306,8 @@ def _check_out(args: argparse.Namespace, root: Path) -> Path:
     if args.bindings:
         inputs.append(RunInput("--bindings", args.bindings))
     inputs += [RunInput("--include-dir", d) for d in args.include_dir]
+    if getattr(args, "framework", None):
+        inputs.append(RunInput("--framework", args.framework))
     owned = {*OUTPUT_FILES, LOCK_NAME, STUDENTS_DIR, GRADESCOPE_DIR, WORK_DIR, ASSETS}
     return check_output_path(args.out, "--out", folder=True, inputs=inputs, owned=owned)
 
