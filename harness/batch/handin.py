@@ -326,7 +326,7 @@ def grade_handin(
         return _harness_error(checker, f"the hand-in was not run: no sandbox could be made: {rec.trace.strip()}", stage)
     run_failure = None
     if rec.outcome in RUN_FAILED:
-        run_failure = run_error(rec)
+        run_failure = run_error(rec, set(build.sources))
         stage["run"]["trace"] = rec.trace.strip()[-8000:]
     judgement = judge(rec, build.sources, rubric=rubric, ctx=checker.renderer.ctx)
     t_judge = time.perf_counter()
@@ -381,7 +381,7 @@ def _harness_error(checker, message: str, stage: dict[str, Any]) -> CheckResult:
 _AT = re.compile(r"^\s*at (?P<file>[^\s:]+):(?P<line>\d+)(?: in (?P<fn>.*))?$", re.M)
 
 
-def run_error(rec) -> ErrorInfo:
+def run_error(rec, own_files) -> ErrorInfo:
     """A crash, a hang or a resource limit as the student's error: what happened, in which
     frame, and the first line of the student's own files in the backtrace (the whole trace is in
     ``stages["handin"]["run"]["trace"]``)."""
@@ -390,7 +390,7 @@ def run_error(rec) -> ErrorInfo:
         "timeout": "never returned from a frame (stopped at the time limit)",
         "killed": f"was stopped by a resource limit ({rec.signal}: memory, CPU time or file size)",
     }[rec.outcome]
-    own = [m for m in _AT.finditer(rec.trace) if not m["file"].startswith(("/", "framework:", "rtg/"))]
+    own = [m for m in _AT.finditer(rec.trace) if m["file"] in own_files]  # the student's task3 files only
     where = ""
     if own:
         m = own[0]

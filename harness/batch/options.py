@@ -229,8 +229,9 @@ def parse_host(args: argparse.Namespace) -> dict[str, Any]:
         fw = Framework.open(given)
         content = fw.content_hash
     except UsageError as e:
-        text = str(e)
-        raise UsageError(text.replace("framework ", f"{where} ", 1) if text.startswith("framework ") else text) from None
+        text = str(e)  # "framework PATH: ..." named by the option or variable it came from
+        named = text.replace("framework ", f"{where} ", 1) if text.startswith("framework ") else text
+        raise UsageError(named) from None
     except OSError as e:
         raise path_error(where, given, e) from None
     from harness.cachedir import code_hash

@@ -327,9 +327,7 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 from harness.batch.handin import grade_handin
 
                 checker = get_checker(options)
-                result = grade_handin(
-                    checker, handin_root, sources, shown, handin_error, tmp / "host", options
-                )
+                result = grade_handin(checker, handin_root, sources, shown, handin_error, tmp / "host", options)
                 if notes:
                     result.interpretation["submission"] = "; ".join(notes)
                 result_doc = result.to_json()
