@@ -321,6 +321,8 @@ def grade_handin(
         "context_version": list(rec.context_version),
         "depth_bits": rec.depth_bits,
         "notes": list(rec.notes),
+        # what the program said on stderr (the sandbox's refusals of an escape attempt among it), for the TA
+        "stderr": rec.trace.strip()[-2000:],
     }
     if rec.outcome == "no-sandbox":
         return _harness_error(checker, f"the hand-in was not run: no sandbox could be made: {rec.trace.strip()}", stage)
