@@ -290,6 +290,22 @@ def grade_handin(
             timeout=float(options.get("host_timeout") or RUN_TIMEOUT),
         )
     except (EnvironmentProblem, UsageError) as e:  # the machine or the course setting: never the student
+        changed = _changed_framework_files(base)
+        if isinstance(e, EnvironmentProblem) and changed and "framework part" in str(e):
+            # the framework does not build with the hand-in's own copies of its files: the student's
+            err = ErrorInfo(
+                BUILD_ERROR,
+                f"the framework does not build with the hand-in's changed framework files ({', '.join(changed[:3])}): "
+                + str(e).split(": ", 1)[-1].split("; is this the 2016", 1)[0],
+                changed[0],
+                None,
+                HOST_STAGE,
+            )
+            shader = _check_shaders(checker, choose_shaders(None, discovered, shown), options)
+            r = combine(shader, host_items_unjudged(rubric, "not shown: the C++ did not build"), rubric, catalogue,
+                        build_failed=[err])  # fmt: skip
+            r.stages["handin"] = stage
+            return r
         return _harness_error(checker, f"the host stage could not run (not the student's fault): {e}", stage)
     stage["build"] = {
         "ok": build.ok,
@@ -364,6 +380,16 @@ def _check_shaders(checker, picked: Shaders | None, options: dict[str, Any]) -> 
         keep_images=bool(options.get("reports", True)),
         **({"class_bindings": True} if options.get("class_bindings") else {}),
     )
+
+
+def _changed_framework_files(base: Path) -> list[str]:
+    """The course framework's files the hand-in brings its own copy of (build.py builds with them)."""
+    out = []
+    for top in ("source/framework", "build"):
+        d = base / "rtg" / top
+        if d.is_dir() and not d.is_symlink():
+            out += sorted(p.relative_to(base).as_posix() for p in d.rglob("*") if p.is_file() and not p.is_symlink())
+    return out
 
 
 def _harness_error(checker, message: str, stage: dict[str, Any]) -> CheckResult:
