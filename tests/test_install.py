@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 from helpers import ROOT, SHADERS
+from host_helpers import FRAMEWORK_DIR, needs_bwrap, needs_framework
 
 pytestmark = pytest.mark.slow
 
@@ -74,7 +75,10 @@ def venv(tmp_path_factory, wheel) -> Path:
             [env_dir / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]
         ).stdout.strip()
     )
-    (site / "dev-dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    import numpy  # where the dependencies really are: a worktree's venv may hold them through a .pth of its own
+
+    dirs = dict.fromkeys([sysconfig.get_paths()["purelib"], str(Path(numpy.__file__).resolve().parent.parent)])
+    (site / "dev-dependencies.pth").write_text("".join(f"{d}\n" for d in dirs))
     p = run([sys.executable, "-m", "pip", "--python", env_dir / "bin" / "python", "install", "-q", "--no-deps", wheel])
     assert p.returncode == 0, p.stderr
     return env_dir
@@ -117,6 +121,30 @@ def test_installed_harness_grades_from_another_folder_and_writes_nothing_in_site
     assert files_under(venv) == before, "the installed harness wrote inside its venv"
     assert (xdg / "shader-harness").is_dir()
     assert not list(xdg.rglob("*.exr")), "references rendered although the wheel carries them"
+    assert not list(work.iterdir()), "nothing is written into the folder it runs from"
+
+
+@needs_framework
+@needs_bwrap
+def test_installed_harness_grades_a_handin_with_a_framework_from_another_folder(venv, tmp_path):
+    """The Gradescope setup's install (a wheel) grades a whole hand-in: the native sources come from
+    its package data, the framework part is built into the user cache once, then reused."""
+    work, xdg = tmp_path / "work", tmp_path / "xdg"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("HARNESS_CACHE_DIR", "PYTHONPATH", "HARNESS_FRAMEWORK")}
+    env.update(XDG_CACHE_HOME=str(xdg), PYOPENGL_PLATFORM="egl")
+    harness = venv / "bin" / "harness"
+    before = files_under(venv)
+    handin = ROOT / "tests" / "handins" / "correct-files"
+    for _ in range(2):  # the second with the framework part from the user cache
+        p = run([harness, "check", handin, "--framework", FRAMEWORK_DIR, "--json"], cwd=work, env=env)
+        assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+        doc = json.loads(p.stdout)
+        assert doc["status"] == "passed" and doc["score"] == doc["max_score"] == 20
+        assert set(doc["stages"]["host"]["checks"].values()) == {"passed"}
+    parts = [d for d in (xdg / "shader-harness" / "host").iterdir() if (d / "done").is_file()]
+    assert len(parts) == 1, parts  # built once, kept
+    assert files_under(venv) == before, "the installed harness wrote inside its venv"
     assert not list(work.iterdir()), "nothing is written into the folder it runs from"
 
 

@@ -13,6 +13,10 @@ on:
         description: "folder of submissions to grade (one subfolder per student)"
         default: submissions
         required: true
+      framework:
+        description: "the course framework's folder in the repository (empty: grade the shaders only)"
+        default: ""
+        required: false
 
 permissions:
   contents: read
@@ -45,13 +49,15 @@ jobs:
     env:
       PYOPENGL_PLATFORM: egl
       SUBMISSIONS: ${{ inputs.submissions }}
+      HARNESS_FRAMEWORK: ${{ inputs.framework }}
     steps:
       - name: System libraries (Python; Mesa llvmpipe through EGL)
         run: |
           apt-get update -q
           DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
             ca-certificates git python3 python3-venv python3-pip \
-            libegl1 libgl1 libgl1-mesa-dri libegl-mesa0
+            libegl1 libgl1 libgl1-mesa-dri libegl-mesa0 \
+            g++ libegl-dev libopengl-dev x11proto-dev binutils bubblewrap
       - uses: actions/checkout@v4
       - name: Install the harness
         run: |

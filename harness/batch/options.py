@@ -167,13 +167,14 @@ def check_include_dirs(dirs: list[str]) -> None:
 
 FRAMEWORK_ENV = "HARNESS_FRAMEWORK"  # the course setting: the framework folder (Gradescope, CI)
 SANDBOX_ENV = "HARNESS_SANDBOX"  # the course setting: "bwrap" (default) or the fallback it names
+# harness.host.sandbox.SETTINGS, spelt here so that reading the command line imports no host stage
+# (numpy); parse_host checks they agree
+SANDBOX_SETTINGS = ("bwrap", "none-i-accept-the-risk")
 
 
 def add_host_arguments(p: argparse.ArgumentParser) -> None:
     """``--framework`` and ``--sandbox``, as both commands take them (defaults: the course
     setting in the environment, :data:`FRAMEWORK_ENV` and :data:`SANDBOX_ENV`)."""
-    from harness.host.sandbox import SETTINGS
-
     p.add_argument(
         "--framework",
         metavar="DIR",
@@ -184,9 +185,9 @@ def add_host_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--sandbox",
         default=None,
-        choices=SETTINGS,
+        choices=SANDBOX_SETTINGS,
         help=f"how the student's program is run (default: ${SANDBOX_ENV}, else bwrap); "
-        f"{SETTINGS[1]} runs it without a sandbox where none can be made (a container)",
+        f"{SANDBOX_SETTINGS[1]} runs it without a sandbox where none can be made (a container)",
     )
 
 
@@ -195,20 +196,22 @@ def parse_host(args: argparse.Namespace) -> dict[str, Any]:
     {} without a framework (shaders only, as before); UsageError (exit 2) naming the option or
     variable and what to give where the folder is missing, a file or not a framework."""
     from harness.errors import path_error, shown
-    from harness.host.build import NATIVE
-    from harness.host.framework import Framework
-    from harness.host.sandbox import BWRAP, SETTINGS
 
     given, where = args.framework, "--framework"
     if given is None and os.environ.get(FRAMEWORK_ENV, "").strip():
         given, where = os.environ[FRAMEWORK_ENV].strip(), f"${FRAMEWORK_ENV}"
     sandbox = args.sandbox
     if sandbox is None:
-        sandbox = os.environ.get(SANDBOX_ENV, "").strip() or BWRAP
-        if sandbox not in SETTINGS:
-            raise UsageError(f"${SANDBOX_ENV}={sandbox}: give one of {', '.join(SETTINGS)}")
+        sandbox = os.environ.get(SANDBOX_ENV, "").strip() or SANDBOX_SETTINGS[0]
+        if sandbox not in SANDBOX_SETTINGS:
+            raise UsageError(f"${SANDBOX_ENV}={sandbox}: give one of {', '.join(SANDBOX_SETTINGS)}")
     if given is None:
-        return {}
+        return {}  # the shaders only: no host stage imported (numpy stays out of `check`'s parent)
+    from harness.host.build import NATIVE
+    from harness.host.framework import Framework
+    from harness.host.sandbox import SETTINGS
+
+    assert SETTINGS == SANDBOX_SETTINGS, "harness.host.sandbox.SETTINGS changed: update SANDBOX_SETTINGS"
     try:
         os.stat(given)
     except FileNotFoundError:
