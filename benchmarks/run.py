@@ -441,6 +441,77 @@ def single_checks(fig: dict, env: dict, runs: int, cold_runs: int, say) -> None:
         )
 
 
+def _framework() -> Path | None:
+    """The course framework (test data, never in the project): $RTG_FRAMEWORK, else
+    <parent>/shared/course/rtg-2016 for a parent of the checkout."""
+    if os.environ.get("RTG_FRAMEWORK"):
+        return Path(os.environ["RTG_FRAMEWORK"])
+    for parent in ROOT.parents:
+        if (parent / "shared/course/rtg-2016/source/framework/BasicRenderer.h").is_file():
+            return parent / "shared/course/rtg-2016"
+    return None
+
+
+def handin_figures(fig: dict, runs: int, say) -> None:
+    """Issue 23's costs: the framework part cold and cached (once per framework, in the user
+    cache), and a hand-in's build, run and judgement beyond today's shader check: the whole
+    `harness check HANDIN --framework` against `harness check` of the same hand-in's shader
+    pair, both warm (target <= 3 s on 2 cores)."""
+    framework = _framework()
+    if framework is None:
+        say("\nhand-in: no course framework here ($RTG_FRAMEWORK or ../shared/course/rtg-2016); skipped")
+        return
+    from harness.host.build import framework_part
+    from harness.host.framework import Framework
+
+    fw = Framework.open(framework)
+    handin = ROOT / "tests/handins/correct-files"
+    glsl = handin / "rtg/assets/shaders/task3"
+    with tempfile.TemporaryDirectory(prefix="bench-handin-") as tmp:
+        cold, cached = [], []
+        for i in range(max(1, min(runs, 3))):
+            cache = Path(tmp) / f"part-{i}"
+            t = time.perf_counter()
+            framework_part(fw, cache)
+            cold.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            framework_part(fw, cache)
+            cached.append(time.perf_counter() - t)
+        env = _env(XDG_CACHE_HOME=str(Path(tmp) / "xdg"))
+        whole = [PY, "-m", "harness", "check", str(handin), "--framework", str(framework), "--json"]
+        shaders = [PY, "-m", "harness", "check", str(glsl / "task3.vert"), str(glsl / "task3.frag")]
+        _timed(whole, env)  # warm-up: the framework part into this user cache, Mesa's cache
+        _timed(shaders, env)
+        t_whole, t_shaders, stages = [], [], []
+        for _ in range(runs):
+            wall, rc, out = _timed(whole, env)
+            if rc != 0:
+                say(out[-2000:])
+                raise SystemExit("harness check of tests/handins/correct-files with the framework does not pass")
+            t_whole.append(wall)
+            stages.append(json.loads(out[out.index("{") :])["stages"]["handin"]["timings"])
+            t_shaders.append(_timed(shaders, env)[0])
+    beyond = median(t_whole) - median(t_shaders)
+    fig["handin"] = {
+        "framework_part_cold_s": round(median(cold), 3),
+        "framework_part_cached_s": round(median(cached), 4),
+        "check_handin_s": round(median(t_whole), 3),
+        "check_shaders_s": round(median(t_shaders), 3),
+        "beyond_shader_check_s": round(beyond, 3),
+        "build_s": round(median([s["build_s"] for s in stages]), 3),
+        "judge_s": round(median([s["judge_s"] for s in stages]), 3),
+    }
+    h = fig["handin"]
+    say(
+        f"\nhand-in (issue 23; tests/handins/correct-files over {framework.name}, median of {runs}):\n"
+        f"  framework part: cold {h['framework_part_cold_s']:.2f} s, "
+        f"cached {h['framework_part_cached_s'] * 1000:.1f} ms\n"
+        f"  `harness check HANDIN --framework`: {h['check_handin_s']:.2f} s; its shader pair alone "
+        f"{h['check_shaders_s']:.2f} s; beyond: {beyond:.2f} s (build and run {h['build_s']:.2f} s, host judgement "
+        f"{h['judge_s']:.2f} s)  target <= 3 s: {'ok' if beyond <= 3 else 'MISSED'}"
+    )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions, one batch size (about a minute)")
@@ -449,9 +520,9 @@ def main() -> int:
     ap.add_argument("--no-batch", action="store_true", help="skip the batch throughput")
     ap.add_argument(
         "--only",
-        choices=["batch"],
+        choices=["batch", "handin"],
         help="only this part: 'batch' grades the generated batch (after one warm-up check) and skips "
-        "the floor and the single checks",
+        "the floor and the single checks; 'handin' the hand-in figures only (issue 23)",
     )
     ap.add_argument(
         "--jobs", default="1,2", help="--jobs values to grade the batch with, comma-separated (default 1,2)"
@@ -497,10 +568,16 @@ def main() -> int:
     if rc != 0:
         say(out[-2000:])
         raise SystemExit("harness check of the reference pair does not pass; nothing to benchmark")
+    if args.only == "handin":
+        handin_figures(fig, runs, say)
+        if args.json:
+            Path(args.json).write_text(json.dumps(fig, indent=2))
+        return 0
     if args.only != "batch":
         single_checks(fig, env, runs, cold_runs, say)
+        handin_figures(fig, runs, say)
 
-    if not args.no_batch:
+    if not args.no_batch and args.only != "handin":
         with tempfile.TemporaryDirectory(prefix="bench-batch-") as tmp:
             tmp = Path(tmp)
             counts = make_batch(tmp / "subs", args.batch)
