@@ -360,6 +360,12 @@ def grade_handin(
     if picked is None and discovery_error is not None:
         r.errors.append(discovery_error)
     r.stages["host"] = judgement.to_json()
+    if options.get("reports", True):  # the student's frames beside the harness's render, for the report
+        from harness.judge.host_pictures import frame_images
+
+        r.host_images = frame_images(rec, ctx=checker.renderer.ctx)
+        if shown is not None:  # the report quotes the C++ lines around each finding
+            shown.update({name: (name, text) for name, text in build.sources.items()})
     stage["timings"] = {
         "build_s": round(t_run - t0, 4),
         "judge_s": round(t_judge - t_run, 4),
