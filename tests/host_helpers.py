@@ -4,6 +4,7 @@ session, and hand-ins made from tests/host_fixtures/triangle with one planted ch
 
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -14,13 +15,27 @@ from harness.host.framework import Framework
 from harness.host.sandbox import available
 
 ROOT = Path(__file__).resolve().parent.parent
-FRAMEWORK_DIR = ROOT.parent.parent / "shared" / "course" / "rtg-2016"
+
+
+def find_framework() -> Path | None:
+    """The course framework the host tests build against (test data, never in the project): env
+    RTG_FRAMEWORK, else <parent>/shared/course/rtg-2016 for each parent of the repository."""
+    given = os.environ.get("RTG_FRAMEWORK")
+    candidates = [Path(given)] if given else [p / "shared" / "course" / "rtg-2016" for p in ROOT.parents]
+    return next((c for c in candidates if (c / "source/framework/BasicRenderer.h").is_file()), None)
+
+
+FRAMEWORK_DIR = find_framework() or ROOT.parent.parent / "shared" / "course" / "rtg-2016"
 TRIANGLE = ROOT / "tests" / "host_fixtures" / "triangle"
 RENDERER = "rtg/source/task3/Renderer.cpp"
 
 needs_framework = pytest.mark.skipif(
-    not (FRAMEWORK_DIR / "source/framework/BasicRenderer.h").is_file(),
-    reason=f"the course framework is not at {FRAMEWORK_DIR} (test data, never in the project)",
+    find_framework() is None,
+    reason="the course framework (rtg-2016) is not here: set RTG_FRAMEWORK or put it at ../shared/course/rtg-2016"
+    " (test data, never in the project)",
+)
+needs_compiler = pytest.mark.skipif(
+    shutil.which(os.environ.get("CXX", "g++")) is None, reason="no C++ compiler (g++): scripts/system-packages.sh --host"
 )
 needs_bwrap = pytest.mark.skipif(not available().ok, reason=f"no sandbox on this machine: {available().why}")
 

@@ -43,7 +43,7 @@ def test_a_correct_program_passes_every_host_check(rubric):
 
 # mistake -> (the check that owns it, its code, the Renderer.cpp line named or None)
 MISTAKES = {
-    "integer-aspect": (dict(integer_aspect=True), "projection", "integer-division", LINES["aspect"]),
+    "integer-aspect": (dict(integer_aspect=True), "projection", "integer-aspect", LINES["aspect"]),
     "fov-degrees": (dict(degrees_as_radians=True, fov_deg=45), "projection", "fov-degrees", LINES["fov"]),
     "sign-in-p": (dict(sign_p22=True), "projection", "projection-sign", LINES["fov"]),
     "w-unnormalized": (dict(view="unnormalized"), "view", "view-unnormalized", LINES["cross"]),
@@ -54,8 +54,8 @@ MISTAKES = {
     "no-transpose": (dict(transpose=False), "uniforms", "missing-transpose", LINES["proj_upload"]),
     "no-swap": (dict(swap=False), "draw", "no-swap", None),
     "location-minus-1": (dict(model_name="uModel"), "uniforms", "uniform-location", LINES["uniform_location"]),
-    "index-count": (dict(index_count=48), "vao", "index-count", None),
-    "fixed-aspect": (dict(), "projection", "projection-resize", LINES["aspect"]),
+    "index-overflow": (dict(index_count=48), "draw", "index-overflow", None),
+    "fixed-aspect": (dict(), "projection", "projection-not-resized", LINES["aspect"]),
 }
 
 
@@ -92,7 +92,7 @@ def test_several_instances_with_different_model_matrices_pass_animation(rubric):
 
 def test_two_mistakes_give_two_findings(rubric):
     j = run(rubric, student(integer_aspect=True, swap=False))
-    assert failing(j) == {"projection": "integer-division", "draw": "no-swap"}
+    assert failing(j) == {"projection": "integer-aspect", "draw": "no-swap"}
     assert [i.id for i in j.items if not i.passed] == ["projection", "draw"]
     assert j.score == 8 - 1.5 - 1
 
@@ -119,7 +119,7 @@ def test_objects_created_every_frame_is_a_minor_finding(rubric):
     assert failing(j) == {}
     buffers = next(i for i in j.items if i.id == "buffers")
     assert buffers.passed and any("every frame" in n for n in buffers.notes)
-    assert [m["code"] for m in j.to_json()["minor"]] == ["objects-per-frame"]
+    assert [m["code"] for m in j.to_json()["minor"]] == ["per-frame-objects"]
 
 
 def test_nothing_drawn_fails_draw(rubric):

@@ -243,7 +243,7 @@ def leaks(ctx: Context) -> Finding | None:
     if all(not (a & b) and min(b) > max(a) for a, b in zip(frames, frames[1:])):
         site = ctx.src.first_call("glGenBuffers") or ctx.src.first_call("glGenVertexArrays")
         return Finding(
-            "objects-per-frame",
+            "per-frame-objects",
             _at(site, "new buffer and vertex array objects are created in every frame"),
             [f"frame {f}: objects {sorted(n)[:4]}" for f, n in zip(sorted(by_frame), frames)][:3],
             site,
@@ -285,22 +285,6 @@ def check_vao(ctx: Context) -> list[Finding]:
                 end = a.offset + int(ids.max()) * (a.stride or size) + size
                 if end > have:
                     beyond.append(f"`{a.name}` read to byte {end} of a {have}-byte buffer")
-        d = r.draw
-        if d.element_buffer and d.index_type is not None and gl_dtype(d.index_type) is not None:
-            have = ctx.rec.buffer_sizes.get(d.element_buffer, len(d.buffer(d.element_buffer)))
-            need_bytes = d.index_offset + d.count * gl_dtype(d.index_type).itemsize
-            if need_bytes > have:
-                site = ctx.src.first_call("glDrawElements")
-                n = (have - d.index_offset) // gl_dtype(d.index_type).itemsize
-                found.append(
-                    Finding(
-                        "index-count",
-                        _at(site, f"draws {d.count} indices from an element buffer that holds {max(n, 0)}"),
-                        [f"frame {d.frame}: {need_bytes} bytes of indices read, {have} in the buffer"],
-                        site,
-                    )
-                )
-                break
     if layout:
         site = ctx.src.first_call("glVertexAttribPointer")
         found.append(Finding("attribute-layout", _at(site, sorted(set(layout))[0]), sorted(set(layout))[1:4], site))
@@ -351,15 +335,20 @@ def check_uniforms(ctx: Context) -> list[Finding]:
         roles = {r.roles.get(n) for r in ctx.readings for n in r.transposed}
         words = tuple(w for role in roles if role for w in (*ROLE_WORDS.get(role, ()), role)) + tuple(transposed)
         site = ctx.src.uniform_matrix(words, transpose=False)
+        # every upload of the same library's matrices with GL_FALSE makes the same mistake
+        every = ctx.src.uploads(transpose=False)
+        also = [s for s in every if s != site]
         found.append(
             Finding(
                 "missing-transpose",
                 _at(
                     site,
                     f"GLSL receives {', '.join(f'`{n}`' for n in transposed)} transposed: the math library's "
-                    "row-major matrix uploaded without transpose = GL_TRUE",
+                    "row-major matrix uploaded without transpose = GL_TRUE"
+                    + (f" (also {', '.join(f'{s.file}:{s.line}' for s in also)})" if also else ""),
                 ),
-                [f"`{n}` as GLSL sees it has its translation (or P's -1) in the bottom row" for n in transposed[:2]],
+                [f"`{n}` as GLSL sees it has its translation (or P's -1) in the bottom row" for n in transposed[:2]]
+                + [f"{s}: transpose = GL_FALSE" for s in every],
                 site,
             )
         )
@@ -392,7 +381,7 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
             zero = h > w and not math.isfinite(p[0, 0])
             codes.append(
                 (
-                    "integer-division" if zero else "projection-shape",
+                    "integer-aspect" if zero else "projection-shape",
                     f"integer division, aspect 0 for a {w}x{h} viewport (eq. 3)"
                     if zero
                     else "P is not of eq. (4)'s form (an entry eq. (4) has as 0 is not)",
@@ -410,7 +399,7 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
                         "fov-degrees",
                         f"a field of view of {deg:g} degrees passed where eq. (4) takes radians: tan({deg:g} / 2) "
                         f"gives a vertical field of view of {math.degrees(pr.fov):.1f} degrees",
-                        ctx.src.fov(),
+                        ctx.src.fov_value(),
                         f"1 / P[1][1] = {1 / p11:.6g} = tan({deg:g} rad / 2)",
                     )
                 )
@@ -420,7 +409,7 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
                     (
                         "projection-sign",
                         f"a wrong sign in P: {'; '.join(sorted(signs))} in eq. (4)",
-                        ctx.src.fov(),
+                        ctx.src.projection_entry(*_first_entry(signs)),
                         "signs of P against eq. (4): "
                         + ", ".join(f"{x:.4g}" for x in (p[0, 0], p[1, 1], p[2, 2], p[2, 3], p[3, 2])),
                     )
@@ -430,7 +419,7 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
             if mx.integer_aspect(pr.aspect, w, h, lim.aspect):
                 codes.append(
                     (
-                        "integer-division",
+                        "integer-aspect",
                         f"integer division, aspect {pr.aspect:g} for an {w}x{h} viewport (eq. 3)",
                         ctx.src.aspect(),
                         f"P's aspect {pr.aspect:.6g}, the viewport's {w / h:.6g}",
@@ -440,7 +429,7 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
                 stale = right_before
                 codes.append(
                     (
-                        "projection-resize" if stale else "aspect-mismatch",
+                        "projection-not-resized" if stale else "aspect-mismatch",
                         (
                             f"P keeps its aspect {pr.aspect:.4g} after the window is resized to {w}x{h} "
                             f"(aspect {w / h:.4g}): eq. (3) takes the current viewport's aspect"
@@ -475,6 +464,12 @@ def check_projection(ctx: Context) -> tuple[list[Finding], list[dict]]:
 # ------------------------------------------------------------------ view
 
 
+def _first_entry(signs: set[str]) -> tuple[int, int]:
+    """The (row, column) of the first entry of eq. (4) named in ``signs``."""
+    by_words = {what: ij for ij, (_, what) in mx.P_SIGNS.items()}
+    return min(by_words[s] for s in signs if s in by_words)
+
+
 def check_view(ctx: Context) -> tuple[list[Finding], list[dict]]:
     lim = ctx.limits
     found: dict[str, Finding] = {}
@@ -504,7 +499,7 @@ def check_view(ctx: Context) -> tuple[list[Finding], list[dict]]:
                 (
                     "view-unnormalized",
                     f"w is not normalized: V's row w is {norms[2]:.4g} long (eq. 5 divides by ||p_camera - p_lookat||)",
-                    ctx.src.cross(),
+                    ctx.src.view_w(),
                     f"row lengths {norms.round(4).tolist()}",
                 )
             )
@@ -570,7 +565,7 @@ def check_animation(ctx: Context) -> list[Finding]:
             distinct.append(m)
     if len(distinct) >= 2 or (not mats and ctx.unset):
         return []  # animated, or its matrix never reached the shader (the uniforms check's)
-    site = ctx.src.uniform_matrix(ROLE_WORDS["model"])
+    site = ctx.src.model_source(ctx.src.uniform_matrix(ROLE_WORDS["model"]))
     frames = len({r.draw.frame for r in ctx.readings})
     words = (
         f"the model matrix is the same in all {frames} frames and {len(ctx.readings)} draws: the object neither "
@@ -584,6 +579,28 @@ def check_animation(ctx: Context) -> list[Finding]:
 # ------------------------------------------------------------------ draw
 
 
+def _index_overflow(ctx: Context) -> list[Finding]:
+    """A draw call asking for more indices than its element buffer holds (the draw's own count:
+    the VAO's layout is right). llvmpipe draws the garbage beyond it without a complaint."""
+    for r in ctx.readings:
+        d = r.draw
+        if d.element_buffer and d.index_type is not None and gl_dtype(d.index_type) is not None:
+            have = ctx.rec.buffer_sizes.get(d.element_buffer, len(d.buffer(d.element_buffer)))
+            need_bytes = d.index_offset + d.count * gl_dtype(d.index_type).itemsize
+            if need_bytes > have:
+                site = ctx.src.draw_call(d.count) or ctx.src.first_call("glDrawElements")
+                n = (have - d.index_offset) // gl_dtype(d.index_type).itemsize
+                return [
+                    Finding(
+                        "index-overflow",
+                        _at(site, f"draws {d.count} indices from an element buffer that holds {max(n, 0)}"),
+                        [f"frame {d.frame}: {need_bytes} bytes of indices read, {have} in the buffer"],
+                        site,
+                    )
+                ]
+    return []
+
+
 def check_draw(ctx: Context, renderer: FrameRenderer | None) -> tuple[list[Finding], list[dict], list[Finding]]:
     """Depth test, depth bits, depth cleared, swapBuffers, and each frame against the harness's
     render. Returns the draw check's findings, the frames' metrics, and findings of other checks
@@ -594,16 +611,21 @@ def check_draw(ctx: Context, renderer: FrameRenderer | None) -> tuple[list[Findi
     depth_on = [r for r in ctx.readings if r.draw.depth_test]
     if len(depth_on) < len(ctx.readings):
         site = ctx.src.depth_test()
+        words = "the depth test is off at the draw"
+        if site is None:  # never enabled: the draw made without it
+            site = ctx.src.first_call("glDraw")
+            words = "drawn with the depth test off: glEnable(GL_DEPTH_TEST) is never called"
         found.append(
             Finding(
                 "no-depth-test",
-                _at(site, "the depth test is off at the draw") if site else "glEnable(GL_DEPTH_TEST) is never called",
+                _at(site, words),
                 [f"{len(ctx.readings) - len(depth_on)} of {len(ctx.readings)} draws without the depth test"],
                 site,
             )
         )
     elif rec.depth_bits <= 0:
-        site = ctx.src.depth_test()
+        window = ctx.src.construction("Window")  # where the depth bits are asked for
+        site = window.site if window is not None else ctx.src.depth_test()
         found.append(
             Finding(
                 "no-depth-buffer",
@@ -624,15 +646,18 @@ def check_draw(ctx: Context, renderer: FrameRenderer | None) -> tuple[list[Findi
                     site,
                 )
             )
+    found += _index_overflow(ctx)
     unpresented = [f.index for f in rec.frames if not f.presented]
     if unpresented:
         site = ctx.src.swap()
+        words = "swapBuffers() is not called every frame"
+        if site is None:  # never called: the function that renders a frame should end with it
+            site = ctx.src.function("render")
+            words = "swapBuffers() is never called at the end of a frame: the rendered image is never displayed"
         found.append(
             Finding(
                 "no-swap",
-                _at(site, "swapBuffers() is not called every frame")
-                if site
-                else "swapBuffers() is never called: the rendered image is never displayed",
+                _at(site, words),
                 [f"frames never presented: {unpresented[:4]}"],
                 site,
             )
