@@ -35,7 +35,8 @@ needs_framework = pytest.mark.skipif(
     " (test data, never in the project)",
 )
 needs_compiler = pytest.mark.skipif(
-    shutil.which(os.environ.get("CXX", "g++")) is None, reason="no C++ compiler (g++): scripts/system-packages.sh --host"
+    shutil.which(os.environ.get("CXX", "g++")) is None,
+    reason="no C++ compiler (g++): scripts/system-packages.sh --host",
 )
 needs_bwrap = pytest.mark.skipif(not available().ok, reason=f"no sandbox on this machine: {available().why}")
 

@@ -41,9 +41,9 @@ def test_a_correct_handin_runs_its_frames_with_the_resize_between(correct):
     _, rec, _ = correct
     assert (rec.outcome, rec.exit_status, rec.signal) == ("exited", 0, None)
     assert rec.context_version == (3, 3) and rec.depth_bits == 24
-    assert rec.resizes == ((0, 800, 600), (2, 640, 480))
+    assert rec.resizes == ((0, 800, 600), (2, 600, 600))
     assert [(f.index, f.width, f.height, f.presented) for f in rec.frames] == [
-        (0, 800, 600, True), (1, 800, 600, True), (2, 640, 480, True), (3, 640, 480, True)
+        (0, 800, 600, True), (1, 800, 600, True), (2, 600, 600, True), (3, 600, 600, True)
     ]  # fmt: skip
     clear = np.array([0.1, 0.2, 0.3, 1.0]) * 255
     for f in rec.frames:
@@ -63,7 +63,7 @@ def test_each_draw_records_program_uniforms_as_glsl_sees_them_buffers_and_state(
     d0, d1 = rec.draws[0], rec.draws[1]
     assert d0.call == "glDrawElements" and d0.count == 3 and d0.index_type == 0x1403 and d0.element_buffer
     assert d0.depth_test and d0.depth_mask and not d0.cull_face and d0.viewport == (0, 0, 800, 600)
-    assert rec.draws[2].viewport == (0, 0, 640, 480)
+    assert rec.draws[2].viewport == (0, 0, 600, 600)
     assert set(d0.uniforms) == {"model", "view", "projection"}
     assert [(a.name, a.location, a.components, a.enabled) for a in d0.attributes] == [("v_position", 0, 3, True)]
     np.testing.assert_allclose(d0.vertices("v_position"), [[-0.8, -0.6, 0], [0.8, -0.6, 0], [0, 0.8, 0]], atol=1e-7)

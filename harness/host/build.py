@@ -64,7 +64,8 @@ REPLACED = {
 CXXFLAGS = ("-O0", "-g1", "-pthread")
 LDFLAGS = ("-pthread", "-static-libstdc++", "-static-libgcc", "-ldl")
 TASK = "source/task3"
-_INCLUDE = re.compile(r'^(\s*#\s*include\s*)([<"])([^>"\n]+)([>"])', re.M)
+# [ \t]*, not \s*: a blank line before the #include must not count as its line
+_INCLUDE = re.compile(r'^([ \t]*#[ \t]*include[ \t]*)([<"])([^>"\n]+)([>"])', re.M)
 _COMPILE_TIMEOUT = 120.0  # a file g++ takes longer on is a pathological template: the build check fails
 
 
@@ -258,7 +259,10 @@ def fix_includes(text: str, name: str, own_dir: Path, tree: Path) -> tuple[str, 
         if new == path:
             return m[0]
         line = text.count("\n", 0, m.start()) + 1
-        notes.append(f"{name}:{line}: #include {m[2]}{path}{m[4]} read as {m[2]}{new}{m[4]} (a Windows spelling)")
+        codes = ["[include-backslash]"] if "\\" in path else []
+        codes += ["[include-case]"] if new != path.replace("\\", "/") else []
+        was, now = f"{m[2]}{path}{m[4]}", f"{m[2]}{new}{m[4]}"
+        notes.append(f"{name}:{line}: #include {was} read as {now} (a Windows spelling) {''.join(codes)}")
         return f"{m[1]}{m[2]}{new}{m[4]}"
 
     return _INCLUDE.sub(fix, text), notes
@@ -288,8 +292,10 @@ def build(
         if rel.startswith(TASK + "/") and rel.endswith((".cpp", ".h", ".hpp", ".cc", ".cxx", ".inl"))
     ]
     units = [rel for rel in sources_rel if rel.endswith((".cpp", ".cc", ".cxx"))]
-    leniencies = [f"{rel}: the hand-in changes the course framework's file; built with it" for rel in overlay]
-    leniencies.append("framework: InputHandler.h's size_t supplied by <cstddef> (Xlib supplied it)")
+    leniencies = [
+        f"{rel}: the hand-in changes the course framework's file; built with it [framework-changed]" for rel in overlay
+    ]
+    leniencies.append("framework: InputHandler.h's size_t supplied by <cstddef> (Xlib supplied it) [size-t]")
     if not units:
         return BuildResult(
             False,

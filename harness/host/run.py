@@ -97,7 +97,9 @@ def run_program(
     *,
     frames: int = 4,
     size: tuple[int, int] = (800, 600),
-    resize: tuple[tuple[int, tuple[int, int]], ...] = ((2, (640, 480)),),
+    # to ANOTHER aspect (4:3 -> 1:1): a P that keeps the first window's aspect only shows so (the
+    # stale-projection hand-in); 640x480 kept 4:3 and could not tell it from a right P
+    resize: tuple[tuple[int, tuple[int, int]], ...] = ((2, (600, 600)),),
     dt: float = 1 / 60,
     timeout: float = 10.0,
     limits: Limits | None = None,
@@ -119,7 +121,9 @@ def run_program(
     work = build.exe.parent
     files = work / "files.txt"
     files.write_text("".join(f"{f}\n" for f in build.handin_files), encoding="utf-8")
-    cwd = build.tree / "source" / "task3"
+    # the rtg root: hand-ins name their files from it ("assets/shaders/task3/task3.vert", as
+    # they are run under the framework's own x11 layer); any other spelling fopen maps, reported
+    cwd = build.tree
     done = run_sandboxed(
         [str(build.exe)], cwd, out, limits, timeout,
         env=_env(out, build, frames, size, resize, dt, files), readable=[work], setting=sandbox,

@@ -5,7 +5,7 @@
 // Configuration by environment (set by harness/host/run.py):
 //   HARNESS_OUT      the recording folder (events.jsonl, frames/)
 //   HARNESS_FRAMES   frames to render (4)          HARNESS_SIZE     "800x600", the first resize
-//   HARNESS_RESIZES  "2:640x480,3:..." (a resize before frame n)
+//   HARNESS_RESIZES  "2:600x600,3:..." (a resize before frame n)
 //   HARNESS_DT       seconds the clock advances per frame (1/60)
 //   HARNESS_FILES    a file listing the hand-in's files (one relative path a line) under HARNESS_TREE,
 //                    for mapping Windows paths given to fopen
@@ -373,8 +373,19 @@ namespace
 	FILE* mapped_fopen(const char* sym, const char* path, const char* mode, const void* caller)
 	{
 		fopen_fn real = reinterpret_cast<fopen_fn>(dlsym(RTLD_NEXT, sym));
-		if (!path || !mode || strchr(mode, 'w') || strchr(mode, 'a') || strchr(mode, '+') || !from_program(caller))
+		if (!path || !mode || !from_program(caller))
 			return real(path, mode);
+		if (strchr(mode, 'w') || strchr(mode, 'a') || strchr(mode, '+'))
+		{
+			// writes are the program's own; one the sandbox refuses (outside its one writable
+			// folder) is reported: the judge sees the attempt, nothing is written
+			FILE* f = real(path, mode);
+			int e = errno;
+			if (!f && (e == EROFS || e == EACCES || e == EPERM))
+				harness_rt::note(std::string("refused: fopen(\"") + path + "\", \"" + mode + "\"): " + strerror(e));
+			errno = e;
+			return f;
+		}
 		std::string p(path);
 		for (char& c : p)
 			if (c == '\\')

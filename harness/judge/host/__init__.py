@@ -21,6 +21,7 @@ from harness.host.recording import Recording
 from harness.judge.host import checks
 from harness.judge.host.checks import Finding
 from harness.judge.host.frames import FrameRenderer
+from harness.judge.host.leniency import leniencies
 from harness.judge.host.limits import Limits, load_limits
 from harness.judge.host.source import Sources
 from harness.judge.rubric_data import HANDIN_FAMILIES, Catalogue, Rubric, RubricError, load_catalogue
@@ -40,6 +41,7 @@ class HostJudgement:
     view: list[dict] = field(default_factory=list)  # per frame: camera, row lengths, det against eqs. (5)-(6)
     frames: list[dict] = field(default_factory=list)  # per frame: the metrics against the harness's render
     notes: list[str] = field(default_factory=list)
+    leniencies: list[Finding] = field(default_factory=list)  # what the run let pass, reported (no cost)
 
     @property
     def score(self) -> float:
@@ -56,6 +58,7 @@ class HostJudgement:
             "view": self.view,
             "frames": self.frames,
             "notes": list(self.notes),
+            "leniencies": [f.to_json() for f in self.leniencies],
         }
 
 
@@ -87,7 +90,8 @@ def judge(
     host = [c for c in rubric.checks if c.family in HANDIN_FAMILIES]
     if not host:
         raise RubricError(f"{rubric.path}: no host checks; grade a hand-in with Rubric.for_handin()")
-    ctx_ = checks.Context(rec, Sources(sources), limits)
+    src = Sources(sources)
+    ctx_ = checks.Context(rec, src, limits)
     found: list[Finding] = []
     notes: list[str] = []
     table_p: list[dict] = []
@@ -119,7 +123,7 @@ def judge(
         for r in ctx_.per_frame()[:1]:
             notes += r.camera.notes
     items = _items(host, found, minor, rubric, catalogue)
-    return HostJudgement(items, found, minor, table_p, table_v, table_f, notes)
+    return HostJudgement(items, found, minor, table_p, table_v, table_f, notes, leniencies(rec, src))
 
 
 def _items(host, found: list[Finding], minor: list[Finding], rubric: Rubric, catalogue: Catalogue) -> list[CheckItem]:

@@ -233,15 +233,28 @@ def check_buffers(ctx: Context) -> list[Finding]:
 def leaks(ctx: Context) -> Finding | None:
     """GL objects created every frame: each frame's draws read buffers or VAOs no earlier frame
     had, names growing (a minor finding of ``buffers``)."""
-    by_frame: dict[int, set[int]] = {}
+    # buffers and vertex arrays have names of their own (VAO 2 and buffer 2 are two objects)
+    by_frame: dict[int, set[tuple[str, int]]] = {}
     for r in ctx.readings:
-        names = {a.buffer for a in r.draw.attributes if a.buffer} | {r.draw.vao} | {r.draw.element_buffer}
-        by_frame.setdefault(r.draw.frame, set()).update(names - {0})
+        names = {("buffer", a.buffer) for a in r.draw.attributes if a.buffer}
+        names |= {("vao", r.draw.vao), ("buffer", r.draw.element_buffer)}
+        by_frame.setdefault(r.draw.frame, set()).update(n for n in names if n[1])
     frames = [by_frame[f] for f in sorted(by_frame)]
     if len(frames) < 3 or not all(frames):
         return None
-    if all(not (a & b) and min(b) > max(a) for a, b in zip(frames, frames[1:])):
-        site = ctx.src.first_call("glGenBuffers") or ctx.src.first_call("glGenVertexArrays")
+
+    def newer(a: set[tuple[str, int]], b: set[tuple[str, int]]) -> bool:
+        kinds = {k for k, _ in b}
+        return not (a & b) and all(
+            min(n for k2, n in b if k2 == k) > max((n for k2, n in a if k2 == k), default=0) for k in kinds
+        )
+
+    if all(newer(a, b) for a, b in zip(frames, frames[1:])):
+        site = (
+            ctx.src.per_frame_call(("glGenBuffers", "glGenVertexArrays"))
+            or ctx.src.first_call("glGenBuffers")
+            or ctx.src.first_call("glGenVertexArrays")
+        )
         return Finding(
             "per-frame-objects",
             _at(site, "new buffer and vertex array objects are created in every frame"),

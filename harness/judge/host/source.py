@@ -79,7 +79,7 @@ class Sources:
         self.calls: list[Call] = []
         self.divisions: list[tuple[Site, Node]] = []
         self.definitions: list[Definition] = []
-        self.functions: list[tuple[str, Site]] = []  # (last identifier of the name, the header line)
+        self.functions: list[tuple[str, Site, int]] = []  # (last identifier of the name, header, last line)
         self.lines: dict[str, list[str]] = {}
         parser = Parser(_LANGUAGE)
         order = sorted((f for f in files if f.lower().endswith(_CPP)), key=lambda f: (f.lower().endswith(".h"), f))
@@ -123,7 +123,7 @@ class Sources:
                 name = _declared_name(d) if d is not None else ""
                 if name:
                     header = _text(n).split("{", 1)[0]
-                    self.functions.append((name, Site(file, n.start_point[0] + 1, _shown(header))))
+                    self.functions.append((name, Site(file, n.start_point[0] + 1, _shown(header)), n.end_point[0] + 1))
             elif n.type == "binary_expression" and n.child_by_field_name("operator").type == "/":
                 shown = _enclosing(n)
                 self.divisions.append(
@@ -240,7 +240,30 @@ class Sources:
 
     def function(self, name: str) -> Site | None:
         """The definition's header of the function (or method) ``name`` (``void Renderer::render()``)."""
-        return next((s for n, s in self.functions if n == name), None)
+        return next((s for n, s, _ in self.functions if n == name), None)
+
+    def _enclosing_function(self, site: Site) -> tuple[str, Site, int] | None:
+        return next((f for f in self.functions if f[1].file == site.file and f[1].line <= site.line <= f[2]), None)
+
+    def per_frame_call(self, prefixes: tuple[str, ...], frame_function: str = "render") -> Site | None:
+        """Where objects made by a call starting with one of ``prefixes`` (glGenBuffers) are made
+        every frame: the call in ``frame_function`` (render()) of the function that makes them
+        (``createGeometry();``), or the call itself where render() makes them; else None."""
+        render = next((f for f in self.functions if f[0] == frame_function), None)
+        if render is None:
+            return None
+        inside = [c for c in self.calls if c.site.file == render[1].file and render[1].line <= c.site.line <= render[2]]
+        for c in self.calls:
+            if not c.name.startswith(prefixes):
+                continue
+            if any(c is i for i in inside):
+                return c.site
+            maker = self._enclosing_function(c.site)
+            if maker is not None:
+                call = next((i for i in inside if i.name == maker[0]), None)
+                if call is not None:
+                    return call.site
+        return None
 
     def draw_call(self, count: int) -> Site | None:
         """The glDraw* call that passes ``count`` literally."""
@@ -292,7 +315,8 @@ class Sources:
         for d in n.children_by_field_name("declarator"):
             if d.type == "function_declarator":
                 params = d.child_by_field_name("parameters")
-                name = _declared_name(d.child_by_field_name("declarator")) if d.child_by_field_name("declarator") else ""
+                inner = d.child_by_field_name("declarator")
+                name = _declared_name(inner) if inner is not None else ""
                 if name and params is not None and params.named_child_count:
                     self.definitions.append(
                         Definition(
