@@ -84,7 +84,17 @@ void Renderer::render()
 \t{swap}
 }
 """
-LINES = {"aspect": 18, "fov": 19, "cross": 26, "uniform_location": 11, "depth": 12, "proj_upload": 33, "swap": 37}
+LINES = {
+    "aspect": 18,
+    "fov": 19,
+    "projection": 20,
+    "w": 25,
+    "cross": 26,
+    "uniform_location": 11,
+    "depth": 12,
+    "proj_upload": 33,
+    "swap": 37,
+}
 
 
 def source(**kw) -> dict[str, str]:

@@ -8,6 +8,7 @@ x check), as a TA would read it."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
@@ -83,8 +84,12 @@ def agreement_table(request):
     yield
     if not _RESULTS:
         return
-    rep = request.config.pluginmanager.getplugin("terminalreporter")
-    write = rep.write_line if rep is not None else print
+    capture = request.config.pluginmanager.getplugin("capturemanager")
+    with capture.global_and_fixture_disabled() if capture is not None else contextlib.nullcontext():
+        _write_table(print)
+
+
+def _write_table(write) -> None:
     write("")
     write("agreement with tests/handins/LABELS.toml (ok: as labelled; n/a: label leaves it open, the judge's verdict)")
     head = f"{'hand-in':22} {'outcome':15}" + "".join(f"{c[:6]:>8}" for c in CHECKS) + f"{'findings':>10}{'s':>7}"

@@ -40,6 +40,10 @@ def test_include_lines_spelled_for_windows_are_fixed_and_reported(tmp_path):
     ]
     assert [n.split(":")[1] for n in notes] == ["2", "3"]
     assert "Renderer.cpp:2: #include <GL\\GL.h> read as <GL/gl.h>" in notes[0]
+    assert notes[0].endswith("[include-backslash][include-case]") and notes[1].endswith("[include-case]")
+    # a blank line before an #include is not its line (the windows-includes hand-in's Renderer.h:9)
+    _, notes = fix_includes("// x\n\n\n#include <GL\\GL.h>\n", "Renderer.h", tmp_path / "own", tmp_path)
+    assert [n.split(":")[1] for n in notes] == ["4"]
 
 
 @needs_framework
@@ -85,7 +89,10 @@ def test_a_correct_handin_builds_with_its_leniencies_reported(tmp_path):
     assert result.ok, result.diagnostics
     assert result.exe is not None and result.exe.is_file()
     assert set(result.sources) == {"main.cpp", "Renderer.h", "Renderer.cpp"}
-    assert "Renderer.h:7: #include <GL\\GL.h> read as <GL/gl.h> (a Windows spelling)" in result.leniencies
+    assert (
+        "Renderer.h:7: #include <GL\\GL.h> read as <GL/gl.h> (a Windows spelling) [include-backslash][include-case]"
+        in result.leniencies
+    )
     assert "assets/shaders/task3/Triangle.vert" in result.handin_files
 
 

@@ -45,8 +45,8 @@ def test_a_correct_program_passes_every_host_check(rubric):
 MISTAKES = {
     "integer-aspect": (dict(integer_aspect=True), "projection", "integer-aspect", LINES["aspect"]),
     "fov-degrees": (dict(degrees_as_radians=True, fov_deg=45), "projection", "fov-degrees", LINES["fov"]),
-    "sign-in-p": (dict(sign_p22=True), "projection", "projection-sign", LINES["fov"]),
-    "w-unnormalized": (dict(view="unnormalized"), "view", "view-unnormalized", LINES["cross"]),
+    "sign-in-p": (dict(sign_p22=True), "projection", "projection-sign", LINES["projection"]),
+    "w-unnormalized": (dict(view="unnormalized"), "view", "view-unnormalized", LINES["w"]),
     "cross-swapped": (dict(view="swapped"), "view", "cross-swapped", LINES["cross"]),
     "no-depth-test": (dict(depth_test=False), "draw", "no-depth-test", LINES["depth"]),
     "zero-depth-bits": (dict(depth_bits=0), "draw", "no-depth-buffer", LINES["depth"]),

@@ -151,9 +151,14 @@ class Sources:
         a division both sides of which name a size (width, height, w, h)."""
         named = [d for d in self.definitions if "aspect" in d.name.lower() and d.value]
         with_division = [d for d in named if "/" in d.value]
+        division = self._aspect_division()
+        if (with_division or named) and division is not None:
+            d = (with_division or named)[0].site
+            if (division.file, division.line) == (d.file, d.line):
+                return division  # the expression itself, as the issue's message quotes it
         if with_division or named:
             return (with_division or named)[0].site
-        return self._aspect_division()
+        return division
 
     def fov(self) -> Site | None:
         """The tan of eq. (4)."""
