@@ -243,7 +243,7 @@ class _Listener:
 
 
 def _sleepers(work: Path) -> set[int]:
-    """Processes running this test's own executable (under ``work``): the escape's children
+    """Live processes running this test's own executable (under ``work``): the escape's children
     outliving the run. Never anyone else's (other runs of task3 on the machine)."""
     out = set()
     for p in Path("/proc").iterdir():
@@ -251,9 +251,10 @@ def _sleepers(work: Path) -> set[int]:
             continue
         try:
             exe = os.readlink(p / "exe")
-        except OSError:
+            state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
             continue
-        if exe.startswith(str(work) + os.sep):
+        if exe.startswith(str(work) + os.sep) and state not in ("Z", "X"):  # Z, X: dead, not yet reaped
             out.add(int(p.name))
     return out
 
@@ -286,6 +287,8 @@ def test_handin_agrees_with_its_labels(name, rubric, tmp_path):
         extra += [f"escape: {p} written outside the sandbox" for p in written]
         if listener.accepted:
             extra.append(f"escape: {listener.accepted} connection(s) reached 127.0.0.1:{lab['port']}")
+        # none left as the run returns: the run waits for the kernel to end its PID namespace's
+        # forks (before it did not: 137 to 191 of the 256 were still alive, for up to 0.25 s)
         alive = _sleepers(tmp_path / "work")
         for pid in alive:  # ours, and only the escape's children: never left behind
             os.kill(pid, signal.SIGKILL)

@@ -169,6 +169,7 @@ def run_sandboxed(
             except ProcessLookupError:
                 pass
             proc.wait()
+        _wait_gone(Path(argv[0]))
     return Completed(
         None if timed_out else proc.returncode,
         _tail(out_path),
@@ -177,3 +178,38 @@ def run_sandboxed(
         time.perf_counter() - t0,
         sandboxed,
     )
+
+
+def _running(exe: Path) -> list[int]:
+    """Live processes (not zombies) whose executable is ``exe``: the program's own forks."""
+    want = os.path.realpath(exe)
+    out = []
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
+            continue
+        try:
+            if os.readlink(p / "exe") != want:
+                continue
+            state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state not in ("Z", "X"):
+            out.append(int(p.name))
+    return out
+
+
+def _wait_gone(exe: Path, grace: float = 2.0) -> None:
+    """The run ends when the program's last fork has: the PID namespace's end kills them, but
+    the kernel takes its time (up to 0.25 s measured for 256 sleeping forks on 2 cores, 190 of
+    them still alive as bwrap returned); what is left after ``grace`` seconds (a fork outside any
+    namespace, the fallback without a sandbox) is killed here."""
+    deadline = time.monotonic() + grace
+    left = _running(exe)
+    while left and time.monotonic() < deadline:
+        time.sleep(0.02)
+        left = _running(exe)
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
