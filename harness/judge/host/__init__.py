@@ -122,8 +122,24 @@ def judge(
             notes.append(f"not judged: {', '.join(ctx_.unset)} never reached the shader (the uniforms check)")
         for r in ctx_.per_frame()[:1]:
             notes += r.camera.notes
+    if rec.outcome in ("crashed", "timeout", "killed"):
+        notes.append(_ended(rec, sources))
     items = _items(host, found, minor, rubric, catalogue)
     return HostJudgement(items, found, minor, table_p, table_v, table_f, notes, leniencies(rec, src))
+
+
+def _ended(rec: Recording, sources: dict[str, str]) -> str:
+    """How the run ended early, at the student's own line where the trace names one."""
+    how = f"the program {rec.outcome}" + (f" ({rec.signal})" if rec.signal else "")
+    where = next(
+        (
+            line.strip()
+            for line in rec.trace.splitlines()
+            if line.strip().startswith("at ") and any(f" {name}:" in line for name in sources)
+        ),
+        None,
+    )
+    return how + (f" {where}" if where else "") + f" after {len(rec.frames)} frame(s)"
 
 
 def _items(host, found: list[Finding], minor: list[Finding], rubric: Rubric, catalogue: Catalogue) -> list[CheckItem]:
