@@ -174,9 +174,9 @@ def _agree(name: str, o: Outcome, rubric) -> list[str]:
         if check == "run":  # the run's own outcome, with the trace up to it
             if rec is None:
                 out.append(f"finding {code}: no run")
-            elif code == "crashed" and not any(w in rec.trace for w in where):
+            elif not any(w in rec.trace for w in where):  # crashed, or asked for its trace at the timeout
                 out.append(f"finding {code}: the trace names none of {where}: {rec.trace[-400:]}")
-            elif code == "crashed" and not any(w in n for w in where for n in o.judgement.notes):
+            elif not any(w in n for w in where for n in o.judgement.notes):
                 out.append(f"finding {code}: the judgement's notes name none of {where}: {o.judgement.notes}")
             elif code == "timeout" and "no answer within" not in rec.trace:
                 out.append(f"finding {code}: the trace does not say it timed out: {rec.trace[-300:]}")

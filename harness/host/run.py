@@ -135,7 +135,10 @@ def run_program(
         run["notes"] = ["ran without a sandbox, as the course's setting allows"]
     if done.timed_out:
         run.update(outcome="timeout", exit_status=None, signal=None)
-        trace += f"\n*** harness: no answer within {timeout:g} s (a frame that never returns?)"
+        where = symbolize(done.stderr, build.exe, build)  # the backtrace it was asked for
+        trace += (
+            "\n" + where if where else ""
+        ) + f"\n*** harness: no answer within {timeout:g} s (a frame that never returns?)"
     elif code is not None and code == _HARNESS_FAILURE and "harness:" in done.stderr:
         raise EnvironmentProblem("the headless GL layer failed: " + done.stderr.strip().splitlines()[-1])
     else:

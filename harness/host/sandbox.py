@@ -27,6 +27,9 @@ from pathlib import Path
 BWRAP = "bwrap"
 NO_SANDBOX = "none-i-accept-the-risk"
 SETTINGS = (BWRAP, NO_SANDBOX)
+# after the timeout, how long a program asked for its backtrace (SIGABRT) may take to write it
+# and die (measured 0.05 s for the hangs hand-in; addr2line runs afterwards, outside)
+_BACKTRACE_WAIT = 1.0
 _TAIL = 16384  # bytes of stdout/stderr kept: the trace up to a crash is at the end
 
 
@@ -163,6 +166,11 @@ def run_sandboxed(
             proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             timed_out = True
+            if _backtrace(Path(argv[0])):  # the trace up to the frame that never returned
+                try:
+                    proc.wait(timeout=_BACKTRACE_WAIT)
+                except subprocess.TimeoutExpired:
+                    pass
         finally:
             try:
                 os.killpg(proc.pid, signal.SIGKILL)  # its group: whatever it started goes with it
@@ -213,3 +221,19 @@ def _wait_gone(exe: Path, grace: float = 2.0) -> None:
             os.kill(pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
+
+
+def _backtrace(exe: Path) -> bool:
+    """SIGABRT to the main thread of the program that timed out (the oldest process running
+    ``exe``; a process-directed signal may land in a driver thread): the harness's headless
+    layer prints its backtrace on it. False where there is none to ask."""
+    running = sorted(_running(exe))
+    if not running:
+        return False
+    try:
+        import ctypes
+
+        tgkill = ctypes.CDLL(None, use_errno=True).tgkill
+    except (OSError, AttributeError):
+        return False
+    return tgkill(running[0], running[0], signal.SIGABRT) == 0
