@@ -22,6 +22,7 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+from host_helpers import find_framework
 
 ROOT = Path(__file__).resolve().parent.parent
 HANDINS = Path(__file__).resolve().parent / "handins"
@@ -116,16 +117,7 @@ def _tree(root: Path) -> dict[str, bytes]:
 # --- compiling against the course's framework -------------------------------------------------
 
 
-def _framework() -> Path | None:
-    given = os.environ.get("RTG_FRAMEWORK")
-    candidates = [Path(given)] if given else [p / "shared/course/rtg-2016" for p in ROOT.parents]
-    for candidate in candidates:
-        if (candidate / "source/framework/BasicRenderer.h").is_file():
-            return candidate
-    return None
-
-
-FRAMEWORK = _framework()
+FRAMEWORK = find_framework()
 needs_framework = pytest.mark.skipif(
     FRAMEWORK is None,
     reason="the course framework (rtg-2016) is not here: set RTG_FRAMEWORK or put it at ../shared/course/rtg-2016",
