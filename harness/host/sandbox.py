@@ -27,6 +27,9 @@ from pathlib import Path
 BWRAP = "bwrap"
 NO_SANDBOX = "none-i-accept-the-risk"
 SETTINGS = (BWRAP, NO_SANDBOX)
+# after the timeout, how long a program asked for its backtrace (SIGABRT) may take to write it
+# and die (measured 0.05 s for the hangs hand-in; addr2line runs afterwards, outside)
+_BACKTRACE_WAIT = 1.0
 _TAIL = 16384  # bytes of stdout/stderr kept: the trace up to a crash is at the end
 
 
@@ -163,12 +166,18 @@ def run_sandboxed(
             proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             timed_out = True
+            if _backtrace(Path(argv[0])):  # the trace up to the frame that never returned
+                try:
+                    proc.wait(timeout=_BACKTRACE_WAIT)
+                except subprocess.TimeoutExpired:
+                    pass
         finally:
             try:
                 os.killpg(proc.pid, signal.SIGKILL)  # its group: whatever it started goes with it
             except ProcessLookupError:
                 pass
             proc.wait()
+        _wait_gone(Path(argv[0]))
     return Completed(
         None if timed_out else proc.returncode,
         _tail(out_path),
@@ -177,3 +186,54 @@ def run_sandboxed(
         time.perf_counter() - t0,
         sandboxed,
     )
+
+
+def _running(exe: Path) -> list[int]:
+    """Live processes (not zombies) whose executable is ``exe``: the program's own forks."""
+    want = os.path.realpath(exe)
+    out = []
+    for p in Path("/proc").iterdir():
+        if not p.name.isdigit():
+            continue
+        try:
+            if os.readlink(p / "exe") != want:
+                continue
+            state = (p / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except (OSError, IndexError):
+            continue
+        if state not in ("Z", "X"):
+            out.append(int(p.name))
+    return out
+
+
+def _wait_gone(exe: Path, grace: float = 2.0) -> None:
+    """The run ends when the program's last fork has: the PID namespace's end kills them, but
+    the kernel takes its time (up to 0.25 s measured for 256 sleeping forks on 2 cores, 190 of
+    them still alive as bwrap returned); what is left after ``grace`` seconds (a fork outside any
+    namespace, the fallback without a sandbox) is killed here."""
+    deadline = time.monotonic() + grace
+    left = _running(exe)
+    while left and time.monotonic() < deadline:
+        time.sleep(0.02)
+        left = _running(exe)
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _backtrace(exe: Path) -> bool:
+    """SIGABRT to the main thread of the program that timed out (the oldest process running
+    ``exe``; a process-directed signal may land in a driver thread): the harness's headless
+    layer prints its backtrace on it. False where there is none to ask."""
+    running = sorted(_running(exe))
+    if not running:
+        return False
+    try:
+        import ctypes
+
+        tgkill = ctypes.CDLL(None, use_errno=True).tgkill
+    except (OSError, AttributeError):
+        return False
+    return tgkill(running[0], running[0], signal.SIGABRT) == 0
