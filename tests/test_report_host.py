@@ -143,7 +143,7 @@ def test_a_failing_hand_in_names_the_cpp_line_and_code_of_every_finding(tmp_path
     page = write_submission_report(r, tmp_path / "bob", sources=sources).read_text(encoding="utf-8")
     host = section(page)
     found = r.stages["host"]["findings"]
-    assert {f["code"] for f in found} == {"integer-division", "cross-swapped", "static-model"}
+    assert {f["code"] for f in found} == {"integer-aspect", "cross-swapped", "static-model"}
     for f in found:
         assert f["file"] == "Renderer.cpp" and isinstance(f["line"], int)
         excerpt, _ = split_message(f["message"], f["file"], f["line"])
