@@ -32,9 +32,22 @@ def _replaceable(path: Path) -> None:
         raise NotReplaced(f"{path} is {kind}; not replacing it with a file")
 
 
+def _clear_own(path: Path) -> None:
+    """In a folder of the harness's own (a cache): what stands at ``path`` that is neither a
+    regular file nor a folder (a FIFO, a socket, a link someone put there) is removed, so that the
+    harness's file takes its place; there it is no one's device, only a name in the cache."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        path.unlink(missing_ok=True)
+
+
 @contextmanager
-def atomic_path(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[Path]:
-    """A temporary name beside ``path``; moved onto ``path`` when the block succeeds."""
+def atomic_path(path: str | os.PathLike, suffix: str = ".tmp", own: bool = False) -> Iterator[Path]:
+    """A temporary name beside ``path``; moved onto ``path`` when the block succeeds. ``own``:
+    ``path`` is in the harness's own cache, where a special file in the way is replaced."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
@@ -42,6 +55,8 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[Path]
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o644)  # mkstemp makes it 0600; reports and caches are shared
+        if own:
+            _clear_own(path)
         _replaceable(path)
         os.replace(tmp, path)
     except BaseException:
@@ -52,8 +67,8 @@ def atomic_path(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[Path]
         raise
 
 
-def atomic_write(path: str | os.PathLike, data: bytes) -> None:
-    with atomic_path(path) as tmp:
+def atomic_write(path: str | os.PathLike, data: bytes, own: bool = False) -> None:
+    with atomic_path(path, own=own) as tmp:
         tmp.write_bytes(data)
 
 

@@ -97,10 +97,11 @@ def write_image(path: str | Path, img: np.ndarray, metadata: dict[str, str] | No
     return write_spec(path, spec, data)
 
 
-def write_spec(path: str | os.PathLike, spec, data: np.ndarray) -> Path:
-    """Write ``data`` as OpenImageIO's ``spec`` says, atomically (format by extension)."""
+def write_spec(path: str | os.PathLike, spec, data: np.ndarray, own: bool = False) -> Path:
+    """Write ``data`` as OpenImageIO's ``spec`` says, atomically (format by extension); ``own``
+    as :func:`harness.atomic.atomic_path` takes it."""
     path = Path(path)
-    with atomic_path(path, suffix=path.suffix) as tmp:
+    with atomic_path(path, suffix=path.suffix, own=own) as tmp:
         out = oiio.ImageOutput.create(str(tmp))
         if out is None:
             raise OSError(f"no OpenImageIO writer for {path.name}: {oiio.geterror()}")

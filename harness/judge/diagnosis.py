@@ -293,7 +293,7 @@ class Diagnoser:
             return  # a case with no pixel to judge: the renders failed, nothing to keep
         try:
             path = self._kept_path(key)
-            atomic_write(path, pickle.dumps(kept, protocol=pickle.HIGHEST_PROTOCOL))
+            atomic_write(path, pickle.dumps(kept, protocol=pickle.HIGHEST_PROTOCOL), own=True)
             self._written[key] = len(kept)
             # an older harness's, suite's or driver's bases are not deleted by name: the newest few stay
             older = sorted(path.parent.glob("bases-*.pickle"), key=lambda q: q.stat().st_mtime, reverse=True)

@@ -805,7 +805,7 @@ def _read_surface(path: Path) -> Surface | None:
 
 def _write_surface(path: Path, found: Surface) -> None:
     try:
-        with atomic_path(path, ".npz") as tmp:
+        with atomic_path(path, ".npz", own=True) as tmp:
             with open(tmp, "wb") as f:
                 np.savez(f, **{k: getattr(found, k) for k in Surface.__dataclass_fields__})
     except OSError:  # a read-only cache: computed again next time

@@ -220,7 +220,7 @@ def _write_pack(path: Path, cases, refs: dict[str, RefImage]) -> None:
         ]
     data = np.asarray(boxes, np.int32).tobytes() + b"".join(body)
     try:
-        with atomic_path(path) as tmp:
+        with atomic_path(path, own=True) as tmp:
             tmp.write_bytes(data + zlib.crc32(data).to_bytes(4, "little"))
         for old in path.parent.glob("pack-*.bin"):  # one suite's pack per source
             if old != path:
@@ -250,7 +250,7 @@ def _move(f: Path, target: Path) -> None:
             raise
         from harness.atomic import atomic_write
 
-        atomic_write(target, f.read_bytes())
+        atomic_write(target, f.read_bytes(), own=True)
 
 
 def _rendered_by_pyrender(cases, folder: Path) -> Iterator[tuple[Path, RefImage]]:
@@ -323,7 +323,7 @@ def get_references(cases, source: str = "analytic", cache_dir=None, pack: bool =
     kept = True  # every reference made here was written into the cache
     if missing and source == "analytic":
         for case, ref in zip(missing, _render_analytic(missing)):
-            kept &= _keep(write_reference_exr, cache_path(case, source, root), ref, case, source)
+            kept &= _keep(write_reference_exr, cache_path(case, source, root), ref, case, source, None, True)
             result[case.id] = ref
             render_count[source] += 1
     elif missing:
@@ -372,6 +372,6 @@ def save_note(key: str, value, cache_dir=None) -> None:
     from harness.atomic import atomic_write
 
     try:
-        atomic_write(resolve_cache_dir(cache_dir) / "notes" / f"{key}.json", json.dumps(value).encode())
+        atomic_write(resolve_cache_dir(cache_dir) / "notes" / f"{key}.json", json.dumps(value).encode(), own=True)
     except OSError:
         pass  # a cache that cannot be written only costs time

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,12 @@ def _oiio():
 
 
 def write_reference_exr(
-    path: str | os.PathLike, ref: RefImage, case=None, source: str = "", extra: dict[str, str] | None = None
+    path: str | os.PathLike,
+    ref: RefImage,
+    case=None,
+    source: str = "",
+    extra: dict[str, str] | None = None,
+    own: bool = False,
 ) -> Path:
     """float32 EXR with channels shade, depth, coverage and the case's identity in the header;
     written atomically (temp file beside it, then os.replace)."""
@@ -48,7 +54,7 @@ def write_reference_exr(
         spec.attribute(k, str(v))
     from harness.imagefile import write_spec  # OpenImageIO only where an EXR is written
 
-    return write_spec(path, spec, data)
+    return write_spec(path, spec, data, own=own)
 
 
 class BadCacheFile(Exception):
@@ -59,6 +65,12 @@ def read_reference_exr(path: str | os.PathLike) -> tuple[RefImage, dict[str, str
     """Read a reference EXR; raises BadCacheFile on any read error or malformed content."""
     oiio = _oiio()
     path = str(path)
+    try:  # OpenImageIO would wait on a FIFO or read /dev/zero without end: regular files only
+        regular = stat.S_ISREG(os.stat(path).st_mode)
+    except OSError as e:
+        raise BadCacheFile(f"cannot open: {e.strerror}") from None
+    if not regular:
+        raise BadCacheFile("not a regular file")
     inp = oiio.ImageInput.open(path)
     if inp is None:
         raise BadCacheFile(f"cannot open: {oiio.geterror()}")

@@ -631,7 +631,7 @@ def load_suite(path: str | Path = DEFAULT_SUITE) -> Suite:
         pass
     suite = _load(path, data)
     try:
-        atomic_write(kept, pickle.dumps(suite, protocol=pickle.HIGHEST_PROTOCOL))
+        atomic_write(kept, pickle.dumps(suite, protocol=pickle.HIGHEST_PROTOCOL), own=True)
     except OSError:
         pass  # a cache that cannot be written only costs time
     return suite
