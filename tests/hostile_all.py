@@ -15,6 +15,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_cpplex",
     "hostile_inputs",
     "hostile_verdicts1",
+    "hostile_redteam",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
