@@ -1,3 +1,4 @@
+# ruff: noqa: E501  (the tries are data: long GLSL and C++ literals kept on one line each)
 """A held-out adversarial run of issue 24: hostile tries the hostile corpus (tests/hostile_*.py)
 does not hold, each run against the real command line in its own temporary folder.
 
