@@ -16,6 +16,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_inputs",
     "hostile_verdicts1",
     "hostile_hostglue",
+    "hostile_redteam",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
