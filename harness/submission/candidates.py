@@ -57,6 +57,8 @@ class Candidate:
     too_large: int = 0  # size in bytes when over the cap (text not read)
     binary: bool = False  # a stage-named file that holds binary data
     line_numbers: list[int] | None = None  # line in ``path`` of each line of ``text``, where not consecutive
+    guards: tuple = ()  # cpp.Guard s: C++ conditional groups it is in that the file does not decide
+    condition: str = ""  # for notes: the innermost such group, ``#ifdef OLD (Renderer.cpp:12)``
 
     def describe(self) -> str:
         where = f"{self.path}" + (f" (line {self.first_line})" if self.first_line != 1 else "")
@@ -68,6 +70,7 @@ class Found:
     candidates: list[Candidate] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     seen_files: list[str] = field(default_factory=list)
+    defines: set[str] = field(default_factory=set)  # macros the hand-in's C++ files #define
 
 
 def strip_comments(text: str) -> str:
@@ -104,11 +107,19 @@ def classify(text: str) -> str | None:
     return None
 
 
-def is_binary(data: bytes) -> bool:
-    if b"\x00" in data[:8192]:
-        return True
+def is_binary(data: bytes | str) -> bool:
+    """Binary data, not text: a NUL or over 5 % control characters in the first 8 KiB (of the
+    decoded characters for text in UTF-16/32, whose bytes hold NULs; see source.unicode_text)."""
     sample = data[:8192]
-    if not sample:
+    if isinstance(sample, str):
+        if "\0" in sample:
+            return True
+        codes = [ord(ch) for ch in sample]
+    else:
+        if b"\x00" in sample:
+            return True
+        codes = list(sample)
+    if not codes:
         return False
-    bad = sum(1 for b in sample if b < 9 or 13 < b < 32 or b == 127)
-    return bad / len(sample) > 0.05
+    bad = sum(1 for b in codes if b < 9 or 13 < b < 32 or b == 127)
+    return bad / len(codes) > 0.05

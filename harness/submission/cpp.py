@@ -13,6 +13,13 @@ What the compiler reads, and so what is read here:
   never applied them by default);
 * adjacent literals, raw and ordinary mixed, with only spaces, comments and line splices between
   them, concatenated into one string;
+* line splices (backslash-newline) removed before lexing (translation phase 2: ``R\\`` newline
+  ``"(`` is a raw string) but kept inside raw strings, which revert them (a splice in a delimiter
+  makes it illegal); every offset and line is the file's own, before splicing;
+* conditional groups: literals under ``#if 0``, ``#if 1 ... #else``, ``#ifdef``/``#ifndef`` of a
+  macro the file itself defines or undefines before, are kept or dropped as the compiler would;
+  literals in a branch that depends on macros the file does not decide (the build's ``-D``, another
+  header) keep their :class:`Guard` s, for discovery to rank them below unconditional ones;
 * literals in ``#define`` bodies (``#define VS R"(...)"``); stringizing macros (``#define S(x) #x``)
   are not expanded (the harness runs no preprocessor) but named in a note.
 
@@ -26,6 +33,7 @@ of ``a<`` took 17 s), so each parse runs under a budget of parser steps.
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -46,6 +54,7 @@ MAX_DELIMITER = 16
 # the standard's reading after R": up to the first ( on the line (17 characters: one too many is
 # named as such); an illegal delimiter is then named in a note
 _RAW_OPEN = re.compile(r'(?:u8|u|U|L)?R"([^(\n]{0,17})\(')
+_RAW_DELIM = re.compile(r"([^(\n]{0,17})\(")
 
 # Parser steps (progress callbacks, one per about 100 parser operations) one file may take: the
 # course framework's 1.19 MB of C++ took 7,062 (5.9 per kB), 4 MiB of raw-string shaders 1,434;
@@ -87,6 +96,17 @@ class Budget:
 
 
 @dataclass(frozen=True)
+class Guard:
+    """A condition a literal is compiled under that the file does not decide: ``expr`` (see
+    :func:`evaluate`) must be nonzero (``want``) or zero (not ``want``, an earlier branch)."""
+
+    line: int  # the directive's line
+    directive: str  # as written, for notes: ``#ifdef OLD``
+    expr: tuple
+    want: bool
+
+
+@dataclass(frozen=True)
 class Literal:
     kind: str  # "raw", "string" or "comment"
     start: int  # offsets into the text, characters
@@ -94,6 +114,7 @@ class Literal:
     body: str  # raw: its characters; string: as written between the quotes (escapes not decoded)
     at: int  # where the body starts
     group: int = 0  # literals of one #define body share a group; the file's own code is group 0
+    guards: tuple[Guard, ...] = ()  # conditions the file does not decide (innermost last)
 
 
 @dataclass
@@ -104,6 +125,7 @@ class CppText:
     notes: list[str] = field(default_factory=list)
     stringizing: list[tuple[str, int]] = field(default_factory=list)  # (macro, line) of #define S(x) #x
     complete: bool = True  # False where the budget ran out before the end
+    defines: set[str] = field(default_factory=set)  # macros #defined outside dead groups
 
 
 class _Offsets:
@@ -134,6 +156,28 @@ class _Offsets:
             else:
                 hi = mid
         return c + (self.extra[lo - 1] if lo else 0)
+
+
+class _Splices:
+    """Translation phase 2: the text with every backslash-newline removed (``clean``), and the
+    offsets of ``clean`` mapped back to the text (one bisect each; identity without splices)."""
+
+    def __init__(self, text: str):
+        self.at = [m.start() for m in re.finditer(r"\\\n", text)]  # in the text
+        self.clean_at = [o - 2 * k for k, o in enumerate(self.at)]  # where each was, in clean
+        self.clean = text.replace("\\\n", "") if self.at else text
+
+    def orig(self, c: int) -> int:
+        """The text's offset of clean character ``c``."""
+        return c + 2 * bisect.bisect_right(self.clean_at, c) if self.at else c
+
+    def orig_end(self, c: int) -> int:
+        """The text's offset just after clean character ``c - 1`` (an exclusive end)."""
+        return self.orig(c - 1) + 1 if self.at and c > 0 else c
+
+    def clean_of(self, o: int) -> int:
+        """The clean offset of the text's offset ``o`` (not inside a splice)."""
+        return o - 2 * bisect.bisect_left(self.at, o) if self.at else o
 
 
 class LineCounter:
@@ -172,15 +216,17 @@ def _parse(parser: Parser, data: bytes, budget: Budget, file_left: list[int]):
 
 
 class _Reader:
-    def __init__(self, text: str, budget: Budget):
-        self.text = text
+    def __init__(self, source: str, budget: Budget):
+        self.source = source  # the file's text; literals' offsets are into it
+        self.sp = _Splices(source)
+        self.text = text = self.sp.clean  # what tree-sitter reads: splices removed
         self.data = text.encode("utf-8", "surrogatepass")
         self.offsets = _Offsets(text)
         self.budget = budget
         self.file_left = [FILE_STEPS]
         self.parser = Parser(_LANGUAGE)
         self.out = CppText()
-        self.lines = LineCounter(text)
+        self.lines = LineCounter(source)
         self.groups = 0
 
     # -- helpers
@@ -188,7 +234,7 @@ class _Reader:
         return self.offsets.char(b)
 
     def line(self, c: int) -> int:
-        return self.lines(c)
+        return self.lines(self.sp.orig(c))
 
     def note(self, c: int, what: str) -> None:
         self.out.notes.append(f"line {self.line(c)}: {what}")
@@ -227,7 +273,8 @@ class _Reader:
             t = node.type
             restart, leaf = None, t in _LEAVES
             if t == "comment":
-                s, e = self.c(base + node.start_byte), self.c(base + node.end_byte)
+                s = self.sp.orig(self.c(base + node.start_byte))
+                e = self.sp.orig_end(self.c(base + node.end_byte))
                 self.out.literals.append(Literal("comment", s, e, "", s, group))
             elif t == "string_literal":
                 self._string(node, base, group)
@@ -255,7 +302,8 @@ class _Reader:
         """A ``/`` token where the text says ``/*``: tree-sitter found no ``*/``; the comment runs to the end."""
         if not self.text.startswith("/*", s):
             return None
-        self.out.literals.append(Literal("comment", s, len(self.text), "", s, group))
+        s0 = self.sp.orig(s)
+        self.out.literals.append(Literal("comment", s0, len(self.source), "", s0, group))
         self.note(s, "the comment /* is never closed by */ (the compiler rejects the file)")
         self.out.complete = False
         return len(self.text)
@@ -264,9 +312,10 @@ class _Reader:
         kids = node.children
         if len(kids) < 2 or kids[-1].type != '"' or kids[-1].is_missing:
             return  # unterminated (ill-formed): no literal
-        s, e = self.c(base + node.start_byte), self.c(base + node.end_byte)
-        b0, b1 = self.c(base + kids[0].end_byte), self.c(base + kids[-1].start_byte)
-        self.out.literals.append(Literal("string", s, e, self.text[b0:b1], b0, group))
+        o = self.sp
+        s, e = o.orig(self.c(base + node.start_byte)), o.orig_end(self.c(base + node.end_byte))
+        b0, b1 = o.orig(self.c(base + kids[0].end_byte)), o.orig(self.c(base + kids[-1].start_byte))
+        self.out.literals.append(Literal("string", s, e, self.source[b0:b1], b0, group))  # splices in it kept
 
     def _raw(self, node: Node, base: int, group: int) -> int | None:
         kids = node.children
@@ -275,6 +324,9 @@ class _Reader:
         closed = next((k for k in kids if k.type == ")"), None)
         if opened is None or closed is None or kids[-1].type != '"' or kids[-1].is_missing:
             return self._raw_by_standard(s, group)
+        quote, end = self.c(base + kids[0].end_byte) - 1, self.c(base + node.end_byte)
+        if self.sp.orig_end(end) - self.sp.orig(quote) != end - quote:
+            return self._raw_by_standard(s, group)  # a splice inside: the raw string keeps it, read it so
         delim = self.text[self.c(base + kids[0].end_byte) : self.c(base + opened.start_byte)]
         if not _legal(delim):
             self.note(
@@ -284,7 +336,8 @@ class _Reader:
             )
             return None
         b0, b1 = self.c(base + opened.end_byte), self.c(base + closed.start_byte)
-        self.out.literals.append(Literal("raw", s, self.c(base + node.end_byte), self.text[b0:b1], b0, group))
+        o = self.sp
+        self.out.literals.append(Literal("raw", o.orig(s), o.orig_end(end), self.text[b0:b1], o.orig(b0), group))
         return None
 
     def _raw_by_standard(self, s: int, group: int) -> int | None:
@@ -293,13 +346,23 @@ class _Reader:
         m = _RAW_OPEN.match(self.text, s)
         if m is None:
             return None  # R" followed by no ( on the line: not a raw string; tree-sitter went on reading
+        # from its opening quote on, a raw string is read in the text as written (splices kept)
+        quote = self.sp.orig(m.start(1) - 1)
+        m = _RAW_DELIM.match(self.source, quote + 1)
+        if m is None:
+            self.note(
+                s,
+                "the raw string delimiter holds a line splice (a backslash and a newline are kept inside a "
+                "raw string, and neither is allowed in a delimiter); the compiler rejects it",
+            )
+            return None
         delim = m.group(1)
         if not _legal(delim):
             self.note(
                 s, f"the raw string delimiter {delim!r} is not allowed in C++ ({_why(delim)}); the compiler rejects it"
             )
             return None if len(delim) <= MAX_DELIMITER else self._after_line(s)
-        close = self.text.find(")" + delim + '"', m.end())
+        close = self.source.find(")" + delim + '"', m.end())
         if close < 0:
             self.out.complete = False
             self.note(
@@ -308,8 +371,9 @@ class _Reader:
                 "the rest of the file is inside it",
             )
             return len(self.text)  # nothing after it is code
-        self.out.literals.append(Literal("raw", s, close + len(delim) + 2, self.text[m.end() : close], m.end(), group))
-        return close + len(delim) + 2
+        end = close + len(delim) + 2
+        self.out.literals.append(Literal("raw", self.sp.orig(s), end, self.source[m.end() : close], m.end(), group))
+        return self.sp.clean_of(end)
 
     def _after_line(self, s: int) -> int | None:
         end = self.text.find("\n", s)
@@ -355,10 +419,229 @@ def _why(delim: str) -> str:
 
 
 def read(text: str, budget: Budget | None = None) -> CppText:
-    """Everything the lexer finds in ``text`` (a whole C++ file)."""
-    out = _Reader(text, budget or Budget()).read()
+    """Everything the lexer finds in ``text`` (a whole C++ file): literals outside dead
+    conditional groups, in order."""
+    reader = _Reader(text, budget or Budget())
+    out = reader.read()
     out.literals.sort(key=lambda lit: lit.start)  # a #define body's literals come in order already; restarts too
+    if "#" in reader.text:
+        out.literals = _Conditionals(reader, out).apply(out.literals)
     return out
+
+
+# ---------------------------------------------------------------- conditional groups
+
+_DIRECTIVE = re.compile(r"^[ \t]*+#[ \t]*+([a-z]++)\b([^\n]*+)", re.M)
+_LINE_COMMENT = re.compile(r"/\*.*?\*/|/\*.*|//.*")
+_TOKEN = re.compile(r"\s*+(0[xX][0-9a-fA-F]++|\d++|[A-Za-z_]\w*+|&&|\|\||==|!=|<=|>=|<<|>>|\S)")
+_BINARY = {"||": 1, "&&": 2, "|": 3, "^": 4, "&": 5, "==": 6, "!=": 6, "<": 7, ">": 7, "<=": 7, ">=": 7}
+_BINARY |= {"<<": 8, ">>": 8, "+": 9, "-": 9, "*": 10, "/": 10, "%": 10}
+UNKNOWN = ("unk",)
+MAX_GUARDS = 8  # conditions kept per literal (nesting beyond is ranked as undecidable all the same)
+MAX_EXPR_TOKENS = 200
+
+
+class _Unparsable(Exception):
+    pass
+
+
+def _expr(text: str, macros: dict[str, tuple]) -> tuple:
+    """An ``#if`` expression as a tree, with what the file decides at this point put in: ``defined X``
+    and ``X`` of macros it defined or undefined before, ``true``/``false``, integers. Left open:
+    ``("def", X)`` and ``("val", X)`` of a macro the file does not decide; anything the harness
+    cannot evaluate (function-like macros, ``__has_include``, ``?:``, characters) is UNKNOWN."""
+    toks = [m.group(1) for m in _TOKEN.finditer(text)]
+    if not toks or len(toks) > MAX_EXPR_TOKENS:
+        return UNKNOWN
+    pos = 0
+
+    def peek() -> str | None:
+        return toks[pos] if pos < len(toks) else None
+
+    def take() -> str:
+        nonlocal pos
+        if pos >= len(toks):
+            raise _Unparsable
+        pos += 1
+        return toks[pos - 1]
+
+    def name_state(name: str, want_value: bool) -> tuple:
+        st = macros.get(name)
+        if st is None or st[0] == "free":
+            return ("val", name) if want_value else ("def", name)
+        if st[0] == "undef":
+            return ("int", 0)
+        return (("int", st[1]) if st[1] is not None else UNKNOWN) if want_value else ("int", 1)
+
+    def primary() -> tuple:
+        t = take()
+        if t in ("!", "-", "+", "~"):
+            return (t, primary())
+        if t == "(":
+            e = binary(1)
+            if take() != ")":
+                raise _Unparsable
+            return e
+        if t[0].isdigit():
+            return ("int", int(t, 16) if t[:2] in ("0x", "0X") else int(t, 8) if t[0] == "0" else int(t))
+        if t == "defined":
+            paren = peek() == "("
+            if paren:
+                take()
+            name = take()
+            if not (name[0].isalpha() or name[0] == "_") or (paren and take() != ")"):
+                raise _Unparsable
+            return name_state(name, False)
+        if t in ("true", "false"):
+            return ("int", int(t == "true"))
+        if t[0].isalpha() or t[0] == "_":
+            if peek() == "(":
+                raise _Unparsable  # a function-like macro or __has_include: not evaluated here
+            return name_state(t, True)
+        raise _Unparsable
+
+    def binary(level: int) -> tuple:
+        left = primary()
+        while (op := peek()) in _BINARY and _BINARY[op] >= level:
+            take()
+            left = (op, left, binary(_BINARY[op] + 1))
+        return left
+
+    try:
+        tree = binary(1)
+    except (_Unparsable, ValueError):
+        return UNKNOWN
+    return tree if pos == len(toks) else UNKNOWN
+
+
+def _arith(op: str, a: int, b: int) -> int | None:
+    if op in ("/", "%") and b == 0:
+        return None
+    if op in ("<<", ">>") and not 0 <= b < 64:
+        return None
+    f = {
+        "|": a | b, "^": a ^ b, "&": a & b, "==": a == b, "!=": a != b, "<": a < b, ">": a > b, "<=": a <= b,
+        ">=": a >= b, "+": a + b, "-": a - b, "*": a * b,
+    }  # fmt: skip
+    if op in f:
+        return int(f[op])
+    if op == "/":
+        return int(a / b)
+    if op == "%":
+        return a - b * int(a / b)
+    return a << b if op == "<<" else a >> b
+
+
+def evaluate(expr: tuple, defined: set[str] | frozenset[str] | None = None) -> int | None:
+    """``expr``'s value; None where it depends on what is not known. With ``defined`` None only the
+    file's own decisions count; with a set, each open macro is assumed defined iff named in it (and
+    then of unknown value), as the hand-in's files suggest."""
+    op = expr[0]
+    if op == "int":
+        return expr[1]
+    if op == "def":
+        return None if defined is None else int(expr[1] in defined)
+    if op == "val":
+        return None if defined is None or expr[1] in defined else 0
+    if op == "unk":
+        return None
+    if len(expr) == 2:
+        a = evaluate(expr[1], defined)
+        return None if a is None else {"!": int(not a), "-": -a, "+": a, "~": ~a}[op]
+    a, b = evaluate(expr[1], defined), evaluate(expr[2], defined)
+    if op == "&&":
+        return 0 if a == 0 or b == 0 else None if a is None or b is None else 1
+    if op == "||":
+        return 1 if a or b else None if a is None or b is None else 0
+    if a is None or b is None or max(abs(a), abs(b)) > 2**64:
+        return None
+    return _arith(op, a, b)
+
+
+@dataclass
+class _Frame:
+    """One ``#if`` group being read: what is outside it, and its branches so far."""
+
+    outer_dead: bool
+    outer: tuple[Guard, ...]
+    taken: bool = False  # an earlier branch is certainly compiled: the rest are dead
+    prior: list[Guard] = field(default_factory=list)  # earlier branches that may be compiled
+    dead: bool = False
+    guards: tuple[Guard, ...] = ()
+
+    def branch(self, expr: tuple | None, line: int, directive: str) -> None:
+        v = 1 if expr is None else evaluate(expr)
+        self.dead = self.outer_dead or self.taken or v == 0
+        if not self.dead:
+            own = (Guard(line, directive, expr, True),) if v is None and expr is not None else ()
+            self.guards = (self.outer + tuple(self.prior) + own)[:MAX_GUARDS]
+        if v:
+            self.taken = True
+        elif v is None and expr is not None:
+            self.prior.append(Guard(line, directive, expr, False))
+
+
+class _Conditionals:
+    """The file's conditional directives (outside literals and comments), applied to its literals."""
+
+    def __init__(self, reader: _Reader, out: CppText):
+        self.r, self.out = reader, out
+
+    def _directives(self, literals: list[Literal]) -> Iterator[tuple[int, str, str, str]]:
+        """(offset in the file, directive, its argument without comments, the line as written)."""
+        starts = [lit.start for lit in literals]
+        for m in _DIRECTIVE.finditer(self.r.text):
+            word = m.group(1)
+            if word not in ("if", "ifdef", "ifndef", "elif", "elifdef", "elifndef", "else", "endif", "define", "undef"):
+                continue
+            at = self.r.sp.orig(m.start(1))
+            i = bisect.bisect_right(starts, at) - 1
+            if i >= 0 and at < literals[i].end:
+                continue  # a line of a raw string or a comment (GLSL's own #ifdef GL_ES, say)
+            written = f"#{word} {' '.join(_LINE_COMMENT.sub(' ', m.group(2)).split())}".rstrip()
+            yield at, word, _LINE_COMMENT.sub(" ", m.group(2)), written[:80]
+
+    def apply(self, literals: list[Literal]) -> list[Literal]:
+        frames: list[_Frame] = []
+        macros: dict[str, tuple] = {}  # name: ("def", int value or None) / ("undef",) / ("free",)
+        dead, guards = False, ()
+        kept: list[Literal] = []
+        events = self._directives(literals)
+        nxt = next(events, None)
+        lines = LineCounter(self.r.source)
+        for lit in [*literals, None]:
+            while nxt is not None and (lit is None or nxt[0] < lit.start):
+                at, word, arg, written = nxt
+                nxt = next(events, None)
+                words = arg.split()
+                name = words[0].split("(")[0] if words else ""
+                if word in ("if", "ifdef", "ifndef"):
+                    frames.append(_Frame(dead, guards))
+                if word in ("ifdef", "ifndef", "elifdef", "elifndef") and frames:
+                    e = _expr(f"defined {name}", macros) if name else UNKNOWN
+                    expr = ("!", e) if word.endswith("ndef") else e
+                    frames[-1].branch(expr, lines(at), written)
+                elif word in ("if", "elif") and frames:
+                    frames[-1].branch(_expr(arg, macros) if not frames[-1].outer_dead else UNKNOWN, lines(at), written)
+                elif word == "else" and frames:
+                    frames[-1].branch(None, lines(at), written)
+                elif word == "endif" and frames:
+                    frames.pop()
+                elif word in ("define", "undef") and name and not dead:
+                    if word == "define":
+                        self.out.defines.add(name)
+                        body = arg.strip()[len(name) :].strip() if "(" not in words[0] else ""
+                        value = int(body) if body.isdigit() else None
+                        macros[name] = ("free",) if guards else ("def", value)
+                    else:
+                        macros[name] = ("free",) if guards else ("undef",)
+                if word not in ("define", "undef"):
+                    dead, guards = (frames[-1].dead, frames[-1].guards) if frames else (False, ())
+            if lit is None:
+                break
+            if not dead:
+                kept.append(dataclasses.replace(lit, guards=guards) if guards else lit)
+        return kept
 
 
 def literals(text: str) -> Iterator[tuple[str, int, int, str, int]]:
@@ -383,20 +666,31 @@ def _pieces(lit: Literal, line_of: LineCounter) -> list[tuple[str, int]]:
     first = line_of(lit.at)
     if "\n" not in lit.body:
         return [(unescape(lit.body), first)]
-    out, pos, line = [], 0, first
-    parts = re.split(r"(\\\n|\n)", lit.body)
-    chunk = ""
-    for part in parts:
-        if part == "\\\n" and not (len(chunk) - len(chunk.rstrip("\\"))) % 2:
-            out.append((chunk, line))  # a splice: the text goes on on the next line
-            chunk, line = "", line + 1
+    # phase 2 first: every backslash-newline removed (an escape may span one: "\\<newline>n" is \n),
+    # a new piece where a line ends; then escapes decoded, a piece never cut inside one
+    text, breaks = [], []
+    size = 0
+    for part in re.split(r"(\\\n|\n)", lit.body):
+        if part == "\\\n":
+            breaks.append(size)  # a splice: the text goes on on the next line
         elif part == "\n":
-            out.append((chunk + "\n", line))  # a newline inside an ordinary literal (ill-formed): kept
-            chunk, line = "", line + 1
+            size += 1
+            text.append(part)  # a newline inside an ordinary literal (ill-formed): kept
+            breaks.append(size)
         else:
-            chunk += part
-        pos += len(part)
-    out.append((chunk, line))
+            size += len(part)
+            text.append(part)
+    spliced = "".join(text)
+    escapes = [(m.start(), m.end()) for m in _ESCAPE.finditer(spliced)]
+    out, prev = [], 0
+    for k, b in enumerate(breaks):
+        i = bisect.bisect_left(escapes, (b, b)) - 1
+        if i >= 0 and escapes[i][0] < b < escapes[i][1]:
+            b = escapes[i][1]  # inside an escape: the piece ends after it
+        b = max(b, prev)
+        out.append((spliced[prev:b], first + k))
+        prev = b
+    out.append((spliced[prev:], first + len(breaks)))
     return [(unescape(piece), n) for piece, n in out]
 
 
@@ -406,6 +700,7 @@ class Run:
 
     pieces: list[tuple[str, int]]  # (decoded characters, C++ line), a new piece where the line changes
     raw_alone: bool  # one raw string and nothing else (its lines are consecutive)
+    guards: tuple[Guard, ...] = ()  # the conditions its first literal is compiled under
 
 
 def runs(text: str, literals: list[Literal]) -> list[Run]:
@@ -415,13 +710,17 @@ def runs(text: str, literals: list[Literal]) -> list[Run]:
     current: Run | None = None
     end, group, line_of = 0, 0, LineCounter(text)
     for lit in literals:
-        if lit.group != group or not _gap_is_blank(text, end, lit.start):
+        if (
+            lit.group != group
+            or lit.guards != (current.guards if current else ())
+            or not _gap_is_blank(text, end, lit.start)
+        ):
             current = None  # code, a directive's end or another #define between: a new run begins
         end, group = lit.end, lit.group
         if lit.kind == "comment":
             continue
         if current is None:
-            current = Run([], lit.kind == "raw")
+            current = Run([], lit.kind == "raw", lit.guards)
             out.append(current)
         else:
             current.raw_alone = False

@@ -39,7 +39,7 @@ from harness.submission.candidates import (
 from harness.submission.includes import inline_includes, insert_define
 from harness.submission.limits import MAX_EMBEDDED, MAX_SOURCE
 from harness.submission.pairing import DEFAULT_PREFERENCE, choose_pair
-from harness.submission.source import ShaderSource, decode
+from harness.submission.source import ShaderSource, decode, unicode_text
 from harness.submission.unpack import DEFAULT_LIMITS, Limits, UnpackError, open_regular, special_file_note, unpack
 
 STAGE_EXTENSIONS = {
@@ -123,14 +123,17 @@ def _from_cpp(rel: str, text: str, found: Found, budget: cpp.Budget) -> None:
         if run.raw_alone:
             body = "".join(piece for piece, _ in run.pieces)
             if (stage := classify(body)) is not None:
-                found.candidates.append(Candidate(stage, rel, body, run.pieces[0][1], "raw string", kind_rank=2))
+                found.candidates.append(
+                    Candidate(stage, rel, body, run.pieces[0][1], "raw string", kind_rank=2, guards=run.guards)
+                )
         else:
-            _from_string_run(rel, run.pieces, found)
+            _from_string_run(rel, run.pieces, found, run.guards)
     mine = len(found.candidates) - before  # this file's (looking through all candidates for each file was quadratic)
     if mine > MAX_EMBEDDED:
         del found.candidates[before + MAX_EMBEDDED :]
         found.notes.append(f"{rel} holds {mine} embedded shaders; only the first {MAX_EMBEDDED} are considered")
     found.notes.extend(f"{rel} read as C++, {note}" for note in read.notes)
+    found.defines |= read.defines
     if not mine:
         for macro, line in read.stringizing[:1]:
             found.notes.append(
@@ -140,7 +143,7 @@ def _from_cpp(rel: str, text: str, found: Found, budget: cpp.Budget) -> None:
             )
 
 
-def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None:
+def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found, guards: tuple = ()) -> None:
     """One shader held in adjacent string literals, LearnOpenGL style; each of its lines
     mapped to the C++ line of the literal it starts in."""
     run = [(piece, line) for piece, line in run if piece]
@@ -151,7 +154,9 @@ def _from_string_run(rel: str, run: list[tuple[str, int]], found: Found) -> None
         return
     offsets = [0] + [m.end() for m in re.finditer("\n", body)]
     lines = [run[bisect.bisect_right(starts, o) - 1][1] for o in offsets]
-    found.candidates.append(Candidate(stage, rel, body, lines[0], "string literals", kind_rank=2, line_numbers=lines))
+    found.candidates.append(
+        Candidate(stage, rel, body, lines[0], "string literals", kind_rank=2, line_numbers=lines, guards=guards)
+    )
 
 
 def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
@@ -189,9 +194,11 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
             except OSError as e:  # swapped for something else since the lstat
                 found.notes.append(f"{rel} cannot be read ({e.strerror or e}); skipped")
                 continue
+            wide = unicode_text(data)  # UTF-16/32 (its bytes hold NULs) or a BOM: told before the binary check
+            binary = is_binary(data if wide is None else wide)
             if ext in STAGE_EXTENSIONS or ext in GENERIC_EXTENSIONS:
                 found.seen_files.append(rel)
-                if is_binary(data):
+                if binary:
                     if ext in STAGE_EXTENSIONS:
                         found.candidates.append(Candidate(STAGE_EXTENSIONS[ext], rel, "", 1, "extension", binary=True))
                     else:
@@ -202,9 +209,27 @@ def find_candidates(root: str | Path, max_source: int = MAX_SOURCE) -> Found:
                         f"{rel} is over {max_source // 1024} KiB; only a shader up to that size is graded"
                     )
                 _from_shader_file(rel, decode(data), ext, found)
-            elif not is_binary(data):
+            elif not binary:
                 _from_cpp(rel, decode(data), found, budget)
+    _rank_conditional(found)
     return found
+
+
+# kind_rank of a shader in a C++ conditional group the file does not decide: below every shader
+# outside one (2); the branch the hand-in's own #defines suggest (a macro assumed defined iff some
+# file of the hand-in #defines it) above the others
+LIKELY_BRANCH, UNLIKELY_BRANCH = 3, 4
+
+
+def _rank_conditional(found: Found) -> None:
+    for c in found.candidates:
+        if not c.guards:
+            continue
+        values = [cpp.evaluate(g.expr, found.defines) for g in c.guards]
+        likely = all(v is not None and bool(v) == g.want for v, g in zip(values, c.guards))
+        c.kind_rank = LIKELY_BRANCH if likely else UNLIKELY_BRANCH
+        g = c.guards[-1]
+        c.condition = f"{g.directive} ({c.path}:{g.line})" + ("" if g.want else ", in a later branch")
 
 
 # ---------------------------------------------------------------- includes

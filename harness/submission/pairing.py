@@ -185,6 +185,12 @@ def choose_pair(
         }.get(c.how, f" ({c.how})")
         line = f" line {c.first_line}" if c.first_line != 1 else ""
         msg = f"{c.stage} shader: {c.path}{line}{how}"
+        if c.condition:
+            msg += (
+                f"; it is compiled only under {c.condition}, which depends on macros the hand-in does not "
+                "decide (the build's -D options, another header): a shader outside such a branch would "
+                "have been preferred"
+            )
         if others:
             msg += (
                 f"; chosen over {len(others)} other candidate(s) ("
