@@ -345,3 +345,148 @@ def test_harness_check_grades_a_2016_style_hand_in_with_triple_quote_raw_strings
     line = broken.split("\n").index(next(x for x in broken.split("\n") if "undefined_name" in x)) + 1
     assert p.returncode == 1 and doc["errors"][0]["file"] == "rtg/source/task3/Renderer.cpp"
     assert doc["errors"][0]["line"] == line, doc["errors"]
+
+
+# ---------------------------------------------------------------- conditional groups
+
+
+def bodies(text):
+    return [(lit.body, [(g.directive, g.want) for g in lit.guards]) for lit in cpp.read(text).literals]
+
+
+@pytest.mark.parametrize(
+    "opening, live",
+    [
+        ("#if 0", False),
+        ("#if false", False),
+        ("#if 1", True),
+        ("#if true", True),
+        ("# if (0)", False),
+        ("#if 0 // old", False),
+        ("#if 1 && 0", False),
+        ("#if 0 || 2 > 1", True),
+        ("#if !1", False),
+        ("#define NEW\n#ifdef NEW", True),
+        ("#define NEW\n#ifndef NEW", False),
+        ("#define NEW\n#undef NEW\n#ifdef NEW", False),
+        ("#define V 2\n#if V >= 3", False),
+        ("#define V 3\n#if defined(V) && V >= 3", True),
+        ("#undef OLD\n#if defined OLD", False),
+        ("#if \\\n0", False),
+    ],
+)
+def test_a_branch_the_file_decides_is_kept_or_dropped(opening, live):
+    text = f'{opening}\nauto a = "in";\n#else\nauto b = "else";\n#endif\nauto c = "after";\n'
+    assert bodies(text) == ([("in", [])] if live else [("else", [])]) + [("after", [])]
+
+
+def test_an_elif_chain_takes_the_first_true_branch_only():
+    text = '#if 0\n"a"\n#elif 1\n"b"\n#elif 1\n"c"\n#else\n"d"\n#endif\n'
+    assert bodies(text) == [("b", [])]
+
+
+def test_nested_groups_inside_a_dead_one_are_dead():
+    text = '#if 0\n#if 1\n"a"\n#else\n"b"\n#endif\n"c"\n#else\n"d"\n#endif\n'
+    assert bodies(text) == [("d", [])]
+
+
+def test_an_undecided_branch_keeps_its_guards():
+    text = '#ifdef OLD\n"a"\n#elif defined(GL2)\n"b"\n#else\n"c"\n#endif\n"d"\n'
+    assert bodies(text) == [
+        ("a", [("#ifdef OLD", True)]),
+        ("b", [("#ifdef OLD", False), ("#elif defined(GL2)", True)]),
+        ("c", [("#ifdef OLD", False), ("#elif defined(GL2)", False)]),
+        ("d", []),
+    ]
+
+
+def test_an_undecided_expression_is_evaluated_under_the_hand_ins_defines():
+    (g,) = cpp.read('#if defined(A) && !defined(B)\n"x"\n#endif\n').literals[0].guards
+    assert cpp.evaluate(g.expr) is None
+    assert cpp.evaluate(g.expr, {"A"}) == 1 and cpp.evaluate(g.expr, {"A", "B"}) == 0
+    (h,) = cpp.read('#if __has_include(<x.h>)\n"x"\n#endif\n').literals[0].guards
+    assert cpp.evaluate(h.expr, {"A"}) is None  # not evaluated here: undecidable
+
+
+def test_a_define_in_an_undecided_branch_leaves_the_macro_undecided():
+    text = '#ifdef DEBUG\n#define NEW\n#endif\n#ifdef NEW\n"a"\n#endif\n'
+    ((body, guards),) = bodies(text)
+    assert guards == [("#ifdef NEW", True)]
+    assert cpp.read(text).defines == {"NEW"}
+
+
+def test_directives_inside_raw_strings_and_comments_are_not_the_files():
+    text = 'auto s = R"(\n#if 0\n)";\n/*\n#if 0\n*/\nauto t = "live";\n'
+    assert [b for b, _ in bodies(text)] == ["\n#if 0\n", "", "live"]  # the raw string, the comment, "live"
+
+
+def test_unbalanced_directives_do_not_raise():
+    assert bodies('#endif\n#else\n"a"\n#if 0\n"b"\n') == [("a", [])]
+
+
+# ---------------------------------------------------------------- line splices (translation phase 2)
+
+
+@pytest.mark.parametrize(
+    "opener, closer",
+    [
+        ('R\\\n"(', ')"'),
+        ('u\\\n8R"(', ')"'),
+        ('u8\\\nR"(', ')"'),
+        ('L\\\nR\\\n"glsl(', ')glsl"'),
+    ],
+    ids=["R-splice-quote", "u-splice-8", "u8-splice-R", "two-splices"],
+)
+def test_a_splice_in_a_raw_strings_prefix_is_removed(opener, closer):
+    text = f"const char* vs = {opener}{VERT}{closer};\n"
+    assert joined(text) == [VERT]
+
+
+def test_a_splice_inside_a_raw_string_is_kept_verbatim():
+    text = 'auto s = R"(a\\\nb)";\n'
+    assert joined(text) == ["a\\\nb"]
+
+
+def test_a_splice_does_not_close_a_raw_string_early():
+    """``)\\<newline>"`` inside a raw string is not its end (the splice is kept there)."""
+    text = 'auto s = R"(a)\\\n")";\nauto t = "x";\n'
+    assert joined(text) == ['a)\\\n"', "x"]
+
+
+def test_a_splice_in_a_delimiter_makes_it_illegal():
+    got = cpp.read('auto s = R"gl\\\nsl(x)gl\\\nsl";\n')
+    assert [lit.kind for lit in got.literals if lit.kind == "raw"] == []
+    assert "line splice" in got.notes[0]
+
+
+def test_splices_between_adjacent_literals_and_inside_an_escape():
+    """Phase 2 before escapes: ``\\\\<newline>n`` is ``\\n`` (a backslash and n), ``\\\\<newline>41``
+    the octal escape ``\\41`` (!), ``\\x4\\<newline>2`` the hex escape ``\\x42`` (B)."""
+    text = 'auto s = "#version 330 core\\\\\n\\n" \\\n  "x\\\\\n41" "\\x4\\\n2" "\\\nok";\n'
+    assert joined(text) == ["#version 330 core\\nx!Bok"]
+
+
+def test_lines_after_splices_are_the_files_lines(tmp_path):
+    cpp_text = (
+        "// a \\\n"  # 1: a line comment spliced on to line 2
+        "still the comment\n"  # 2
+        "const char* vs = R\\\n"  # 3
+        '"(#version 330 core\n'  # 4
+        "in vec3 p;\n"  # 5
+        'void main() { gl_Position = vec4(p, 1.0); })";\n'  # 6
+        "const char* fs = \\\n"  # 7
+        '"#version 330 core\\n" \\\n'  # 8
+        '"out vec4 c;\\nvoid main() { c = vec4(1.0); }\\n";\n'  # 9
+    )
+    (tmp_path / "main.cpp").write_text(cpp_text)
+    v, f = sorted(find_candidates(tmp_path).candidates, key=lambda c: c.stage, reverse=True)
+    assert (v.how, v.first_line, v.text) == ("raw string", 4, VERT.rstrip("\n"))
+    assert f.how == "string literals" and f.line_numbers == [8, 9, 9, 9]
+
+
+def test_many_splices_are_linear():
+    text = "int x = 1; \\\n" * 50_000 + f'const char* vs = R"({VERT})";\n'
+    t0 = time.perf_counter()
+    got = cpp.read(text)
+    print(f"cpp.read, 50,000 splices: {time.perf_counter() - t0:.3f} s")
+    assert [lit.body for lit in got.literals] == [VERT]

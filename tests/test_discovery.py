@@ -437,3 +437,123 @@ def test_why_a_cpp_file_gave_no_shader_is_in_the_error(tmp_path):
     with pytest.raises(DiscoveryError) as e:
         discover(tmp_path)
     assert 'src/main.cpp read as C++, line 1: the raw string R"glsl( is never closed by )glsl"' in str(e.value)
+
+
+# ---------------------------------------------------------------- encodings
+
+_ENCODINGS = {
+    "utf-8": b"",
+    "utf-8-bom": b"\xef\xbb\xbf",
+    "utf-16-le-bom": b"\xff\xfe",
+    "utf-16-be-bom": b"\xfe\xff",
+    "utf-32-le-bom": b"\xff\xfe\x00\x00",
+    "utf-32-be-bom": b"\x00\x00\xfe\xff",
+    "utf-16-le": b"",
+    "utf-16-be": b"",
+}
+
+
+def encoded(text: str, name: str) -> bytes:
+    codec = name.removesuffix("-bom")
+    return _ENCODINGS[name] + text.encode(codec)
+
+
+@pytest.mark.parametrize("enc", list(_ENCODINGS))
+def test_every_unicode_encoding_of_shader_files_with_crlf_keeps_lines(tmp_path, enc):
+    frag = "// Schattierung für Aufgabe 3\r\n" + FRAG.replace("\n", "\r\n")
+    write(tmp_path, {"task3.vert": encoded(VERT, enc), "task3.frag": encoded(frag, enc)})
+    v, f, _ = discover(tmp_path)
+    assert v.text == VERT and f.text == "// Schattierung für Aufgabe 3\n" + FRAG
+
+
+@pytest.mark.parametrize("enc", list(_ENCODINGS))
+def test_every_unicode_encoding_of_cpp_keeps_lines(tmp_path, enc):
+    cpp_text = f'// header ü\r\nconst char* vs = R"({VERT})";\r\nconst char* fs = R"glsl({FRAG})glsl";\r\n'
+    write(tmp_path, {"Renderer.cpp": encoded(cpp_text, enc)})
+    v, f, _ = discover(tmp_path)
+    assert (v.text, f.text) == (VERT, FRAG)
+    assert f.origin(1) == ("Renderer.cpp", 7)  # VERT is lines 2-5, its ")"; line 6
+
+
+def test_utf8_with_nul_bytes_stays_binary(tmp_path):
+    """NULs at both parities, or decoding to U+0000: not UTF-16, still "not text"."""
+    write(tmp_path, {"task3.vert": VERT, "task3.frag": FRAG.encode() + b"\0\0\0"})
+    with pytest.raises(DiscoveryError, match="binary"):
+        discover(tmp_path)
+
+
+def test_bomless_utf16_sniffing_is_strict():
+    from harness.submission.source import decode, unicode_text
+
+    assert unicode_text(b"ab\0\0cd\0\0") is None  # NULs at both parities
+    assert unicode_text(b"a\0b\0c\0\0\0") is None  # U+0000 in it
+    assert unicode_text(b"a\0b\0c") is None  # odd length
+    assert unicode_text("hällo wörld".encode("utf-16-le")) == "hällo wörld"
+    assert decode(b"\xef\xbb\xbfx\r\ny") == "x\ny" and decode(b"\xe9t\xe9") == "été"
+
+
+# ---------------------------------------------------------------- C++ conditional groups
+
+
+def _cpp_pair(before: str = "", vs: str = VERT) -> str:
+    return f'{before}const char* vs = R"({vs})";\nconst char* fs = R"({FRAG})";\n'
+
+
+OLD_VERT = VERT.replace("mvp * vec4", "vec4")
+
+
+def test_a_shader_under_if_0_is_not_a_candidate(tmp_path):
+    write(tmp_path, {"Renderer.cpp": _cpp_pair(f'#if 0\nconst char* old = R"({OLD_VERT})";\n#endif\n')})
+    found = find_candidates(tmp_path)
+    assert [c.text for c in found.candidates if c.stage == "vertex"] == [VERT]
+
+
+def test_an_undecided_branch_ranks_below_a_live_shader_in_another_file(tmp_path):
+    """Unranked, A.cpp's own pair (one file) would win; its vertex shader is under ``#ifdef OLD``,
+    which nothing in the hand-in defines, so B.cpp's live one is chosen."""
+    write(
+        tmp_path,
+        {
+            "task3/A.cpp": f'#ifdef OLD\nconst char* old = R"({OLD_VERT})";\n#endif\nconst char* fs = R"({FRAG})";\n',
+            "task3/B.cpp": f'const char* vs = R"({VERT})";\n',
+        },
+    )
+    v, f, notes = discover(tmp_path)
+    assert (v.path, f.path) == ("task3/B.cpp", "task3/A.cpp") and v.text == VERT
+    found = find_candidates(tmp_path)
+    (old,) = [c for c in found.candidates if c.path == "task3/A.cpp" and c.stage == "vertex"]
+    assert old.condition == "the branch #ifdef OLD (task3/A.cpp:1)" and old.kind_rank == 4
+
+
+@pytest.mark.parametrize(
+    "block, chosen",
+    [
+        ("#ifdef OLD\n{old}\n#else\n{new}\n#endif\n", "new"),  # OLD defined nowhere: the #else is likely
+        ("#ifndef OLD\n{new}\n#else\n{old}\n#endif\n", "new"),
+        ("#define OLD\n#ifdef OLD\n{old}\n#else\n{new}\n#endif\n", "old"),  # decided by the file
+        ("#if 1\n{new}\n#else\n{old}\n#endif\n", "new"),
+        ("#if 0\n{new}\n#elif 1\n{old}\n#endif\n", "old"),
+    ],
+)
+def test_the_branch_the_compiler_or_the_hand_in_takes_is_chosen(tmp_path, block, chosen):
+    old = f'const char* vs = R"({OLD_VERT})";'
+    new = f'const char* vs = R"({VERT})";'
+    write(tmp_path, {"Renderer.cpp": block.format(old=old, new=new) + f'const char* fs = R"({FRAG})";\n'})
+    v, _, notes = discover(tmp_path)
+    assert v.text == (OLD_VERT if chosen == "old" else VERT)
+
+
+def test_a_macro_defined_in_another_file_of_the_hand_in_is_assumed_defined(tmp_path):
+    old = f'const char* vs = R"({OLD_VERT})";'
+    new = f'const char* vs = R"({VERT})";'
+    write(
+        tmp_path,
+        {
+            "config.h": "#define USE_NEW 1\n",
+            "Renderer.cpp": f'#include "config.h"\n#ifdef USE_NEW\n{new}\n#else\n{old}\n#endif\n'
+            f'const char* fs = R"({FRAG})";\n',
+        },
+    )
+    v, _, notes = discover(tmp_path)
+    assert v.text == VERT
+    assert any("compiled only in the branch #ifdef USE_NEW (Renderer.cpp:2)" in n for n in notes), notes

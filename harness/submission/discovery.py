@@ -115,8 +115,8 @@ def _from_shader_file(rel: str, text: str, ext: str, found: Found) -> None:
 
 
 def _from_cpp(rel: str, text: str, found: Found, budget: cpp.Budget) -> None:
-    if '"' not in text:
-        return
+    if '"' not in text and "define" not in text:
+        return  # no literal, no macro another file's #ifdef could test
     before = len(found.candidates)
     read = cpp.read(text, budget)
     for run in cpp.runs(text, read.literals):
@@ -229,7 +229,7 @@ def _rank_conditional(found: Found) -> None:
         likely = all(v is not None and bool(v) == g.want for v, g in zip(values, c.guards))
         c.kind_rank = LIKELY_BRANCH if likely else UNLIKELY_BRANCH
         g = c.guards[-1]
-        c.condition = f"{g.directive} ({c.path}:{g.line})" + ("" if g.want else ", in a later branch")
+        c.condition = f"the branch {'' if g.want else 'after '}{g.directive} ({c.path}:{g.line})"
 
 
 # ---------------------------------------------------------------- includes

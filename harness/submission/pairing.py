@@ -187,7 +187,7 @@ def choose_pair(
         msg = f"{c.stage} shader: {c.path}{line}{how}"
         if c.condition:
             msg += (
-                f"; it is compiled only under {c.condition}, which depends on macros the hand-in does not "
+                f"; it is compiled only in {c.condition}, which depends on macros the hand-in does not "
                 "decide (the build's -D options, another header): a shader outside such a branch would "
                 "have been preferred"
             )
