@@ -42,8 +42,30 @@ def _parser(chosen: str | None) -> argparse.ArgumentParser:
     return p
 
 
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a command Ctrl-C stopped
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The command line run: its exit status. A Ctrl-C before the command installs its own
+    handler (while its modules import, the parser is built or the options are read) is one
+    line and exit 130, never a traceback."""
     argv = sys.argv[1:] if argv is None else argv
+    try:
+        return _start(argv)
+    except KeyboardInterrupt:
+        _interrupted(_command(argv))
+        return EXIT_INTERRUPTED
+
+
+def _interrupted(chosen: str | None, when: str = " before it began; nothing was done") -> None:
+    name = " ".join(filter(None, ("harness", chosen)))
+    try:
+        print(f"{name}: interrupted (Ctrl-C){when}", file=sys.stderr)
+    except (OSError, ValueError, KeyboardInterrupt):  # stderr closed or a second Ctrl-C: the status says it
+        pass
+
+
+def _start(argv: list[str]) -> int:
     chosen = _command(argv)
     early = _early_children(chosen, argv)
     if early:  # grading children start now, while this process reads its options
@@ -101,8 +123,9 @@ def _main(argv: list[str], chosen: str | None) -> int:
     except EnvironmentProblem as e:  # the machine lacks a library or device: one line, exit 3
         _error(args.command, f"{e} (not the submission's fault)")
         return EXIT_INTERNAL
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt:  # a command without a handler of its own (render, reference, scenes)
+        _interrupted(args.command, "")
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # output piped into `head`: not an error
         sys.stderr.close()
         return EXIT_PASS
@@ -124,7 +147,11 @@ def entry() -> None:
     Its standard streams are made safe first (:func:`_guard_streams`): a closed, full or
     ASCII-only stdout never changes the exit status."""
     argv = sys.argv[1:]
-    _guard_streams()
+    try:
+        _guard_streams()
+    except KeyboardInterrupt:
+        _interrupted(_command(argv))
+        raise SystemExit(EXIT_INTERRUPTED) from None
     code = main(argv)
     for stream in (sys.stdout, sys.stderr):
         stream.flush()  # a _Guarded stream: never raises

@@ -3,10 +3,11 @@ and the one policy on where an output of the harness may go (:func:`check_output
 
 from __future__ import annotations
 
+import argparse
 import errno
 import os
 import stat
-from collections.abc import Collection, Iterable
+from collections.abc import Callable, Collection, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,10 +44,67 @@ def path_error(what: str, path: str | os.PathLike, e: OSError) -> UsageError:
     return UsageError(f"{what} {shown(path)}: {reason.lower()}; {hint}".lstrip())
 
 
+def working_folder() -> str:
+    """The current folder, or UsageError where it was removed since the command started (a
+    relative path cannot be resolved then; an absolute one needs no current folder)."""
+    try:
+        return os.getcwd()
+    except OSError:
+        raise UsageError(
+            "the current folder no longer exists; cd to a folder that exists or give absolute paths"
+        ) from None
+
+
+def resolved(path: str | os.PathLike) -> str:
+    """``os.path.realpath(path)``, the current folder used only for a relative path: a usage
+    error, not a traceback, where that folder was removed (:func:`working_folder`)."""
+    text = os.fsdecode(path)
+    return os.path.realpath(text if os.path.isabs(text) else os.path.join(working_folder(), text))
+
+
+def given(what: str = "file", optional: bool = True) -> Callable[[str], str]:
+    """An argparse ``type=`` for an option or argument whose value names something (a file, a
+    folder, an address, a case): an empty value (``--junit ''``, ``--suite "$UNSET"``) is a usage
+    error (exit 2) naming the option, never taken as "not given" (an output silently not
+    written, the default suite used instead of the file asked for). ``what``: "file", "folder",
+    or the words for what to give; ``optional``: the option may be left out (said as the other way)."""
+    name = f"a {what} name" if what in ("file", "folder") else what
+    message = f"empty; give {name}" + (", or leave the option out" if optional else "")
+
+    def check(value: str) -> str:
+        if value == "":
+            raise argparse.ArgumentTypeError(message)
+        return value
+
+    check.__name__ = what  # argparse names the type in some of its messages
+    return check
+
+
 class EnvironmentProblem(RuntimeError):
     """The machine the harness runs on lacks what grading needs (a GL device, a system library):
     the harness's environment, never the student's fault (status "error", exit 3). The message is
     one line that says what to install or change."""
+
+
+# errno values of a full disk: no space left, or the user's quota spent
+DISK_FULL = frozenset({errno.ENOSPC, errno.EDQUOT})
+
+
+def unwritten(option: str, path: str | os.PathLike, e: OSError) -> Exception:
+    """The error to raise where an output passed its checks and the file system refused it after
+    the work (render's and reference's ``-o``): a full disk (:data:`DISK_FULL`; where the writer
+    found no errno, harness.imagefile says ENOSPC from the folder's free space) is the machine's
+    problem, :class:`EnvironmentProblem` (exit 3) saying "no space left on DIR"; anything else
+    the user's, a UsageError naming the option and the path."""
+    label = f"{option} {shown(path)}"
+    if e.errno in DISK_FULL:
+        folder = os.path.dirname(os.fsdecode(path)) or "."
+        return EnvironmentProblem(
+            f"{label}: not written: no space left on {shown(folder)} "
+            f"({'the disk quota is spent' if e.errno == errno.EDQUOT else 'the disk is full'}); "
+            "free some space there or choose another place"
+        )
+    return UsageError(f"{label}: cannot be written: {e.strerror or e}")
 
 
 # What a writer adds to a name for its temporary file beside the target (harness.atomic's
@@ -161,7 +219,8 @@ def check_output_path(
     is wanted (or a file where a folder is); a path under a file; a folder it may not write in;
     anything under /proc or /sys or on a kernel file system; an existing output that is not a
     regular file (a device such as /dev/null, a FIFO, a socket, a symbolic link) or a file it may
-    not write; one of the run's ``inputs`` (the same file, also by another name or a hard link),
+    not write; an existing output folder it may not write in where it writes in it (``owned``
+    given); one of the run's ``inputs`` (the same file, also by another name or a hard link),
     or a path inside an input folder; an output folder that holds an input where the harness
     writes (``owned``: the names it writes in the folder; None: the whole folder is replaced).
     Folders on the way that do not exist yet are made by the writer. Raises UsageError naming
@@ -171,7 +230,8 @@ def check_output_path(
     what = "folder" if folder else "file"
     if not text:
         raise UsageError(f"{option}: give a {what} name")
-    _check_lengths(Path(os.path.join(os.getcwd(), text)), label)  # as given, before any lookup of it
+    # as given, before any lookup of it; the current folder only for a relative path (it may be gone)
+    _check_lengths(Path(text if os.path.isabs(text) else os.path.join(working_folder(), text)), label)
     try:
         p = _physical(text)
     except (OSError, ValueError) as e:  # a loop of links, a NUL byte
@@ -215,6 +275,8 @@ def check_output_path(
         raise UsageError(f"{label}: {existing.name} is a file, not a folder, so nothing can be written under it")
     else:
         base = existing
+    if folder and owned is not None and existing == p:
+        base = p  # an existing folder the harness writes in (grade's --out, a store in it): the folder itself
     if not os.access(base, os.W_OK | os.X_OK):
         raise UsageError(
             f"{label}: cannot write in {shown(base)} ({os.strerror(errno.EACCES).lower()}); "

@@ -9,6 +9,7 @@ written as 8 bit, ``.exr`` as float, keeping values above 1).
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import os
 import weakref
@@ -106,11 +107,52 @@ def write_spec(path: str | os.PathLike, spec, data: np.ndarray, own: bool = Fals
         if out is None:
             raise OSError(f"no OpenImageIO writer for {path.name}: {oiio.geterror()}")
         try:
-            if not out.open(str(tmp), spec) or not out.write_image(np.ascontiguousarray(data)):
-                raise OSError(f"cannot write {path}: {out.geterror()}")
+            ok = out.open(str(tmp), spec) and out.write_image(np.ascontiguousarray(data))
+            why = "" if ok else out.geterror()
         finally:
-            out.close()
+            ok = out.close() and ok  # a full disk may show only when the last block is flushed
+        if ok and not own:
+            why = _unreadable(tmp, spec)
+            ok = not why
+        if not ok:
+            raise _write_error(path, why or out.geterror(), data.nbytes)
     return path
+
+
+def _unreadable(path: Path, spec) -> str:
+    """Why the file just written does not read back as ``spec`` says ("" where it does): a
+    writer may report success for a file the disk cut short (OpenImageIO's PNG writer left a
+    0-byte file and said nothing on a full tmpfs). A user's output only: 0.6 ms for a 256x256
+    PNG, 4.4 ms for an EXR (measured); a cache file is checked where it is read."""
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        return oiio.geterror() or "the file written cannot be read back"
+    try:
+        got = inp.spec()
+        px = inp.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT)
+        if px is None or (got.width, got.height, got.nchannels) != (spec.width, spec.height, spec.nchannels):
+            return inp.geterror() or "the file written is incomplete"
+        return ""
+    finally:
+        inp.close()
+
+
+def _write_error(path: Path, why: str, needed: int) -> OSError:
+    """The OSError for a write OpenImageIO refused. Its message carries no errno, so a full disk
+    is found from the folder's free space, measured while the partial file is still there: less
+    than the uncompressed pixels (an upper bound of what the file needs, less a few header bytes)
+    is ENOSPC (strerror "No space left on device", filename the folder), as a write() would say."""
+    folder = path.parent
+    full = "no space left" in why.lower() or "quota exceeded" in why.lower()
+    if not full:
+        try:
+            st = os.statvfs(folder)
+            full = st.f_bavail * st.f_frsize < needed + 4096
+        except OSError:  # the folder went away: OpenImageIO's words are all there is
+            pass
+    if full:
+        return OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(folder))
+    return OSError(f"cannot write {path}: {why or 'OpenImageIO gave no reason'}")
 
 
 _PNG_CACHE: dict[tuple, bytes] = {}  # pixels -> PNG bytes, most recently used last

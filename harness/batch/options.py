@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.batch.task import DEFAULT_MEMORY_LIMIT, read_tree
-from harness.errors import UsageError
+from harness.errors import UsageError, given
 from harness.submission.limits import MAX_SOURCE
 from harness.submission.pairing import DEFAULT_PREFERENCE
 from harness.submission.unpack import (
@@ -177,6 +177,7 @@ def add_host_arguments(p: argparse.ArgumentParser) -> None:
     setting in the environment, :data:`FRAMEWORK_ENV` and :data:`SANDBOX_ENV`)."""
     p.add_argument(
         "--framework",
+        type=given("folder"),
         metavar="DIR",
         default=None,
         help="the course framework's root (source/, build/): grade the whole hand-in, its C++ built "
@@ -319,7 +320,7 @@ class BatchOptions:
     def task_options(self, scratch: str | None) -> dict[str, Any]:
         from harness.scene.suite import DEFAULT_SUITE
 
-        suite = str(Path(self.suite or DEFAULT_SUITE).resolve())
+        suite = str(Path(DEFAULT_SUITE if self.suite is None else self.suite).resolve())
         include = [Path(d).resolve() for d in self.include_dirs]
         opts = task_options(
             suite=suite,
@@ -337,8 +338,8 @@ class BatchOptions:
         )
         if self.bindings:
             opts["class_bindings"] = True  # one file for a whole class: names a hand-in lacks are skipped
-        opts["suite_text"] = Path(suite).read_text(encoding="utf-8") if self.dask else None
-        opts["include_files"] = [_include_files(d) for d in include] if self.dask else None
+        opts["suite_text"] = Path(suite).read_text(encoding="utf-8") if self.dask is not None else None
+        opts["include_files"] = [_include_files(d) for d in include] if self.dask is not None else None
         return opts
 
 

@@ -22,6 +22,7 @@ reports go to ``OUT/students/<student>/``, so no student id can take a name the 
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import hashlib
 import json
@@ -46,7 +47,7 @@ from harness.batch.stop import DiskFull, deferred, disk_full
 from harness.batch.store import DB_NAME, Row, Store
 from harness.batch.submissions import Submission, UnreadableSubmission, content_hash, refused
 from harness.batch.task import DEFAULT_CHECKER, verdict
-from harness.errors import UsageError
+from harness.errors import UsageError, shown
 from harness.result import CheckResult
 from harness.submission.limits import MAX_SOURCE
 from harness.submission.pairing import DEFAULT_PREFERENCE
@@ -248,6 +249,11 @@ def _make_scratch(out: Path) -> Path:
     except OSError as e:
         if disk_full(e):
             raise DiskFull(f"the scratch folder {WORK_DIR}/") from None
+        if e.errno in (errno.EACCES, errno.EPERM, errno.EROFS):  # made unwritable since --out was checked
+            raise UsageError(
+                f"--out {shown(out)}: cannot write in {shown(work)} ({(e.strerror or str(e)).lower()}); "
+                "choose a folder you may write in"
+            ) from None
         raise
 
 
@@ -259,7 +265,7 @@ def _suite_hash(suite: str | None) -> str:
     rubric and the diagnosis catalogue), so that a changed rubric regrades on --resume."""
     from harness.scene.suite import DEFAULT_SUITE, SCENES_DIR, load_suite
 
-    s = load_suite(suite or DEFAULT_SUITE)
+    s = load_suite(DEFAULT_SUITE if suite is None else suite)
     h = hashlib.sha256(s.content_hash().encode())
     extra = [SCENES_DIR / "diagnoses.toml"]
     try:
@@ -303,7 +309,7 @@ def grade_batch(
 def _grade(
     subs: list[Submission], opts: BatchOptions, out: Path, scratch: Path, on_done: Callable[[Outcome], None] | None
 ) -> list[Outcome]:
-    task_opts = opts.task_options(str(scratch.resolve()) if not opts.dask else None)
+    task_opts = opts.task_options(str(scratch.resolve()) if opts.dask is None else None)
     s_hash = _suite_hash(opts.suite)
     o_hash = options_hash(task_opts, opts.timeout)
     subs = sorted(subs, key=lambda s: s.student)
@@ -371,7 +377,7 @@ def _grade(
         for sub, h, res in direct:
             record(sub, h, res)
         if todo:
-            if opts.dask:
+            if opts.dask is not None:  # an empty address is a usage error (argparse), never "no cluster"
                 run_dask(todo, opts, task_opts, record)
             else:
                 run_local(todo, opts, task_opts, record, scratch)

@@ -43,7 +43,17 @@ from harness.batch.options import (
     task_options,
 )
 from harness.cli import EXIT_USAGE
-from harness.errors import CONFIGURATION, RunInput, UsageError, check_output_path, data_inputs, path_error, shown
+from harness.errors import (
+    CONFIGURATION,
+    RunInput,
+    UsageError,
+    check_output_path,
+    data_inputs,
+    given,
+    path_error,
+    resolved,
+    shown,
+)
 
 if TYPE_CHECKING:
     from harness.result import CheckResult
@@ -55,20 +65,35 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "paths",
         nargs="+",
+        type=given(optional=False),
         metavar="PATH",
         help="VERT FRAG, or one submission (a ZIP archive or a folder) found as `harness grade` finds it",
     )
     p.add_argument("--json", action="store_true", help="print the result as one JSON document on stdout")
     p.add_argument("-v", "--verbose", action="store_true", help="list every case, not only the failing ones")
-    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
-    p.add_argument("--bindings", default=None, help="TOML file with a [bindings] table: input name -> role")
-    p.add_argument("--report", metavar="DIR", help="write an HTML report (index.html and images) into DIR")
-    p.add_argument("--junit", metavar="FILE", help="write JUnit XML")
-    p.add_argument("--gradescope", metavar="FILE", help="write a Gradescope results.json (also when grading fails)")
-    p.add_argument("--prefer", default="task3", help="folder name preferred when a submission has several shaders")
+    p.add_argument(
+        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
+    )
+    p.add_argument(
+        "--bindings", type=given(), default=None, help="TOML file with a [bindings] table: input name -> role"
+    )
+    p.add_argument(
+        "--report", type=given("folder"), metavar="DIR", help="write an HTML report (index.html and images) into DIR"
+    )
+    p.add_argument("--junit", type=given(), metavar="FILE", help="write JUnit XML")
+    p.add_argument(
+        "--gradescope", type=given(), metavar="FILE", help="write a Gradescope results.json (also when grading fails)"
+    )
+    p.add_argument(
+        "--prefer",
+        type=given("a folder name to prefer"),
+        default="task3",
+        help="folder name preferred when a submission has several shaders",
+    )
     p.add_argument(
         "--include-dir",
         action="append",
+        type=given("folder"),
         default=[],
         metavar="DIR",
         help="where `#include` files are found besides the submission (the course framework's)",
@@ -169,11 +194,11 @@ def _inputs(args: argparse.Namespace) -> list[RunInput]:
     from harness.scene.suite import DEFAULT_SUITE
 
     found = [RunInput("the submission" if len(args.paths) == 1 else stage, p) for stage, p in zip(_STAGES, args.paths)]
-    if args.bindings:
+    if args.bindings is not None:
         found.append(RunInput("--bindings", args.bindings))
-    found += data_inputs("the suite", args.suite or DEFAULT_SUITE)
+    found += data_inputs("the suite", DEFAULT_SUITE if args.suite is None else args.suite)
     found += [RunInput("--include-dir", d) for d in args.include_dir]
-    framework = args.framework or os.environ.get(FRAMEWORK_ENV, "").strip()
+    framework = args.framework if args.framework is not None else os.environ.get(FRAMEWORK_ENV, "").strip()
     if framework:
         found.append(RunInput("--framework", framework))
     return found
@@ -188,7 +213,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     chosen: list[tuple[str, str, Path]] = []
     for option in ("--gradescope", "--junit"):
         value = getattr(args, option[2:])
-        if not value:
+        if value is None:  # an empty name is check_output_path's usage error, never "not given"
             continue
         path = check_output_path(value, option, inputs=inputs)
         real = Path(os.path.realpath(path))
@@ -199,7 +224,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
         chosen.append((option, value, real))
         if option == "--gradescope":
             args.gradescope_checked = True
-    if args.report:
+    if args.report is not None:
         args.report = str(check_output_path(args.report, "--report", folder=True, inputs=inputs))
         _check_report_target(args.report)
         folder = Path(os.path.realpath(args.report))
@@ -237,16 +262,16 @@ def _run(args: argparse.Namespace) -> int:
     host = parse_host(args) if entry["kind"] != "pair" else {}  # a plain shader pair: as without one
     student = Path(args.paths[0]).stem
     bindings = None
-    if args.bindings:
+    if args.bindings is not None:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
     with tempfile.TemporaryDirectory(prefix="harness-check-") as scratch:
         options = task_options(
-            suite=str(Path(args.suite).resolve()) if args.suite else None,  # None: the child's default
+            suite=resolved(args.suite) if args.suite is not None else None,  # None: the child's default
             include_dirs=list(args.include_dir),
             preference=[args.prefer],
-            reports=bool(args.report),
+            reports=args.report is not None,
             memory_limit=memory,
             scratch=scratch,
             checker=os.environ.get(CHECKER_ENV) or None,
@@ -276,7 +301,7 @@ def _run(args: argparse.Namespace) -> int:
                 )
             unwritten = _write_outputs(args, res, result, student)
             notes = _notes(res.get("notes") or [])
-            report = args.report if args.report and "--report" not in unwritten else None
+            report = args.report if args.report is not None and "--report" not in unwritten else None
             _print(args, result, notes, res.get("sources") or {}, report)
             done = True
         finally:
@@ -305,7 +330,7 @@ def _configuration_problems(args: argparse.Namespace, result: CheckResult) -> bo
 
     found = [e.message for e in result.errors if e.kind == CONFIGURATION]
     for message in found:
-        where = f"{args.bindings}: " if args.bindings else ""
+        where = f"{args.bindings}: " if args.bindings is not None else ""
         for line in terminal_lines(where + message):
             print(f"harness check: {line}", file=sys.stderr)
     return bool(found)
@@ -316,7 +341,7 @@ def _validate_suite(args: argparse.Namespace) -> None:
     from harness.judge.rubric import load_rubric
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    load_rubric(load_suite(args.suite or DEFAULT_SUITE))
+    load_rubric(load_suite(DEFAULT_SUITE if args.suite is None else args.suite))
 
 
 def _preload_outputs() -> None:
@@ -390,15 +415,15 @@ def _write_outputs(args: argparse.Namespace, res: dict[str, Any], result: CheckR
             unwritten[option] = _reason(e)
             return False
 
-    if args.gradescope:
+    if args.gradescope is not None:
         from harness.report.gradescope import write_results_json
 
         args.gradescope_written = attempt("--gradescope", lambda: write_results_json(result, args.gradescope))
-    if args.junit:
+    if args.junit is not None:
         from harness.report.junit import write_junit
 
         attempt("--junit", lambda: write_junit([(student, result)], args.junit))
-    if args.report:
+    if args.report is not None:
         attempt("--report", lambda: _place_report(args, res, result, student))
     return unwritten
 
@@ -416,7 +441,7 @@ def _say_unwritten(args: argparse.Namespace, unwritten: dict[str, str]) -> None:
     """One message: which outputs the file system refused and why, which were written."""
     from harness.report.sanitize import terminal_lines
 
-    asked = [(o, getattr(args, o[2:])) for o in ("--gradescope", "--junit", "--report") if getattr(args, o[2:])]
+    asked = [(o, v) for o in ("--gradescope", "--junit", "--report") if (v := getattr(args, o[2:])) is not None]
     lines = [f"{o} {shown(v)}: not written: {unwritten[o]}" for o, v in asked if o in unwritten]
     kept = [f"{o} {shown(v)}" for o, v in asked if o not in unwritten]
     lines.append(

@@ -42,7 +42,7 @@ from pathlib import Path
 
 from harness.batch.stop import DiskFull, Interrupted, deferred, disk_full, stop_on_signals
 from harness.cli import EXIT_FAIL, EXIT_INTERNAL, EXIT_PASS
-from harness.errors import RunInput, UsageError, check_output_path, data_inputs, path_error, shown
+from harness.errors import RunInput, UsageError, check_output_path, data_inputs, given, path_error, shown
 from harness.report.sanitize import for_terminal, terminal_lines
 from harness.result import CheckResult
 from harness.status import Status
@@ -51,8 +51,19 @@ from harness.status import Status
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.formatter_class = argparse.RawDescriptionHelpFormatter
     p.description = __doc__.split("\n", 1)[1].strip() if __doc__ else None
-    p.add_argument("submissions", metavar="SUBMISSIONS", help="folder with one entry per student")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (reports, results.csv, ...)")
+    p.add_argument(
+        "submissions",
+        type=given("folder", optional=False),
+        metavar="SUBMISSIONS",
+        help="folder with one entry per student",
+    )
+    p.add_argument(
+        "--out",
+        type=given("folder", optional=False),
+        required=True,
+        metavar="DIR",
+        help="output folder (reports, results.csv, ...)",
+    )
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
     p.add_argument(
         "--resume",
@@ -62,15 +73,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--dask",
+        type=given("the scheduler's address (e.g. tcp://scheduler:8786)"),
         metavar="ADDRESS",
         help="grade on a dask.distributed cluster (e.g. tcp://scheduler:8786); its workers need "
         "this harness version and EGL (submissions, the suite and --include-dir folders "
         "are sent with the tasks)",
     )
-    p.add_argument("--suite", metavar="FILE", help="scene suite (default reference_scenes/task3.toml)")
+    p.add_argument("--suite", type=given(), metavar="FILE", help="scene suite (default reference_scenes/task3.toml)")
     p.add_argument(
         "--include-dir",
         action="append",
+        type=given("folder"),
         default=[],
         metavar="DIR",
         help="folder for #include files (the course framework's shaders); repeatable",
@@ -78,6 +91,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--prefer",
         action="append",
+        type=given("a part of the path to prefer (e.g. task3)"),
         default=[],
         metavar="SUBSTRING",
         help="when a submission holds several shader pairs, prefer paths containing this "
@@ -86,6 +100,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-reports", action="store_true", help="skip the HTML reports")
     p.add_argument(
         "--bindings",
+        type=given(),
         metavar="FILE",
         help="TOML file with a [bindings] table (input name -> role) applied to every submission, "
         "e.g. for a class whose framework names its matrices matA/matB/matC",
@@ -151,7 +166,7 @@ def _run(args: argparse.Namespace) -> int:
     timeout, memory_limit = parse_limits(args)
     check_include_dirs(args.include_dir)
     host = parse_host(args)
-    if host and args.dask:
+    if host and args.dask is not None:
         raise UsageError(
             "--dask with --framework: the workers would need the framework and a sandbox of their own; "
             "grade hand-ins with a framework on this machine (--jobs N)"
@@ -159,14 +174,14 @@ def _run(args: argparse.Namespace) -> int:
     args.framework = host.get("framework")
     args.out = str(_check_out(args, root))
     bindings = None
-    if args.bindings:
+    if args.bindings is not None:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
     from harness.judge.rubric import load_rubric
 
     # a bad suite or rubric is a usage error (exit 2) before any submission is graded
-    load_rubric(load_suite(args.suite) if args.suite else load_suite())
+    load_rubric(load_suite(args.suite) if args.suite is not None else load_suite())
     out = Path(args.out)
     notes: list[str] = []
     try:
@@ -301,12 +316,12 @@ def _check_out(args: argparse.Namespace, root: Path) -> Path:
     from harness.report.class_index import ASSETS
     from harness.scene.suite import DEFAULT_SUITE
 
-    suite = Path(args.suite) if args.suite else DEFAULT_SUITE
+    suite = Path(args.suite) if args.suite is not None else DEFAULT_SUITE
     inputs = [RunInput("SUBMISSIONS", root, holds_outputs=True), *data_inputs("the suite", suite)]
-    if args.bindings:
+    if args.bindings is not None:
         inputs.append(RunInput("--bindings", args.bindings))
     inputs += [RunInput("--include-dir", d) for d in args.include_dir]
-    if getattr(args, "framework", None):
+    if getattr(args, "framework", None) is not None:
         inputs.append(RunInput("--framework", args.framework))
     owned = {*OUTPUT_FILES, LOCK_NAME, STUDENTS_DIR, GRADESCOPE_DIR, WORK_DIR, ASSETS}
     return check_output_path(args.out, "--out", folder=True, inputs=inputs, owned=owned)

@@ -11,20 +11,35 @@ import argparse
 from pathlib import Path
 
 from harness.cli import EXIT_PASS
-from harness.errors import UsageError, check_output_path
+from harness.errors import UsageError, check_output_path, given, unwritten
 from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--case", required=True, metavar="ID", help="case id (see `harness scenes`)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE", help="output image (.exr, .png, ...)")
+    p.add_argument(
+        "--case",
+        type=given("a case id", optional=False),
+        required=True,
+        metavar="ID",
+        help="case id (see `harness scenes`)",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        type=given(optional=False),
+        required=True,
+        metavar="FILE",
+        help="output image (.exr, .png, ...)",
+    )
     p.add_argument(
         "--source",
         choices=("analytic", "pyrender"),
         default="analytic",
         help="analytic ray cast (default) or the pyrender rasterizer",
     )
-    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument(
+        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
+    )
     p.add_argument("--no-cache", action="store_true", help="compute afresh in a private cache")
 
 
@@ -35,7 +50,7 @@ def run(args) -> int:
     from harness.reference.exr import write_reference_exr
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    suite = load_suite(args.suite or DEFAULT_SUITE)  # checked whole before anything is rendered
+    suite = load_suite(DEFAULT_SUITE if args.suite is None else args.suite)  # checked whole before anything is rendered
     try:
         case = suite.case(args.case)
     except KeyError as e:
@@ -57,6 +72,6 @@ def run(args) -> int:
 
             write_image(out, ref.shade, {"harness:case_id": case.id, "harness:source": args.source})
     except OSError as e:
-        raise UsageError(f"-o {out}: cannot be written: {e.strerror or e}") from None
+        raise unwritten("-o", out, e) from None  # a full disk: exit 3, "no space left on DIR"
     print(f"{t(out)}: {t(args.source)} reference of {t(case.id)} ({case.width}x{case.height})")
     return EXIT_PASS

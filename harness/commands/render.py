@@ -12,17 +12,32 @@ import sys
 from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_PASS
-from harness.errors import ConfigurationError, UsageError, check_output_path
+from harness.errors import ConfigurationError, UsageError, check_output_path, given, unwritten
 from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("vertex", metavar="VERT", help="vertex shader file")
-    p.add_argument("fragment", metavar="FRAG", help="fragment shader file")
-    p.add_argument("--case", required=True, metavar="ID", help="case id (see `harness scenes`)")
-    p.add_argument("-o", "--output", required=True, metavar="FILE", help="output image (.png, .exr, ...)")
-    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
-    p.add_argument("--bindings", default=None, help="TOML file mapping input names to roles")
+    p.add_argument("vertex", type=given(optional=False), metavar="VERT", help="vertex shader file")
+    p.add_argument("fragment", type=given(optional=False), metavar="FRAG", help="fragment shader file")
+    p.add_argument(
+        "--case",
+        type=given("a case id", optional=False),
+        required=True,
+        metavar="ID",
+        help="case id (see `harness scenes`)",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        type=given(optional=False),
+        required=True,
+        metavar="FILE",
+        help="output image (.png, .exr, ...)",
+    )
+    p.add_argument(
+        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
+    )
+    p.add_argument("--bindings", type=given(), default=None, help="TOML file mapping input names to roles")
 
 
 def run(args) -> int:
@@ -38,13 +53,13 @@ def run(args) -> int:
     if not out.suffix:
         raise UsageError(f"{out}: give a file extension (.png for 8 bit, .exr for float)")
     check_output_path(out, "-o")
-    suite = load_suite(args.suite or DEFAULT_SUITE)  # checked whole before anything is rendered
+    suite = load_suite(DEFAULT_SUITE if args.suite is None else args.suite)  # checked whole before anything is rendered
     try:
         suite.case(args.case)
     except KeyError as e:
         raise UsageError(e.args[0]) from None
     bindings = None
-    if args.bindings:
+    if args.bindings is not None:
         from harness.program.binding import load_bindings_file
 
         bindings = load_bindings_file(args.bindings)
@@ -57,7 +72,7 @@ def run(args) -> int:
             ShaderSource.from_file(args.vertex), ShaderSource.from_file(args.fragment), args.case, bindings
         )
     except ConfigurationError as e:  # the bindings file does not fit this program, or one is needed
-        raise UsageError(f"{args.bindings}: {e}" if args.bindings else str(e)) from None
+        raise UsageError(f"{args.bindings}: {e}" if args.bindings is not None else str(e)) from None
     except BuildError as e:
         from harness.report.text import error_lines
 
@@ -68,6 +83,6 @@ def run(args) -> int:
     try:
         write_image(out, image, {"harness:case_id": args.case})
     except OSError as e:
-        raise UsageError(f"-o {out}: cannot be written: {e.strerror or e}") from None
+        raise unwritten("-o", out, e) from None  # a full disk: exit 3, "no space left on DIR"
     print(f"{t(out)}: {t(args.case)} ({image.shape[1]}x{image.shape[0]})")
     return EXIT_PASS

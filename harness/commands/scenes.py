@@ -7,11 +7,14 @@ import json
 import sys
 
 from harness.cli import EXIT_PASS
+from harness.errors import given
 from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--suite", default=None, help="scene suite TOML (default: reference_scenes/task3.toml)")
+    p.add_argument(
+        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
+    )
     p.add_argument("--json", action="store_true", help="print the cases as a JSON list")
 
 
@@ -27,7 +30,7 @@ def _solids(case) -> str:
 def run(args) -> int:
     from harness.scene.suite import DEFAULT_SUITE, load_suite
 
-    suite = load_suite(args.suite or DEFAULT_SUITE)
+    suite = load_suite(DEFAULT_SUITE if args.suite is None else args.suite)
     rows = [
         {"id": c.id, "solids": _solids(c), "viewport": f"{c.width}x{c.height}", "purpose": c.purpose}
         for c in suite.cases
