@@ -175,3 +175,51 @@ def test_second_check_reuses_the_reference_cache_and_a_corrupt_file_is_redone(tm
     assert harness("check", *REF, env=env).returncode == 0
     changed = [f for f in files if f.stat().st_mtime_ns != stamps[f]]
     assert changed == [victim]
+
+
+_SIGINT_AT = r"""
+import importlib.abc, os, runpy, signal, sys
+AT = sys.argv[1]
+class AtImport(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name == AT:
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+sys.meta_path.insert(0, AtImport())
+sys.argv = ["harness", *sys.argv[2:]]
+runpy.run_module("harness", run_name="__main__", alter_sys=True)
+"""
+
+
+@pytest.mark.parametrize("module", ["harness.cli", "harness.commands.check", "harness.batch.options"])
+def test_ctrl_c_before_the_command_handles_it_is_one_line_and_exit_130(module, tmp_path):
+    # a real SIGINT, sent by the process to itself as the module starts importing
+    p = subprocess.run(
+        [sys.executable, "-c", _SIGINT_AT, module, "check", *REF, "--junit", str(tmp_path / "j.xml")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert p.returncode == 130, (p.stdout[-1000:], p.stderr[-2000:])
+    assert p.stderr.strip().splitlines() == [
+        ("harness" if module == "harness.cli" else "harness check")
+        + ": interrupted (Ctrl-C) before it began; nothing was done"
+    ]
+    assert not (tmp_path / "j.xml").exists()
+
+
+def test_every_command_from_a_removed_working_folder(tmp_path):
+    gone = tmp_path / "gone"
+    shell = f"mkdir '{gone}' && cd '{gone}' && rmdir '{gone}' && exec \"$@\""
+
+    def run(*args):
+        cmd = ["bash", "-c", shell, "bash", sys.executable, "-m", "harness", *args]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+    p = run("check", *REF, "--junit", str(tmp_path / "j.xml"))
+    assert p.returncode == 0 and (tmp_path / "j.xml").is_file(), p.stderr[-2000:]
+    for args in (["check", *REF, "--junit", "j.xml"], ["reference", "--case", "cube-basic", "-o", "r.exr"]):
+        p = run(*args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr[-2000:]
+        assert "the current folder no longer exists; cd to a folder that exists or give absolute paths" in p.stderr

@@ -278,3 +278,103 @@ def test_a_missing_include_folder_is_refused_as_grade_refuses_it(tmp_path):
     with pytest.raises(UsageError, match=r"too long"):
         check_include_dirs([str(tmp_path / ("x" * 5000))])
     check_include_dirs([str(tmp_path)])
+
+
+# ---------------------------------------------------------------- empty values, a removed folder, a full disk
+
+
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["check", "a", "b", "--junit", ""], "--junit"),
+        (["check", "a", "b", "--report="], "--report"),
+        (["check", "a", "b", "--gradescope", ""], "--gradescope"),
+        (["check", "a", "b", "--suite", ""], "--suite"),
+        (["check", "a", "b", "--bindings", ""], "--bindings"),
+        (["check", "a", "b", "--include-dir", ""], "--include-dir"),
+        (["check", "a", "b", "--prefer", ""], "--prefer"),
+        (["check", "a", "b", "--framework", ""], "--framework"),
+        (["grade", "s", "--out", "o", "--dask", ""], "--dask"),
+        (["grade", "s", "--out", "o", "--suite", ""], "--suite"),
+        (["grade", "s", "--out", "o", "--bindings", ""], "--bindings"),
+        (["grade", "s", "--out", ""], "--out"),
+        (["render", "a", "b", "--case", "c", "-o", ""], "-o"),
+        (["reference", "--case", "", "-o", "x.exr"], "--case"),
+        (["scenes", "--suite", ""], "--suite"),
+    ],
+)
+def test_an_empty_value_is_a_usage_error_naming_the_option(argv, option, capsys):
+    from harness.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"argument {option}" in err and "empty; give" in err, err
+
+
+def test_a_value_is_kept_as_given():
+    from harness.errors import given
+
+    assert given()("x.xml") == "x.xml" and given("folder")(" ") == " "
+    with pytest.raises(Exception, match="give a folder name, or leave the option out"):
+        given("folder")("")
+
+
+def test_a_removed_working_folder_is_a_usage_error_for_relative_paths_only(tmp_path, monkeypatch):
+    from harness.errors import resolved
+
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()
+    for call in (lambda: check_output_path("j.xml", "--junit"), lambda: resolved("s.toml")):
+        with pytest.raises(UsageError, match="the current folder no longer exists; cd to a folder that exists"):
+            call()
+    assert check_output_path(tmp_path / "j.xml", "--junit") == tmp_path / "j.xml"
+    assert resolved(tmp_path / "s.toml") == str(tmp_path / "s.toml")
+
+
+def test_an_existing_output_folder_it_writes_in_must_be_writable(tmp_path, monkeypatch):
+    import harness.errors
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "results.sqlite").write_bytes(b"")
+    os.chmod(out, 0o555)
+    try:
+        if os.access(out, os.W_OK):  # root with CAP_DAC_OVERRIDE: the kernel's answer as an unprivileged user
+            real = os.access
+            monkeypatch.setattr(harness.errors.os, "access", lambda p, m: False if Path(p) == out else real(p, m))
+        with pytest.raises(UsageError, match=r"^--out .*: cannot write in .*o \(permission denied\)"):
+            check_output_path(out, "--out", folder=True, owned={"results.csv"})
+        check_output_path(out, "--report", folder=True)  # replaced whole: its parent is what is written
+    finally:
+        os.chmod(out, 0o755)
+
+
+def test_a_full_disk_is_the_machines_problem_naming_the_folder(tmp_path):
+    import errno
+
+    from harness.errors import EnvironmentProblem, unwritten
+
+    e = unwritten("-o", tmp_path / "o.exr", OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(tmp_path)))
+    assert isinstance(e, EnvironmentProblem) and f"no space left on {tmp_path} (the disk is full)" in str(e)
+    e = unwritten("-o", tmp_path / "o.exr", OSError(errno.EDQUOT, os.strerror(errno.EDQUOT)))
+    assert isinstance(e, EnvironmentProblem) and "quota" in str(e)
+    e = unwritten("-o", tmp_path / "o.exr", OSError(errno.EACCES, os.strerror(errno.EACCES)))
+    assert isinstance(e, UsageError) and "cannot be written: Permission denied" in str(e)
+
+
+def test_an_image_that_does_not_read_back_is_not_written(tmp_path):
+    """A writer that reports success for a file the disk cut short (OpenImageIO's PNG writer on a
+    full tmpfs) is caught by reading the file back: an empty or truncated file is refused."""
+    import numpy as np
+    import OpenImageIO as oiio
+
+    from harness.imagefile import _unreadable, write_image
+
+    spec = oiio.ImageSpec(8, 8, 3, oiio.UINT8)
+    write_image(tmp_path / "ok.png", np.zeros((8, 8, 3), np.float32), {"k": "v"})
+    (tmp_path / "empty.png").write_bytes(b"")
+    (tmp_path / "cut.png").write_bytes((tmp_path / "ok.png").read_bytes()[:60])
+    assert _unreadable(tmp_path / "empty.png", spec) and _unreadable(tmp_path / "cut.png", spec)
+    assert _unreadable(tmp_path / "ok.png", spec) == ""
