@@ -18,6 +18,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_hostglue",
     "hostile_redteam",
     "hostile_fixcpp",
+    "hostile_fixcli",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
