@@ -385,3 +385,63 @@ def test_llvmpipe_clips_by_a_written_clip_distance_though_none_is_enabled(render
     finally:
         for o in (vao, vbo, prog, fbo):
             o.release()
+
+
+_BIG_OUTPUT_VS = """#version 330 core
+in vec3 position;
+uniform mat4 model, view, projection;
+{decl}
+void main() {{
+    {write}
+    gl_Position = projection * view * model * vec4(position, 1.0);
+}}
+"""
+
+
+@pytest.mark.parametrize(
+    "decl, write, reason",
+    [
+        # Mesa 22.3.6's separable link crashed (SIGSEGV) on each of these, in this process
+        ("out float e[1000];", "e[gl_VertexID % 1000] = 1.0;", "take 1000 components"),
+        ("out float e[257];", "e[gl_VertexID % 257] = 1.0;", "take 257 components"),
+        ("out vec2 e[129];", "e[gl_VertexID % 129] = vec2(1.0);", "take 258 components"),
+        ("out float a[200];\nout float b[57];", "a[gl_VertexID % 200] = 1.0; b[gl_VertexID % 57] = 1.0;", "257"),
+        ("out B { float e[300]; } vb;", "vb.e[gl_VertexID % 300] = 1.0;", "take 300 components"),
+        ("out B { float e[150]; } vb[2];", "vb[1].e[gl_VertexID % 150] = 1.0;", "take 300 components"),
+        # a size the source check cannot evaluate is not linked either
+        ("const int K = 2;\nout float e[K * 200];", "e[gl_VertexID % 400] = 1.0;", "cannot tell the size"),
+    ],
+)
+def test_outputs_past_the_limit_are_a_reason_not_a_crash(renderer, suite, decl, write, reason):
+    text = _BIG_OUTPUT_VS.format(decl=decl, write=write)
+    cap = capture(renderer, ShaderSource(text, "big.vert"), assign_roles([]), [suite.case("cube-basic")])
+    assert not cap.ok and reason in cap.reason, cap.reason
+    assert renderer.ctx.error == "GL_NO_ERROR"
+
+
+def test_an_output_array_within_the_limit_is_noted_and_the_rest_captured(renderer, suite):
+    text = _BIG_OUTPUT_VS.format(
+        decl="out float e[100];\nout vec3 n;", write="e[gl_VertexID % 100] = 1.0; n = position;"
+    )
+    cap = capture(renderer, ShaderSource(text, "array.vert"), assign_roles([]), [suite.case("cube-basic")])
+    assert cap.ok, cap.reason
+    assert set(cap.outputs) == {"gl_Position", "n"}
+    assert any("e: an array output (100 elements)" in n for n in cap.notes), cap.notes
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("out float extra[1000];\nout vec3 p;", [("extra", 1000, 1000), ("p", 1, 3)]),
+        ("#define N 8\nflat out int a, b[N];", [("a", 1, 1), ("b", 8, 8)]),
+        ("layout(location = 1) out mat4 m[64];", [("m", 64, 1024)]),
+        ("out VS { vec3 n; float w[3]; } vs[2];", [("VS.n", 2, 6), ("VS.w", 6, 6)]),
+        ("out gl_PerVertex { vec4 gl_Position; };\nout float gl_ClipDistance[2];", []),
+        ("// out float c[999];\n/* out vec4 d[9]; */ out vec4 x = vec4(1.0);", [("x", 1, 4)]),
+        ("out float e[SIZE];", [("e", None, None)]),
+    ],
+)
+def test_declared_outputs_counts_arrays_at_full_size(text, expected):
+    from harness.program.source_checks import declared_outputs
+
+    assert [(d.name, d.size, d.components) for d in declared_outputs(text)] == expected

@@ -34,6 +34,7 @@ from harness.program.compile import prepare
 from harness.program.glcalls import GLUnavailable
 from harness.program.introspect import GL_TYPES, Input, inputs_of
 from harness.program.render import Renderer
+from harness.program.source_checks import declared_outputs
 from harness.scene.solids import solid
 from harness.scene.suite import RenderCase
 from harness.submission.source import ShaderSource
@@ -157,6 +158,30 @@ _VERTEX_SHADER, _COMPILE_STATUS, _LINK_STATUS, _INFO_LOG_LENGTH = 0x8B31, 0x8B81
 _PROGRAM_SEPARABLE, _PROGRAM_OUTPUT, _ACTIVE_RESOURCES = 0x8258, 0x92E4, 0x92F5
 _TYPE, _ARRAY_SIZE, _NAME_LENGTH = 0x92FA, 0x92FB, 0x92F9
 _MAX_INTERLEAVED_COMPONENTS = 0x8C8A
+_MAX_VERTEX_OUTPUT_COMPONENTS = 0x9122
+
+
+def _separable_fits(text: str, limit: int) -> None:
+    """Refuse (CaptureError) a shader whose separable link could take the process down.
+
+    A separable link keeps every output, read or not; Mesa 22.3.6 packs arrays of float, vec2,
+    vec3 and int outputs and crashes (SIGSEGV in the link) once they hold more than 256
+    components: ``out float e[257]``, ``vec2 e[129]``, ``float a[200]; float b[57]``, ``out B {
+    float e[300]; }`` crash, ``float e[256]``, ``vec4 e[257]``, ``mat4 e[65]`` and 300 scalar
+    outputs give a link error (measured in subprocesses). Past GL_MAX_VERTEX_OUTPUT_COMPONENTS
+    (128 on llvmpipe) the link fails in any case, so nothing is lost by not linking; the build gate
+    (:func:`~harness.program.source_checks.too_many_outputs`) fails such a pair before it gets here,
+    and this is for what it cannot read (a size it cannot evaluate)."""
+    declared = declared_outputs(text)
+    unknown = [d.name for d in declared if d.size is None]
+    if unknown:
+        raise CaptureError(f"cannot tell the size of the output array {unknown[0]}: its outputs are not captured")
+    total = sum(d.components or 0 for d in declared)
+    if total > limit:
+        raise CaptureError(
+            f"the vertex shader's outputs take {total} components, more than a vertex shader hands on "
+            f"({limit}, GL_MAX_VERTEX_OUTPUT_COMPONENTS): its outputs are not captured"
+        )
 
 
 class _GL:
@@ -217,6 +242,7 @@ def _program_outputs(text: str) -> list[tuple[str, str, int]]:
 
     A separable link keeps outputs no later stage reads (GL 4.1 program interface query)."""
     gl = _gl()
+    _separable_fits(text, gl.integer(_MAX_VERTEX_OUTPUT_COMPONENTS))
     sh = gl.CreateShader(_VERTEX_SHADER)
     glo = gl.CreateProgram()
     ok = ctypes.c_int(0)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import moderngl
 
-from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays
+from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays, too_many_outputs
 from harness.result import ErrorInfo
 from harness.submission.source import ShaderSource
 
@@ -86,6 +86,7 @@ def parse_log(log: str, stage_sources: dict[str, ShaderSource], kind: str) -> li
 def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; raise :class:`BuildError` with mapped messages on failure."""
     refused = [e for stage, src in (("vertex", vertex), ("fragment", fragment)) for e in huge_arrays(src, stage)]
+    refused = refused or too_many_outputs(vertex)
     if not refused:
         refused = compatibility_builtins(vertex, "vertex") + compatibility_builtins(fragment, "fragment")
     v, f = prepare(vertex), prepare(fragment)

@@ -130,3 +130,119 @@ def huge_arrays(src: ShaderSource, stage: str) -> list[ErrorInfo]:
                 )
             )
     return errors
+
+
+# ------------------------------------------------------------------ the vertex shader's outputs
+# GL_MAX_VARYING_COMPONENTS and GL_MAX_VERTEX_OUTPUT_COMPONENTS of llvmpipe (Mesa 22.3.6), and
+# of the desktop GPUs a course's lab has (NVIDIA and AMD report 128 too; GL 3.3 guarantees 60/64).
+# GL 3.3 core, sec. 2.11.6: "all components of any varying variable written by a vertex shader
+# ... count against this limit ... [a program] may fail to link, unless device-dependent
+# optimizations are able to make the program fit". Mesa links `out float extra[1000]` read at one
+# element because it drops the elements never read; another driver need not.
+OUTPUT_COMPONENTS = 128
+_QUALIFIER = r"(?:(?:flat|smooth|noperspective|centroid|sample|invariant|precise|highp|mediump|lowp)\s+)*"
+_DIMS = r"((?:\[[^\]\[;]*\]\s*)*)"  # "[4]", "[N][2]", "[K * 2]" (read as unknown), ""
+_OUT_VAR = re.compile(rf"\bout\s+{_QUALIFIER}({_TYPE})\s*{_DIMS}([^;{{}}]*);")
+_OUT_BLOCK = re.compile(rf"\bout\s+(\w+)\s*\{{([^{{}}]*)\}}\s*(\w+)?\s*{_DIMS};")
+_MEMBER = re.compile(rf"{_QUALIFIER}({_TYPE})\s*{_DIMS}([^;]*);")
+_DECLARATOR = re.compile(rf"\s*(\w+)\s*{_DIMS}")
+
+
+@dataclass(frozen=True)
+class Declared:
+    """One output the vertex shader's source declares (a block's member as ``Block.member``)."""
+
+    name: str
+    gl_type: str
+    size: int | None  # elements (1: not an array); None where the source's size cannot be read
+    pos: int  # where it is declared, in the text without comments
+
+    @property
+    def components(self) -> int | None:
+        return None if self.size is None else self.size * _COMPONENTS[self.gl_type]
+
+
+def _size(dims: str | None, consts: dict[str, int]) -> int | None:
+    """Elements of ``[a][b]...`` (1 for none); None where a size is not a number or a known constant."""
+    total = 1
+    for inner in re.findall(r"\[([^\]]*)\]", dims or ""):
+        inner = inner.strip().rstrip("uU")
+        value = int(inner) if inner.isdigit() else consts.get(inner)
+        if value is None:
+            return None
+        total *= value
+    return total
+
+
+def _declarators(gl_type: str, dims: str | None, rest: str, consts, prefix: str, pos: int) -> list[Declared]:
+    """``a, b[2] = ..., c`` after a type: one :class:`Declared` each (initializers skipped)."""
+    found = []
+    depth, piece, pieces = 0, "", []
+    for ch in rest:
+        depth += (ch in "([") - (ch in ")]")
+        if ch == "," and depth == 0:
+            pieces.append(piece)
+            piece = ""
+        else:
+            piece += ch
+    for p in [*pieces, piece]:
+        d = _DECLARATOR.match(p.split("=", 1)[0])
+        if not d:
+            continue
+        outer, inner = _size(dims, consts), _size(d.group(2), consts)
+        size = None if outer is None or inner is None else outer * inner
+        found.append(Declared(prefix + d.group(1), gl_type, size, pos))
+    return found
+
+
+def declared_outputs(text: str) -> list[Declared]:
+    """The user-defined outputs a vertex shader's ``text`` declares, arrays at their full size
+    (built-ins ``gl_*`` and the ``gl_PerVertex`` block left out: they are not varyings)."""
+    code = _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n") + " ", text)
+    consts = {}
+    for m in _CONST.finditer(code):
+        name, value = (m.group(1), m.group(2)) if m.group(1) else (m.group(3), m.group(4))
+        consts[name] = int(value)
+    found: list[Declared] = []
+    for m in _OUT_BLOCK.finditer(code):
+        if m.group(1).startswith("gl_"):
+            continue
+        count = _size(m.group(4), consts)
+        for member in _MEMBER.finditer(m.group(2)):
+            for d in _declarators(
+                member.group(1), member.group(2), member.group(3), consts, m.group(1) + ".", m.start()
+            ):
+                size = None if d.size is None or count is None else d.size * count
+                found.append(Declared(d.name, d.gl_type, size, d.pos))
+    for m in _OUT_VAR.finditer(code):
+        found += [
+            d
+            for d in _declarators(m.group(1), m.group(2), m.group(3), consts, "", m.start())
+            if not d.name.startswith("gl_")
+        ]
+    return sorted(found, key=lambda d: d.pos)
+
+
+def too_many_outputs(src: ShaderSource) -> list[ErrorInfo]:
+    """The vertex shader's outputs past :data:`OUTPUT_COMPONENTS`: the link error the course's
+    driver may give, and what took Mesa's separable link down (harness/program/capture.py)."""
+    text = _Text.of(src)
+    outputs = declared_outputs(src.text)
+    total = sum(d.components or 0 for d in outputs)
+    if total <= OUTPUT_COMPONENTS:
+        return []
+    biggest = max(outputs, key=lambda d: d.components or 0)
+    file, line = src.origin(text.line(biggest.pos))
+    shape = f"{biggest.gl_type}[{biggest.size}]" if (biggest.size or 1) > 1 else biggest.gl_type
+    return [
+        ErrorInfo(
+            "link-error",
+            f"the vertex shader's outputs take {total:,} components ({biggest.name}: {shape} alone "
+            f"takes {biggest.components:,}), more than the {OUTPUT_COMPONENTS} a vertex shader may hand "
+            "on (GL_MAX_VARYING_COMPONENTS): a driver may refuse to link it; hand on only what the "
+            "fragment shader needs (eq. 7 needs a position and a normal)",
+            file,
+            line,
+            "vertex",
+        )
+    ]
