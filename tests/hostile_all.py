@@ -17,6 +17,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_verdicts1",
     "hostile_hostglue",
     "hostile_redteam",
+    "hostile_fixrun",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)

@@ -16,6 +16,7 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 import tomllib
 import zipfile
@@ -177,8 +178,13 @@ class FakeChecker:
             os.kill(os.getpid(), signal.SIGSEGV)
         if "EATMEM" in t:
             hog = bytearray(64 * 2**30)
-        if "SLEEP" in t:
+        if "SLEEP" in t:  # blocked without using the CPU: the machine's trouble, not a shader's
             time.sleep(600)
+        if "SPIN" in t:  # an endless shader: llvmpipe draws on the calling thread, one core busy
+            while True:
+                pass
+        if "NAP" in t:  # a check that needs 1.5 s of wall time and little CPU
+            time.sleep(1.5)
         if "RAISE" in t:
             raise RuntimeError("a bug in the checker")
         r = CheckResult(passed=True, status="passed", sources={"vertex": vertex.path, "fragment": fragment.path})
@@ -210,9 +216,10 @@ def test_worker_timeout_crash_oom_and_reuse(tmp_path, monkeypatch):
         pid = r1["timings"]["pid"]
 
         t0 = time.monotonic()
-        r = wp.run("sleepy", entry("SLEEP"), 2)
+        r = wp.run("endless", entry("SPIN"), 2)
         assert time.monotonic() - t0 < 10
         assert r["result"]["status"] == "timeout" and r["result"]["errors"][0]["kind"] == "timeout"
+        assert "2 s" in r["result"]["errors"][0]["message"]
         with pytest.raises(ProcessLookupError):
             os.kill(pid, 0)  # the hung child is gone
 
@@ -231,6 +238,40 @@ def test_worker_timeout_crash_oom_and_reuse(tmp_path, monkeypatch):
         r = wp.run("traversal", {"kind": "zip-bytes", "data": zip_bytes({"../x.vert": VERT_TXT})}, 30)
         assert r["result"]["status"] == "failed" and r["result"]["errors"][0]["kind"] == "discovery"
         assert wp.starts == 4
+    finally:
+        wp.close()
+
+
+def test_worker_time_limit_counts_only_the_childs_own_time(tmp_path, monkeypatch):
+    """The child stopped (SIGSTOP, as a suspended or overloaded machine leaves it) past its
+    timeout is not timed out: its time limit counts the CPU it used; one stopped (or blocked)
+    past 3x its timeout is killed and the verdict is the harness's error, never the student's."""
+    (tmp_path / "fake_checker.py").write_text(FAKE_CHECKER)
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    opts = {"checker": "fake_checker:FakeChecker", "reports": False, "memory_limit": 2**30, "scratch": str(tmp_path)}
+
+    def entry(marker: str) -> dict:
+        return {"kind": "file-bytes", "files": {"a.vert": VERT_TXT.encode(), "a.frag": _frag(marker).encode()}}
+
+    wp = WorkerProcess(opts, tmp_path / "w.log")
+    try:
+        wp.start()
+        pid = wp.proc.pid
+        os.kill(pid, signal.SIGSTOP)
+        threading.Timer(2.5, os.kill, (pid, signal.SIGCONT)).start()  # stopped 2.5 s of a 2 s limit
+        r = wp.run("stopped", entry("NAP"), 2)
+        assert r["result"]["status"] == "passed", r["result"]
+        assert wp.proc is not None and wp.proc.pid == pid  # not killed
+
+        t0 = time.monotonic()
+        r = wp.run("blocked", entry("SLEEP"), 1)
+        waited = time.monotonic() - t0
+        err = r["result"]["errors"][0]
+        assert r["result"]["status"] == "error" and err["kind"] == "harness", r["result"]
+        assert "too busy" in err["message"] and "--resume" in err["message"]
+        assert 3 <= waited < 10  # killed at the ceiling (3x the timeout), not at the timeout
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
     finally:
         wp.close()
 
@@ -538,3 +579,35 @@ def test_dask_local_cluster_same_results(small_batch, tmp_path):
     }
     assert {s: r["hash"] for s, r in got.items()} == {s: r["hash"] for s, r in baseline.items()}
     assert (tmp_path / "dask" / "students" / "s1-ref" / "index.html").is_file()  # reports come back from the workers
+
+
+def test_task_clock_pushes_back_a_stall_and_tells_cpu_from_wall(tmp_path):
+    """TaskClock on real processes: a wait that came back late (the parent stopped) is not
+    counted; past the timeout a spinning child is the student's, a sleeping one the machine's."""
+    from harness.batch.deadline import CEILING, TaskClock
+
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"], start_new_session=True)
+    spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"], start_new_session=True)
+    try:
+        clock = TaskClock(5.0, sleeper.pid)
+        assert 4.5 < clock.left() <= 5.0
+        time.sleep(3.0)  # asked to wait 1 s at most: 2 s of it the parent "was stopped"
+        left = clock.left()
+        assert clock.stalled >= 1.5 and left > 3.0, (clock.stalled, left)
+
+        def until_up(c: TaskClock) -> float:
+            t0 = time.monotonic()
+            while (wait := c.left()) > 0:
+                time.sleep(min(wait, 1.0))
+            return time.monotonic() - t0
+
+        busy = TaskClock(0.5, sleeper.pid)
+        waited = until_up(busy)
+        assert busy.outcome == "busy" and waited >= CEILING * 0.5 - 0.1 and busy.cpu < 0.5
+        student = TaskClock(0.5, spinner.pid)
+        until_up(student)
+        assert student.outcome == "timeout" and student.cpu >= 0.5
+    finally:
+        for p in (sleeper, spinner):
+            p.kill()
+            p.wait()

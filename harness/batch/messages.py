@@ -10,7 +10,7 @@ import pickle
 import select
 import struct
 import time
-from typing import Any
+from typing import Any, Protocol
 
 HEADER = struct.Struct("!Q")
 MAX_MESSAGE = 1 << 30  # a longer length is a garbled stream, not a message
@@ -23,17 +23,23 @@ def send(fd: int, obj: Any) -> None:
         view = view[os.write(fd, view) :]
 
 
-def receive(fd: int, deadline: float | None = None) -> tuple[Any, str]:
-    """(message, "ok"), or (None, why): "timeout" past ``deadline`` (time.monotonic), "exited"
-    when the other side closed the pipe, "garbled message"."""
+class Clock(Protocol):
+    def left(self) -> float: ...
+
+
+def receive(fd: int, deadline: float | Clock | None = None) -> tuple[Any, str]:
+    """(message, "ok"), or (None, why): "timeout" past ``deadline`` (time.monotonic, or a clock
+    whose ``left()`` says how long to wait, :class:`harness.batch.deadline.TaskClock`), "exited"
+    when the other side closed the pipe, "garbled message". What the pipe holds when the time is
+    up is read all the same: a parent that was stopped finds the result that came meanwhile."""
     buf = bytearray()
     need, header_done = HEADER.size, False
     while True:
         if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None, "timeout"
-            if not select.select([fd], [], [], min(left, 1.0))[0]:
+            left = deadline - time.monotonic() if isinstance(deadline, (int, float)) else deadline.left()
+            if not select.select([fd], [], [], max(0.0, min(left, 1.0)))[0]:
+                if left <= 0:
+                    return None, "timeout"
                 continue
         chunk = os.read(fd, min(need - len(buf), 1 << 20))
         if not chunk:

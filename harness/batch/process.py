@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from harness.batch.deadline import TaskClock
 from harness.batch.messages import receive, send
 from harness.batch.task import DEFAULT_MEMORY_LIMIT, verdict
 from harness.cachedir import mesa_cache_dir
@@ -200,12 +201,13 @@ class WorkerProcess:
             raise WorkerError("grading worker stopped before its task (the batch is ending)")
         log_mark = self._log.tell() if self._log else 0
         t0 = time.monotonic()
+        clock = TaskClock(timeout, proc.pid, t0)  # counts the child's own time only (deadline.py)
         try:
             send(proc.stdin.fileno(), {"op": "grade", "student": student, "entry": entry})
         except (OSError, ValueError):
             pass  # the child died (its pipe closed, or closed by a kill): noticed below
         try:
-            msg, why = receive(proc.stdout.fileno(), t0 + timeout)
+            msg, why = receive(proc.stdout.fileno(), clock)
         except (OSError, ValueError):
             msg, why = None, "exited"
         elapsed = time.monotonic() - t0
@@ -214,13 +216,25 @@ class WorkerProcess:
             return msg["data"]
         if why == "timeout":
             self.kill()
-            doc = verdict(
-                "timeout",
-                "timeout",
-                f"grading did not finish within {timeout:g} s and was stopped: a shader that runs "
-                "(or compiles) for too long, e.g. an endless or very heavy loop",
-                self.options,
-            )
+            used = f" ({clock.cpu:.1f} s of CPU)" if clock.cpu is not None else ""
+            if clock.outcome == "busy":
+                doc = verdict(
+                    "error",
+                    "harness",
+                    f"the machine was too busy (or the grader stopped) to grade this: in "
+                    f"{clock.running():.0f} s the grading used {clock.cpu or 0:.1f} s of CPU, less than "
+                    f"the {timeout:g} s time-out, so nothing is the student's; grade it again "
+                    "(harness grade --resume, or harness check)",
+                    self.options,
+                )
+            else:
+                doc = verdict(
+                    "timeout",
+                    "timeout",
+                    f"grading did not finish within {timeout:g} s{used} and was stopped: a shader that "
+                    "runs (or compiles) for too long, e.g. an endless or very heavy loop",
+                    self.options,
+                )
             return {"student": student, "result": doc, "notes": [], "report_files": None, "timings": timings}
         # the child died
         code = None
