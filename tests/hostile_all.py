@@ -19,6 +19,7 @@ TOPICS: tuple[str, ...] = (
     "hostile_redteam",
     "hostile_fixcpp",
     "hostile_fixcli",
+    "hostile_fixrun",
 )
 
 SUBMISSIONS: list[Hostile] = list(hostile_corpus.SUBMISSIONS)
