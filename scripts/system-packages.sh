@@ -19,6 +19,9 @@ compgen -G '/usr/lib/*/dri/swrast_dri.so' >/dev/null || compgen -G '/usr/lib/*/l
 "$PYTHON" -c 'import ensurepip, venv' 2>/dev/null || need+=(python3-venv)
 if [ "${1:-}" = "--test" ]; then
   command -v chromium >/dev/null || command -v chromium-browser >/dev/null || need+=(chromium)
+  # tests/test_handin_labels.py compiles the test hand-ins against the framework's own x11 layer
+  [ -e /usr/include/X11/Xlib.h ] || need+=(libx11-dev)
+  [ -e /usr/include/GL/glx.h ] || need+=(libgl-dev)
 fi
 if [ "${1:-}" = "--test" ] || [ "${1:-}" = "--host" ]; then
   # harness/host: g++ builds the hand-in; libegl-dev (EGL headers and libEGL.so to link), the

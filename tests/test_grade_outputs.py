@@ -45,9 +45,11 @@ class FakeChecker:
         self.suite = suite
 
     def check(self, vertex, fragment, bindings=None, keep_images=False, class_bindings=False):
-        m = re.search(r"SLEEP ([0-9.]+)", fragment.text)
-        if m:
-            time.sleep(float(m.group(1)))
+        m = re.search(r"WORK ([0-9.]+)", fragment.text)
+        if m:  # a check that takes this many seconds of CPU, as a heavy shader's (a time-out counts CPU)
+            end = time.process_time() + float(m.group(1))
+            while time.process_time() < end:
+                pass
         ok = "WRONG" not in fragment.text
         r = CheckResult(
             passed=ok,
@@ -332,7 +334,7 @@ def test_each_run_has_its_own_scratch(fake, tmp_path):
 
 def test_resume_regrades_when_the_timeout_changes(fake, tmp_path):
     subs = tmp_path / "subs"
-    student(subs, "alice", "SLEEP 1.5")
+    student(subs, "alice", "WORK 1.5")
     student(subs, "bob")
     out = tmp_path / "out"
     got = grade(subs, out, timeout=30)

@@ -216,7 +216,6 @@ class WorkerProcess:
             return msg["data"]
         if why == "timeout":
             self.kill()
-            used = f" ({clock.cpu:.1f} s of CPU)" if clock.cpu is not None else ""
             if clock.outcome == "busy":
                 doc = verdict(
                     "error",
@@ -231,7 +230,7 @@ class WorkerProcess:
                 doc = verdict(
                     "timeout",
                     "timeout",
-                    f"grading did not finish within {timeout:g} s{used} and was stopped: a shader that "
+                    f"grading did not finish within {timeout:g} s and was stopped: a shader that "
                     "runs (or compiles) for too long, e.g. an endless or very heavy loop",
                     self.options,
                 )
