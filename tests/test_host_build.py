@@ -110,6 +110,29 @@ def test_a_compiler_error_names_the_students_file_and_line_never_a_scratch_path(
 
 
 @needs_framework
+def test_what_visual_cpp_accepts_builds_as_a_reported_leniency(tmp_path):
+    # a void* assigned to an int*: an error for g++ -std=c++11, accepted by Visual C++ (where the
+    # 2016 hand-ins were written) and by g++ -fpermissive
+    h = handin(
+        tmp_path / "h",
+        Renderer_cpp=(
+            "void Renderer::resize(int width, int height)\n{",
+            "void Renderer::resize(int width, int height)\n{\n\tint* scratch = malloc(4);\n\tfree(scratch);",
+        ),
+    )
+    text = (h / RENDERER).read_text(encoding="utf-8")
+    (h / RENDERER).write_text("#include <cstdlib>\n" + text, encoding="utf-8")
+    result = build(h, framework(), tmp_path / "work", part_cache())
+    assert result.ok, result.diagnostics
+    (note,) = [n for n in result.leniencies if n.endswith("[cxx-standard]")]
+    line = line_of(h / RENDERER, "malloc(4)")
+    assert (
+        note.startswith("Renderer.cpp: does not compile as the course's -std=c++11") and f"Renderer.cpp:{line}" in note
+    )
+    assert not result.diagnostics or all(d.severity not in ("error", "fatal error") for d in result.diagnostics)
+
+
+@needs_framework
 def test_a_link_error_is_the_students_and_names_no_scratch_path(tmp_path):
     h = handin(
         tmp_path / "h",

@@ -62,6 +62,13 @@ REPLACED = {
 # -O0: a hand-in runs 4 frames, so compile time is all that counts (-O2 doubles it); -g: line
 # tables only (-g1: enough for addr2line in run.py to name a crash's line, and cheaper than -g).
 CXXFLAGS = ("-O0", "-g1", "-pthread")
+# A unit that does not compile under the course's standard (its CMake's -std=c++11) is tried once
+# more as Visual C++ would take it, where the 2016 hand-ins were written: a later standard, GNU
+# extensions, and -fpermissive (MSVC accepts what g++ calls errors: a temporary bound to a
+# non-const reference, a missing typename, narrowing). A build that needs it is reported as a
+# leniency ([cxx-standard]), never silent; one that fails both ways reports the strict messages.
+LENIENT_STANDARD = "-std=gnu++17"
+LENIENT_FLAGS = ("-fpermissive",)
 LDFLAGS = ("-pthread", "-static-libstdc++", "-static-libgcc", "-ldl")
 TASK = "source/task3"
 # [ \t]*, not \s*: a blank line before the #include must not count as its line
@@ -337,18 +344,31 @@ def build(
         "-c",
     ]
 
-    def compile_one(rel: str) -> tuple[str, subprocess.CompletedProcess]:
+    def compile_one(rel: str) -> tuple[str, subprocess.CompletedProcess, subprocess.CompletedProcess | None]:
         out = objdir / (rel[len(TASK) + 1 :].replace("/", "__") + ".o")
-        return rel, _run([*base, "-o", str(out), str(tree / rel)])
+        strict = _run([*base, "-o", str(out), str(tree / rel)])
+        if strict.returncode == 0:
+            return rel, strict, None
+        lenient = [LENIENT_STANDARD if a == framework.cxx_standard else a for a in base]
+        return rel, strict, _run([*lenient, *LENIENT_FLAGS, "-o", str(out), str(tree / rel)])
 
     with ThreadPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1, len(units)))) as pool:
         compiled = list(pool.map(compile_one, units))
     t_compile = time.perf_counter()
     diagnostics: list[BuildDiagnostic] = []
     ok = True
-    for rel, proc in compiled:
-        diagnostics += _diagnostics(proc.stderr, tree, part / "tree", rel)
-        ok = ok and proc.returncode == 0
+    for rel, strict, lenient in compiled:
+        found = _diagnostics(strict.stderr, tree, part / "tree", rel)
+        if lenient is not None and lenient.returncode == 0:  # MSVC-isms: built, and said
+            first = next((d for d in found if d.severity in ("error", "fatal error")), None)
+            where = f" (first error: {first.file}:{first.line}: {first.message})" if first else ""
+            leniencies.append(
+                f"{rel[len(TASK) + 1 :]}: does not compile as the course's {framework.cxx_standard}{where}; "
+                f"compiled as {LENIENT_STANDARD} {' '.join(LENIENT_FLAGS)}, as Visual C++ accepts it [cxx-standard]"
+            )
+            continue
+        diagnostics += found  # the course's standard's messages, not the lenient retry's
+        ok = ok and strict.returncode == 0
     timings = {"framework_part": t_part - t0, "compile": t_compile - t_part}
     result = BuildResult(ok, None, diagnostics, leniencies, sources, tree, tuple(handin), timings)
     if not ok:
