@@ -14,10 +14,13 @@ import os
 import shutil
 from pathlib import Path
 
+from host_helpers import find_framework
 from hostile_corpus import REF_ARGS, Run, Usage
 
 ROOT = Path(__file__).resolve().parent.parent
-FRAMEWORK = ROOT.parent.parent / "shared" / "course" / "rtg-2016"
+# the course framework (test data beside the repository, found as every host test finds it); the
+# cases that need it skip where it is absent
+FRAMEWORK = find_framework() or ROOT.parent / "shared" / "course" / "rtg-2016"
 CORRECT = ROOT / "tests" / "handins" / "correct-files"
 HANDIN = str(CORRECT)
 
@@ -176,3 +179,14 @@ RUNS: list[Run] = [
         run=_env(HARNESS_FRAMEWORK=str(FRAMEWORK)),
     ),  # fmt: skip
 ]
+
+if find_framework() is None:  # every case above needs the course framework: one skipped case says why
+
+    def _absent(d: Path) -> list[str]:
+        import pytest
+
+        pytest.skip(
+            "the course framework (rtg-2016) is not here: set RTG_FRAMEWORK or put it at ../shared/course/rtg-2016"
+        )
+
+    USAGE, RUNS = [], [Run("framework: the course framework is absent", _absent, (0,))]
