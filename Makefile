@@ -41,11 +41,14 @@ run: setup
 #   unwritable file) again without the capabilities that let root read and write anything
 #   (setpriv, util-linux): root ignores permission bits, and so hides the bugs those tests look for.
 CROSS_MACHINE := tests/test_bundle.py tests/test_reference_commands.py tests/test_references.py
+# the two longest of those runs are about time, not files (a 200-hand-in kill and resume, stopped
+# graders): the first pass is enough for them
+NOT_PERMISSIONS := not two_hundred and not stopped
 DROP_CAPS := setpriv --inh-caps=-dac_override,-dac_read_search --bounding-set=-dac_override,-dac_read_search
 test: system-test setup lint
 	$(BIN)/python -m pytest -q tests
 	LP_NATIVE_VECTOR_WIDTH=128 $(BIN)/python -m pytest -q -p no:cacheprovider $(CROSS_MACHINE)
-	if [ "$$(id -u)" = 0 ]; then $(DROP_CAPS) $(BIN)/python -m pytest -q -p no:cacheprovider -m permissions tests; fi
+	if [ "$$(id -u)" = 0 ]; then $(DROP_CAPS) $(BIN)/python -m pytest -q -p no:cacheprovider -m permissions -k "$(NOT_PERMISSIONS)" tests; fi
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup
