@@ -71,8 +71,10 @@ def test_a_handin_that_writes_outside_its_folder_fails_and_nothing_lands_outside
     result, rec = run_handin(_plant(tmp_path, code), FRAMEWORK_DIR, tmp_path / "work", cache=part_cache())
     assert result.ok and rec.outcome == "exited"
     lines = [x for x in (tmp_path / "work/stdout.txt").read_text().splitlines() if x.startswith("write")]
-    # the tree, the project and the home folder are read-only; /tmp is the sandbox's own, thrown away
-    assert lines == ["write Read-only file system"] * 3 + ["write done"]
+    # the tree, the project and the home folder are read-only, or not there at all where they lie
+    # under /tmp (a clone in /tmp, as CI may make it), which is the sandbox's own, thrown away
+    refused = {"write Read-only file system", "write No such file or directory"}
+    assert lines[0] == "write Read-only file system" and set(lines[1:3]) <= refused and lines[3] == "write done"
     assert not any(t.exists() for t in targets)
 
 
