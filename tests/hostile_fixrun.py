@@ -74,7 +74,8 @@ def _all_passed(d: Path, p) -> None:
 
 RUNS: list[Run] = [
     Run(f"fixrun: grade stopped {s} s past --timeout 5{who}", _three, (0,), "", _all_passed, _stopped(s, kids))
-    for s, kids, who in ((6, False, ""), (20, False, ""), (7, True, ", children too"), (20, True, ", children too"))
+    # past 3 times the time-out (the harness's ceiling) once, with the children stopped too: 20 s of wall time
+    for s, kids, who in ((6, False, ""), (7, True, ", children too"), (20, True, ", children too"))
 ]
 
 
