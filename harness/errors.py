@@ -264,6 +264,8 @@ def check_output_path(
         raise UsageError(
             f"{label}: lies in {kernel}, the kernel's own files, not a place for outputs; give a {what} elsewhere"
         )
+    # an input of the run where the harness would write is the reason to give, before any permission
+    _check_inputs(p, label, folder, list(inputs), owned)
     if existing == p:
         if not folder and not os.access(p, os.W_OK):
             raise UsageError(
@@ -282,7 +284,6 @@ def check_output_path(
             f"{label}: cannot write in {shown(base)} ({os.strerror(errno.EACCES).lower()}); "
             "choose a folder you may write in"
         )
-    _check_inputs(p, label, folder, list(inputs), owned)
     return p if ".." in Path(text).parts else Path(text)
 
 

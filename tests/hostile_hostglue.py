@@ -52,6 +52,8 @@ def _partial(drop: str, fifo: bool = False):
         top = d / "fw"
         for sub in ("source", "build"):
             shutil.copytree(FRAMEWORK / sub, top / sub, symlinks=True, copy_function=os.symlink)
+        for folder, _, _ in os.walk(top):  # copytree copies the folders' modes: a read-only framework's too
+            os.chmod(folder, 0o755)
         (top / drop).unlink()
         if fifo:
             os.mkfifo(top / drop)
