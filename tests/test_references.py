@@ -414,3 +414,18 @@ def test_disagreements_lists_only_bad_cases(refs):
     )
     bad = crosscheck.disagreements(shifted, p, SUITE.thresholds)
     assert list(bad) == ["cube-basic"] and any(" coverage " in x for x in bad["cube-basic"])
+
+
+@pytest.mark.parametrize("note", [7, "x", [1], {"case": "not a list"}, {"case": [3]}])
+def test_a_crosscheck_note_that_parses_but_has_another_shape_is_made_again(
+    suite, renderer, tmp_path, monkeypatch, note
+):
+    """A damaged note can still be JSON (two random bytes b"7 " are): it is not a note, and the
+    cross-check is made again, as for an absent one (the hostile run 'every cache file garbage')."""
+    from harness.judge.checker import Checker
+
+    monkeypatch.setenv("HARNESS_CACHE_DIR", str(tmp_path / "cache"))
+    checker = Checker(suite, renderer)
+    refcache.save_note(checker._crosscheck_key(), note)
+    found = checker.disagreements()
+    assert isinstance(found, dict) and all(isinstance(v, list) for v in found.values())

@@ -71,7 +71,7 @@ class Checker:
         if source not in self._refs:
             from harness.reference.cache import get_all_references, get_references, load_note
 
-            if not self._refs and load_note(self._crosscheck_key()) is None:
+            if not self._refs and not _is_disagreements(load_note(self._crosscheck_key())):
                 # not cross-checked yet (a cold cache): every source is needed now, made at once
                 self._refs.update(get_all_references(self.suite.cases, self.reference_sources, pack=True))
             if source not in self._refs:
@@ -102,7 +102,7 @@ class Checker:
 
             key = self._crosscheck_key()
             found = load_note(key)
-            if found is None:
+            if not _is_disagreements(found):  # absent, or a damaged note that still parsed (b"7 " is JSON)
                 refs = [self.prepared(s) for s in self.reference_sources]
                 found = {}
                 for other in refs[1:]:
@@ -401,3 +401,10 @@ class Checker:
                 )
         result.passed = all_ok and radiometry_ok
         result.status = PASSED if result.passed else FAILED
+
+
+def _is_disagreements(note) -> bool:
+    """Whether a cross-check note read from the cache has its shape: case id -> list of reasons."""
+    return isinstance(note, dict) and all(
+        isinstance(k, str) and isinstance(v, list) and all(isinstance(w, str) for w in v) for k, v in note.items()
+    )
