@@ -64,11 +64,14 @@ def test_the_budget_spares_a_programs_first_draw_and_draws_under_the_gate():
     budget.charge(RENDER, _Program(), case, 0.5)  # another program: its first draw again
 
 
-def test_a_capture_over_budget_is_drawn_again_and_the_least_time_charged():
+@pytest.mark.parametrize("kind, draws", [(VERTEX, 3), (RENDER, 2)])
+def test_a_draw_over_budget_is_drawn_again_and_the_least_time_charged(kind, draws):
+    """A one-off spike (a garbage collection, a shader variant compiled) is no loop: a correct
+    render once failed as too slow in CI that way."""
     budget = RenderBudget(lambda kind, case: 1e-4, {RENDER: 10.0, VERTEX: 10.0})
     prog, case = _Program(), _Case("a")
-    budget.charge(VERTEX, prog, case, 0.0)  # its first draw
-    costs = iter([2e-3, 0.0, 0.0])  # a spike, then two ordinary draws
+    budget.charge(kind, prog, case, 0.0)  # its first draw
+    costs = iter([GATES[kind] + 2e-3, 0.0, 0.0])  # a spike, then ordinary draws
     seen = []
 
     def draw():
@@ -80,7 +83,10 @@ def test_a_capture_over_budget_is_drawn_again_and_the_least_time_charged():
         seen.append(1)
         return "raw"
 
-    assert charged(budget, VERTEX, prog, case, draw) == "raw" and len(seen) == 3
+    assert charged(budget, kind, prog, case, draw) == "raw" and len(seen) == draws
+    costs = iter([GATES[kind] + 2e-3] * draws)  # slow every time: a loop
+    with pytest.raises(RenderTooSlow):
+        charged(budget, kind, prog, case, draw)
 
 
 def test_the_budgets_reference_pair_is_the_assignments_reference():

@@ -80,18 +80,25 @@ class RenderBudget:
         self._drawn.add(program)
 
 
+# Draws again of a draw over budget, the least time charged. A correct capture takes 0.04-0.09 ms,
+# and on a loaded machine one such draw was measured at 11 times that (a cache or page-fault
+# spike, not the shader). A correct render once crossed 100 times the reference's in CI (the
+# `projection-ignored` mutant, 2,290 tests into one pytest process on a fresh 2-core machine;
+# never reproduced here, where its slowest render is 1.7-4.6 times: a garbage collection or an
+# llvmpipe shader variant compiled inside the timed draw, both one-off). A spike does not come
+# back, a loop does: one more render costs an endless fragment loop's check about a second.
+_REDRAWS = {VERTEX: 2, RENDER: 1}
+
+
 def charged(budget: RenderBudget | None, kind: str, program, case: RenderCase, draw: Callable[[], T]) -> T:
-    """``draw()`` (a draw and its read-back), its CPU time charged to ``budget``. A capture over
-    budget is drawn up to twice more and the least time charged: a correct capture takes 0.04-0.09 ms,
-    and on a loaded machine one such draw was measured at 11 times that (a cache or page-fault
-    spike, not the shader); it does not come back three times, a loop does. A render over budget
-    is not drawn again (an endless fragment loop's render takes a second; its margin is wide)."""
+    """``draw()`` (a draw and its read-back), its CPU time charged to ``budget``; a draw over
+    budget is drawn :data:`_REDRAWS` times more and the least time charged."""
     if budget is None:
         return draw()
     t = time.process_time()
     out = draw()
     seconds = time.process_time() - t
-    for _ in range(2 if kind == VERTEX and budget.over(kind, program, case, seconds) else 0):
+    for _ in range(_REDRAWS[kind] if budget.over(kind, program, case, seconds) else 0):
         t = time.process_time()
         out = draw()
         seconds = min(seconds, time.process_time() - t)
