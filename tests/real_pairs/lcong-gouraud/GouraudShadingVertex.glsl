@@ -1,0 +1,45 @@
+#version 330 core
+layout (location = 0) in vec3 aPos;
+layout (location = 1) in vec3 aNormal;
+
+out vec3 LightingColor; 
+
+uniform float ambientStrength;
+uniform float diffuseStrength;
+uniform float specularStrength; 
+uniform int ShininessStrength;
+
+uniform vec3 lightPos;
+uniform vec3 viewPos;
+uniform vec3 lightColor;
+
+uniform mat4 model;
+uniform mat4 view;
+uniform mat4 projection;
+
+void main()
+{
+    gl_Position = projection * view * model * vec4(aPos, 1.0);
+    
+    // gouraud shading
+    vec3 Position = vec3(model * vec4(aPos, 1.0));
+    vec3 Normal = mat3(transpose(inverse(model))) * aNormal;
+    
+    // 环境光
+    vec3 ambient = ambientStrength * lightColor;
+  	
+    // 漫反射 
+    vec3 norm = normalize(Normal);
+    vec3 lightDir = normalize(lightPos - Position);
+    float diff = max(dot(norm, lightDir), 0.0);
+    vec3 diffuse = diffuseStrength * diff * lightColor;
+    
+    // 镜面光
+    vec3 viewDir = normalize(viewPos - Position);
+    vec3 reflectDir = reflect(-lightDir, norm);  
+    float spec = pow(max(dot(viewDir, reflectDir), 0.0), ShininessStrength);
+    vec3 specular = specularStrength * spec * lightColor;      
+
+    LightingColor = ambient + diffuse + specular;
+}
+
