@@ -45,10 +45,18 @@ CROSS_MACHINE := tests/test_bundle.py tests/test_reference_commands.py tests/tes
 # graders): the first pass is enough for them
 NOT_PERMISSIONS := not two_hundred and not stopped
 DROP_CAPS := setpriv --inh-caps=-dac_override,-dac_read_search --bounding-set=-dac_override,-dac_read_search
+# The main and capability-less passes run in TEST_JOBS processes (pytest-xdist; `auto`: one per
+# CPU), each test file in one process (its module fixtures, the hostile corpus batch, made once).
+# On the 2-core CI machine one process took 14 min for the main pass. The `serial` test (a batch
+# killed and resumed, compared row for row) runs alone after it: it judges wall-clock time
+# against CPU time, which another process beside it turns into "the machine was too busy".
+TEST_JOBS ?= auto
+PARALLEL := -n $(TEST_JOBS) --dist loadfile
 test: system-test setup lint
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q $(PARALLEL) -m "not serial" tests
+	$(BIN)/python -m pytest -q -p no:cacheprovider -m serial tests
 	LP_NATIVE_VECTOR_WIDTH=128 $(BIN)/python -m pytest -q -p no:cacheprovider $(CROSS_MACHINE)
-	if [ "$$(id -u)" = 0 ]; then $(DROP_CAPS) $(BIN)/python -m pytest -q -p no:cacheprovider -m permissions -k "$(NOT_PERMISSIONS)" tests; fi
+	if [ "$$(id -u)" = 0 ]; then $(DROP_CAPS) $(BIN)/python -m pytest -q -p no:cacheprovider $(PARALLEL) -m "permissions and not serial" -k "$(NOT_PERMISSIONS)" tests; fi
 
 # the inner loop: everything but the slow, browser and pyrender tests
 quick: setup

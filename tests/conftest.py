@@ -4,6 +4,7 @@ one Checker for the whole session, as moderngl's own tests do."""
 from __future__ import annotations
 
 import os
+import signal
 from pathlib import Path
 
 import pytest
@@ -12,6 +13,12 @@ from helpers import pair
 import harness  # noqa: F401  (before any test module imports numpy: it sets one BLAS thread)
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+# pytest-xdist's workers start with SIGINT ignored, and an ignored signal stays ignored in every
+# child they start: the tests that press Ctrl-C on a harness command would then see nothing
+# happen. A handler (Python's own) is reset to the default at exec, as under a terminal.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")

@@ -165,6 +165,7 @@ def test_a_hostile_run_ends_as_it_must(tmp_path, case):
         case.verify(tmp_path, p)
 
 
+@pytest.mark.serial
 def test_two_hundred_hand_ins_killed_and_resumed_give_the_same_results(tmp_path):
     """Every kind of the corpus, copied until there are 200, graded once whole; then again,
     killed after some rows landed and resumed: results.csv is the same, row for row."""
