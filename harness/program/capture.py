@@ -37,6 +37,7 @@ from harness.program.render import Renderer
 from harness.program.source_checks import declared_outputs
 from harness.scene.solids import solid
 from harness.scene.suite import RenderCase
+from harness.submission.glsl import Glsl, parse
 from harness.submission.source import ShaderSource
 
 # what transform feedback writes for each scalar type; anything else is skipped with a note
@@ -129,28 +130,10 @@ def without_xfb(text: str) -> str:
 
 
 # ------------------------------------------------------------------ which outputs there are
-def _strip_comments(text: str) -> str:
-    return re.sub(r"/\*.*?\*/|//[^\n]*", " ", text, flags=re.S)
-
-
-def _interpolation(text: str, name: str) -> str:
-    """``flat``/``noperspective`` of an output, from the declaration in the source (GL cannot say)."""
-    qualifiers = r"\b(flat|noperspective|smooth)\b"
-    block, _, member = name.rpartition(".")
-    if block and not block.startswith("gl_"):
-        m = re.search(r"((?:\w+\s+)*)\b(?:out|varying)\s+" + re.escape(block) + r"\s*\{([^}]*)\}", text)
-        if m:
-            found = re.search(qualifiers, m.group(1))  # on the whole block
-            decl = re.search(r"([^;]*\b" + re.escape(member) + r"\b[^;]*);", m.group(2))
-            inner = re.search(qualifiers, decl.group(1)) if decl else None
-            hit = inner or found
-            return hit.group(1) if hit and hit.group(1) != "smooth" else "smooth"
-        return "smooth"
-    for decl in re.finditer(r"([^;{}]*)\b(?:out|varying)\b([^;{}]*);", text):
-        if re.search(r"\b" + re.escape(name) + r"\b", decl.group(2)):
-            hit = re.search(qualifiers, decl.group(1))
-            return hit.group(1) if hit and hit.group(1) != "smooth" else "smooth"
-    return "smooth"
+def _interpolation(g: Glsl, name: str) -> str:
+    """``flat``/``noperspective`` of an output, from its declaration in the parse (GL cannot say)."""
+    v = g.variable(name)
+    return v.interpolation if v is not None else "smooth"
 
 
 # GL enums of the output query (GL 4.3 program interface query; llvmpipe has GL 4.5)
@@ -288,7 +271,7 @@ def _dtype(gl_type: str) -> str | None:
     return _DTYPES.get(base)
 
 
-def _plan(text: str, notes: list[str]) -> list[Output]:
+def _plan(text: str, g: Glsl, notes: list[str]) -> list[Output]:
     """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note
     (the clip and cull distances are captured apart: :func:`_distances`)."""
     outputs: list[Output] = []
@@ -302,7 +285,7 @@ def _plan(text: str, notes: list[str]) -> list[Output]:
             notes.append(f"{name}: a {gl_type} output, not captured")
             continue
         comps = Input(name, "output", gl_type).components
-        interp = "smooth" if name.startswith("gl_") else _interpolation(_strip_comments(text), name)
+        interp = "smooth" if name.startswith("gl_") else _interpolation(g, name)
         outputs.append(Output(name, gl_type, comps, interp))
     outputs.sort(key=lambda o: o.name != "gl_Position")  # stable: the rest keep GL's order
     if not outputs or outputs[0].name != "gl_Position":
@@ -403,8 +386,8 @@ class CaptureProgram:
         self.renderer = renderer
         ctx = renderer.ctx
         self.notes: list[str] = []
-        text = without_xfb(prepare(vertex).text)
-        outputs = _plan(text, self.notes)
+        text = without_xfb(prepare(vertex, "vertex").text)
+        outputs = _plan(text, parse(vertex, "vertex"), self.notes)
         limit = _gl().integer(_MAX_INTERLEAVED_COMPONENTS)
         self.outputs = {o.name: o for o in outputs}
         self._parts: list[_Part] = []

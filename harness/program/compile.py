@@ -1,10 +1,15 @@
 """Compile and link a student's pair, with every message mapped to the student's own lines.
 
-The compiler sees a normalised text: ``#version`` first (added as ``330 core`` when missing,
-moved up when blank lines or comments precede it), then a ``#line`` directive so that Mesa's
-``0:LINE(COL)`` numbers stay the student's. Code before ``#version`` (a declaration, a
-``#define``, a stray ``;``) is handed over as it is: every GLSL compiler rejects it ("#version
-must appear on the first line"), so the student gets that error at their own line. Before
+The compiler sees a normalised text: ``#version`` first (moved up when blank lines or comments
+precede it), then a ``#line`` directive so that Mesa's ``0:LINE(COL)`` numbers stay the
+student's. A file without ``#version`` gets the lowest core version its features need, 330
+where nothing needs more (``layout(binding = N)`` -> 420, ``layout(location)`` on a varying ->
+410: :attr:`harness.submission.glsl.Glsl.features`), and where the driver still asks for a
+higher one ("requires GLSL 4.30") it is tried once at that; the version the harness supplied is
+said in the result (:func:`version_notes`) and in the first compile error of that stage. Code
+before ``#version`` (a declaration, a ``#define``, a stray ``;``) is handed over as it is:
+every GLSL compiler rejects it ("#version must appear on the first line"), so the student gets
+that error at their own line. Before
 compiling, :mod:`harness.program.source_checks` refuses what the course's setting cannot run
 (compatibility built-ins, arrays too large for the driver), with its own message.
 """
@@ -18,9 +23,15 @@ import moderngl
 
 from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays, too_many_outputs
 from harness.result import ErrorInfo
+from harness.submission.glsl import DEFAULT_VERSION as _DEFAULT
+from harness.submission.glsl import parse
 from harness.submission.source import ShaderSource
 
-DEFAULT_VERSION = "#version 330 core"
+DEFAULT_VERSION = f"#version {_DEFAULT}"
+_DEFAULT_NUMBER = int(_DEFAULT.split()[0])
+# Mesa: "binding requires GLSL 4.20 or ARB_shading_language_420pack"; "... not supported in GLSL 3.30"
+_REQUIRES = re.compile(r"requires GLSL (\d)\.(\d\d)")
+_CORE_VERSIONS = (330, 400, 410, 420, 430, 440, 450, 460)
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version\b.*$", re.M)
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C0000: ..."; others "ERROR: 0:12: ..."
 _MESSAGE = re.compile(r"(?:ERROR:\s*)?(\d+)[:(](\d+)\)?(?:\((\d+)\))?\s*:\s*(error|warning)?:?\s*(.*)", re.I)
@@ -39,12 +50,26 @@ class Prepared:
     shift: int  # compiler line = student line + shift, for lines before any #line we add
 
 
-def prepare(src: ShaderSource) -> Prepared:
+def supplied_version(src: ShaderSource, stage: str = "vertex") -> int | None:
+    """The core version the harness gives ``src`` (None where the file has its own ``#version``):
+    the lowest its features need, or what the driver asked for when that failed."""
+    g = parse(src, stage)
+    if g.version is not None:
+        return None
+    return _RAISED.get((src.text, stage), g.needed_version)
+
+
+_RAISED: dict[tuple[str, str], int] = {}  # (text, stage) -> the version a failed compile asked for
+_MAX_RAISED = 512  # kept per process; a batch grades one student at a time
+
+
+def prepare(src: ShaderSource, stage: str = "vertex") -> Prepared:
     """Put ``#version`` first and keep the student's line numbers with ``#line``."""
     text = src.text
     m = _VERSION.search(text)
     if m is None:
-        return Prepared(f"{DEFAULT_VERSION}\n#line 1\n{text}", src, 0)
+        number = supplied_version(src, stage) or _DEFAULT_NUMBER
+        return Prepared(f"#version {number} core\n#line 1\n{text}", src, 0)
     before = text[: m.start()]
     version_line = before.count("\n") + 1
     if version_line == 1 or code_before_version(text, m.start()):
@@ -83,13 +108,77 @@ def parse_log(log: str, stage_sources: dict[str, ShaderSource], kind: str) -> li
     return errors
 
 
+def version_notes(vertex: ShaderSource, fragment: ShaderSource) -> list[str]:
+    """What the harness supplied to a stage without ``#version``, where that is not the default."""
+    notes = []
+    for stage, src in (("vertex", vertex), ("fragment", fragment)):
+        number = supplied_version(src, stage)
+        if number is None or number == _DEFAULT_NUMBER:
+            continue
+        g = parse(src, stage)
+        why = next((f for f in g.features if f.version == number), None)
+        because = ""
+        if why is not None:
+            file, line = src.origin(why.line)
+            because = f", the lowest with {why.what} ({file}:{line})"
+        elif (src.text, stage) in _RAISED:
+            because = ", the version the driver asked for"
+        notes.append(
+            f"{src.path} has no #version: the harness compiled it as #version {number} core{because} "
+            f"(not the default {DEFAULT_VERSION}); add the #version line your course uses"
+        )
+    return notes
+
+
+def _supplied_said(errors: list[ErrorInfo], vertex: ShaderSource, fragment: ShaderSource) -> list[ErrorInfo]:
+    """Each stage's first compile error says which #version the harness supplied, where it did."""
+    said = set()
+    out = []
+    for e in errors:
+        src = {"vertex": vertex, "fragment": fragment}.get(e.stage or "")
+        if src is not None and e.stage not in said and e.kind == "compile-error":
+            number = supplied_version(src, e.stage or "vertex")
+            if number is not None:
+                said.add(e.stage)
+                e = ErrorInfo(
+                    e.kind,
+                    f"{e.message} (the file has no #version: the harness supplied #version {number} core)",
+                    e.file,
+                    e.line,
+                    e.stage,
+                )
+        out.append(e)
+    return out
+
+
+def _raise_version(msg: str, vertex: ShaderSource, fragment: ShaderSource) -> bool:
+    """Where a stage without #version failed asking for a higher version, remember it; True if so."""
+    raised = False
+    heading = {"vertex_shader": "vertex", "fragment_shader": "fragment"}
+    stage = None
+    for line in msg.splitlines():
+        stage = heading.get(line.strip(), stage)
+        m = _REQUIRES.search(line)
+        if m is None or stage is None:
+            continue
+        src = vertex if stage == "vertex" else fragment
+        wanted = int(m.group(1) + m.group(2))
+        current = supplied_version(src, stage)
+        if current is not None and wanted > current and wanted in _CORE_VERSIONS:
+            if len(_RAISED) >= _MAX_RAISED:
+                _RAISED.clear()
+            _RAISED[(src.text, stage)] = wanted
+            raised = True
+    return raised
+
+
 def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; raise :class:`BuildError` with mapped messages on failure."""
     refused = [e for stage, src in (("vertex", vertex), ("fragment", fragment)) for e in huge_arrays(src, stage)]
     refused = refused or too_many_outputs(vertex)
     if not refused:
         refused = compatibility_builtins(vertex, "vertex") + compatibility_builtins(fragment, "fragment")
-    v, f = prepare(vertex), prepare(fragment)
+    v, f = prepare(vertex, "vertex"), prepare(fragment, "fragment")
     if refused:
         try:  # what the compiler says comes first: a shader that does not compile is that
             ctx.program(vertex_shader=v.text, fragment_shader=f.text).release()
@@ -101,5 +190,12 @@ def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderS
         return ctx.program(vertex_shader=v.text, fragment_shader=f.text)
     except moderngl.Error as e:
         msg = str(e)
-        kind = "link-error" if "Linker" in msg or "link" in msg.lower().split("\n", 1)[0] else "compile-error"
-        raise BuildError(parse_log(msg, {"vertex": vertex, "fragment": fragment}, kind)) from None
+    if _raise_version(msg, vertex, fragment):  # once: a file without #version at what the driver asked for
+        v, f = prepare(vertex, "vertex"), prepare(fragment, "fragment")
+        try:
+            return ctx.program(vertex_shader=v.text, fragment_shader=f.text)
+        except moderngl.Error as e:
+            msg = str(e)
+    kind = "link-error" if "Linker" in msg or "link" in msg.lower().split("\n", 1)[0] else "compile-error"
+    errors = parse_log(msg, {"vertex": vertex, "fragment": fragment}, kind)
+    raise BuildError(_supplied_said(errors, vertex, fragment))

@@ -43,11 +43,12 @@ import numpy as np
 from harness.atomic import atomic_path
 from harness.cachedir import MAX_CACHE_FILE, references_dir
 from harness.program.binding import HARNESS_SCALE, Binding, Role, assign_roles
-from harness.program.compile import prepare
+from harness.program.compile import prepare, supplied_version
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer, Samples
 from harness.safefile import open_regular
 from harness.scene.suite import Camera, Instance, RenderCase
+from harness.submission.glsl import Glsl, Variable, parse
 from harness.submission.source import ShaderSource
 
 PREFIX = "_harness_"  # the harness's own names are written with it; own_prefix() picks another where a student uses it
@@ -166,7 +167,6 @@ class Written:
 
 # ------------------------------------------------------------------ the student's declarations
 _QUALIFIER_WORDS = ("flat", "noperspective", "smooth", "centroid", "sample", "invariant", "precise")
-_PRECISION = {"lowp", "mediump", "highp"}
 
 
 @dataclass
@@ -175,124 +175,70 @@ class _Declaration:
     text: str  # the feeder's declaration
     targets: dict[str, str]  # GL name -> the lvalue the feeder assigns
     types: dict[str, str]  # GL name -> declared type
+    location: int | None = None  # its explicit location (a block's own)
 
 
-def _strip(text: str) -> str:
-    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
-    return re.sub(r"//[^\n]*", " ", text)
-
-
-def _statements(text: str) -> list[str]:
-    """The top-level declarations of a shader: function bodies dropped, blocks kept whole."""
-    out, depth, start = [], 0, 0
-    for i, ch in enumerate(text):
-        if ch == "{":
-            depth += 1
-        elif ch == "}":
-            depth -= 1
-            if depth == 0:
-                head = text[start : i + 1].split("{", 1)[0]
-                if head.rstrip().endswith(")"):  # a function definition: no ';' follows
-                    start = i + 1
-        elif ch == ";" and depth == 0:
-            out.append(text[start:i].strip())
-            start = i + 1
-    return [s for s in out if s]
-
-
-def _layout(qualifiers: str, defines: dict[str, str]) -> str:
-    """``layout(location = N[, component = K])`` of a declaration, resolved; "" where none."""
+def _layout(items: Sequence[tuple[str, str | None]]) -> str:
+    """``layout(location = N[, component = K])`` of a declaration as preprocessed; "" where none."""
     kept = []
-    for body in re.findall(r"\blayout\s*\(([^)]*)\)", qualifiers):
-        for item in body.split(","):
-            key, _, value = item.partition("=")
-            key, value = key.strip(), defines.get(value.strip(), value.strip())
-            if key in ("location", "component"):
-                if not re.fullmatch(r"\d+", value):
-                    raise ValueError(f"layout({item.strip()}): not a number the harness can read")
-                kept.append(f"{key} = {value}")
+    for key, value in items:
+        if key in ("location", "component"):
+            if value is None or not value.isdigit():
+                raise ValueError(f"layout({key} = {value}): not a number the harness can read")
+            kept.append(f"{key} = {value}")
     return f"layout({', '.join(kept)}) " if kept else ""
 
 
-_STORAGE = {"out", "varying", "in", "uniform", "attribute", "const", "buffer", "shared", "inout"}
+def _location(items: Sequence[tuple[str, str | None]]) -> int | None:
+    found = [v for k, v in items if k == "location"]
+    return int(found[-1]) if found and found[-1] is not None and found[-1].isdigit() else None
 
 
-@dataclass
-class _Parsed:
-    layout: str  # the layout(...) qualifiers, as written
-    words: list[str]  # the other qualifiers: storage, interpolation, precision
-    gl_type: str
-    names: list[str]  # declarators without initializers: "a", "b[2]"
+def _declarations(g: Glsl, legacy: bool = False) -> list[_Declaration]:
+    """Every output the vertex shader declares (its parse: macros expanded), rewritten for the
+    feeder; ``legacy`` (GLSL 1.10/1.20): ``varying``, without interpolation qualifiers."""
+    out = "varying" if legacy else "out"
+    words = tuple(w for w in _QUALIFIER_WORDS if not (legacy and w in ("flat", "noperspective", "smooth")))
 
+    def _quals(qualifiers: Sequence[str]) -> str:
+        return "".join(w + " " for w in qualifiers if w in words)
 
-def _parse(statement: str) -> _Parsed | None:
-    """One declaration: ``layout(location = 1) flat out highp vec3 a, b = ...`` (any order of
-    qualifiers, as GLSL 4.20 allows); None where it is not one."""
-    layouts = " ".join(re.findall(r"\blayout\s*\([^)]*\)", statement))
-    rest = re.sub(r"\blayout\s*\([^)]*\)", " ", statement).strip()
-    words = []
-    while True:
-        m = re.match(r"(\w+)\s+", rest)
-        if not m or m.group(1) not in (_STORAGE | _PRECISION | set(_QUALIFIER_WORDS)):
-            break
-        words.append(m.group(1))
-        rest = rest[m.end() :]
-    m = re.match(r"(\w+(?:\s*\[[^\]]*\])?)\s+(.*)$", rest, flags=re.S)
-    if not m or "(" in m.group(2).split("=", 1)[0]:
-        return None  # a function prototype, or nothing declared
-    names = []
-    for part in re.split(r",(?![^\[(]*[\])])", m.group(2)):
-        part = part.split("=", 1)[0].strip()
-        if part:
-            names.append(re.sub(r"\s+", "", part))
-    return _Parsed(layouts, words, m.group(1).replace(" ", ""), names)
-
-
-def _declarations(text: str) -> list[_Declaration]:
-    """Every output the vertex shader ``text`` declares, rewritten for the feeder (an object-like
-    ``#define`` used as a location is resolved)."""
-    defines = dict(re.findall(r"^[ \t]*#[ \t]*define[ \t]+(\w+)[ \t]+([^\n]+?)[ \t]*$", text, flags=re.M))
-    body = re.sub(r"^[ \t]*#[^\n]*$", " ", _strip(text), flags=re.M)
-    found = []
-    for st in _statements(body):
-        block = re.fullmatch(r"(?P<q>[^{]*)\{(?P<body>.*)\}\s*(?P<inst>\w+)?\s*(?P<arr>\[[^\]]*\])?", st, flags=re.S)
-        if block:
-            q = block.group("q")
-            storage = re.sub(r"\blayout\s*\([^)]*\)", " ", q).split()
-            if not ({"out", "varying"} & set(storage)) or "struct" in storage:
-                continue
-            name = storage[-1]
-            if name.startswith("gl_"):
-                continue  # a redeclared gl_PerVertex: the feeder writes gl_Position itself
-            if block.group("arr"):
-                raise ValueError(f"{name}: an array of interface blocks is not supported")
-            inst = block.group("inst")
-            lines, names, targets, types = [], [], {}, {}
-            for member in _statements(block.group("body") + ";"):
-                m = _parse(member)
-                if m is None:
-                    continue
-                for d in m.names:
-                    gl = f"{name}.{d}"
-                    names.append(gl)
-                    targets[gl] = f"{inst}.{d}" if inst else d
-                    types[gl] = m.gl_type
-                quals = "".join(w + " " for w in m.words if w in _QUALIFIER_WORDS)
-                lines.append(f"    {_layout(m.layout, defines)}{quals}{m.gl_type} {', '.join(m.names)};")
-            quals = "".join(w + " " for w in storage if w in _QUALIFIER_WORDS)
-            text_ = "\n".join(
-                [f"{_layout(q, defines)}{quals}out {name} {{", *lines, f"}}{' ' + inst if inst else ''};"]
-            )
-            found.append(_Declaration(names, text_, targets, types))
-            continue
-        m = _parse(st)
-        if m is None or not ({"out", "varying"} & set(m.words)) or {"in", "uniform", "inout"} & set(m.words):
-            continue
-        quals = "".join(w + " " for w in m.words if w in _QUALIFIER_WORDS)
-        for d in m.names:
+    found: list[_Declaration] = []
+    blocks: dict[str, list[Variable]] = {}
+    for v in g.outputs:
+        if v.block is None:
             found.append(
-                _Declaration([d], f"{_layout(m.layout, defines)}{quals}out {m.gl_type} {d};", {d: d}, {d: m.gl_type})
+                _Declaration(
+                    [v.name],
+                    f"{_layout(v.layout)}{_quals(v.qualifiers)}{out} {v.gl_type} {v.declarator}{v.array};",
+                    {v.name: v.name},
+                    {v.name: v.gl_type},
+                    _location(v.layout),
+                )
             )
+            continue
+        if v.block.startswith("gl_"):
+            continue  # a redeclared gl_PerVertex: the feeder writes gl_Position itself
+        if v.block_array:
+            raise ValueError(f"{v.block}: an array of interface blocks is not supported")
+        if v.block not in blocks:
+            blocks[v.block] = []
+            found.append(_Declaration([], v.block, {}, {}))  # filled below, in source order
+        blocks[v.block].append(v)
+    for d in found:
+        members = blocks.get(d.text) if not d.names else None
+        if not members:
+            continue
+        first = members[0]
+        lines = [f"{_layout(first.block_layout)}{_quals(first.block_qualifiers)}{out} {first.block} {{"]
+        for m in members:
+            member = f"{_layout(m.member_layout)}{_quals(m.member_qualifiers)}{m.gl_type} {m.declarator}{m.array};"
+            lines.append(f"    {member}")
+            d.names.append(m.name)
+            d.targets[m.name] = m.lvalue
+            d.types[m.name] = m.gl_type
+        lines.append(f"}}{' ' + first.instance if first.instance else ''};")
+        d.text, d.location = "\n".join(lines), _location(first.block_layout)
     return found
 
 
@@ -371,29 +317,15 @@ def _written(o: FeedOutput, space: str) -> Written:
 
 
 # ------------------------------------------------------------------ the program
-def _fragment_reads(fragment_text: str) -> tuple[set[str], set[int]]:
+def _fragment_reads(g: Glsl) -> tuple[set[str], set[int]]:
     """GL names (``Block.member`` for a block's members) and locations of the fragment shader's inputs."""
-    body = re.sub(r"^[ \t]*#[^\n]*$", " ", _strip(fragment_text), flags=re.M)
     names: set[str] = set()
     locations: set[int] = set()
-    for st in _statements(body):
-        block = re.fullmatch(r"(?P<q>[^{]*)\{(?P<body>.*)\}.*", st, flags=re.S)
-        if block:
-            storage = re.sub(r"\blayout\s*\([^)]*\)", " ", block.group("q")).split()
-            if {"in", "varying"} & set(storage) and "struct" not in storage:
-                for member in _statements(block.group("body") + ";"):
-                    m = _parse(member)
-                    names.update(f"{storage[-1]}.{d}" for d in (m.names if m else []))
-                loc = re.search(r"\blocation\s*=\s*(\d+)", block.group("q"))
-                if loc:
-                    locations.add(int(loc.group(1)))
-            continue
-        m = _parse(st)
-        if m and {"in", "varying"} & set(m.words) and not {"out", "uniform"} & set(m.words):
-            names.update(m.names)
-            loc = re.search(r"\blocation\s*=\s*(\d+)", m.layout)
-            if loc:
-                locations.add(int(loc.group(1)))
+    for v in g.inputs:
+        names.add(v.name)
+        loc = _location(v.block_layout if v.block else v.layout)
+        if loc is not None:
+            locations.add(loc)
     return names, locations
 
 
@@ -458,12 +390,12 @@ def build_feeder(
     renderer.make_current()
     ctx = renderer.ctx
     try:
-        prog = ctx.program(vertex_shader=text, fragment_shader=prepare(fragment).text)
+        prog = ctx.program(vertex_shader=text, fragment_shader=prepare(fragment, "fragment").text)
     except moderngl.Error as e:
         return None, "the fragment shader does not link with the harness's vertex shader: " + " ".join(str(e).split())[
             :400
         ]
-    prefix = own_prefix(prepare(vertex).text, prepare(fragment).text)
+    prefix = own_prefix(prepare(vertex, "vertex").text, prepare(fragment, "fragment").text)
     own_roles = {_renamed(k, prefix): r for k, r in OWN_ROLES.items()}
     try:
         inputs = inputs_of(prog)
@@ -491,24 +423,26 @@ def feeder_source(
 ) -> tuple[str, list[Written], str, list[str]]:
     """The feeder's GLSL, what it writes into each output, the space of replaced quantities and
     notes; raises ValueError with the reason where no feeder can be written."""
-    text = prepare(vertex).text
-    prefix = own_prefix(text, prepare(fragment).text)
-    first, _, _ = text.partition("\n")
-    version = first.strip() if first.lstrip().startswith("#") and "version" in first else "#version 330 core"
-    extensions = re.findall(r"^[ \t]*#[ \t]*extension[^\n]*$", text, flags=re.M)
-    decls = _declarations(text)
+    text = prepare(vertex, "vertex").text
+    prefix = own_prefix(text, prepare(fragment, "fragment").text)
+    g = parse(vertex, "vertex")
+    number = g.version if g.version is not None else f"{supplied_version(vertex, 'vertex')} core"
+    version = f"#version {number}"
+    extensions = g.extensions
+    digits = number.split()[0] if number.split() else ""
+    legacy = digits.isdigit() and int(digits) < 130 and "es" not in number.split()  # GLSL 1.10/1.20
+    decls = _declarations(g, legacy)
     by_name = {o.name: o for o in outputs}
-    reads, read_locations = _fragment_reads(prepare(fragment).text)
+    reads, read_locations = _fragment_reads(parse(fragment, "fragment"))
     space = _space_of_others([o for o in outputs if o.meaning])
     written: list[Written] = []
     notes: list[str] = []
     lines, assigns = [], []
     for d in decls:
         lines.append(d.text)
-        loc = re.search(r"\blocation\s*=\s*(\d+)", d.text.split("\n", 1)[0])
         for gl in d.names:
             o = by_name.get(gl)
-            read = gl in reads or (loc is not None and int(loc.group(1)) in read_locations)
+            read = gl in reads or (d.location is not None and d.location in read_locations)
             if o is None or o.meaning is None:
                 if read:
                     why = f" (closest: {o.why})" if o is not None and o.why else ""
@@ -533,11 +467,7 @@ def feeder_source(
         for o in outputs
         if o.name not in declared and o.name not in reads
     ]
-    number = re.search(r"\d+", version)
-    attribute = "in"
-    if number and int(number.group(0)) < 130 and "es" not in version.split():  # GLSL 1.10/1.20
-        attribute = "attribute"
-        lines = [re.sub(r"\bout\b", "varying", re.sub(r"\b(?:flat|noperspective|smooth) ", "", x)) for x in lines]
+    attribute = "attribute" if legacy else "in"
     own = [
         f"{attribute} vec3 {PREFIX}position;",
         f"{attribute} vec3 {PREFIX}normal;",

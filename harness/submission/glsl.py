@@ -185,6 +185,17 @@ class Variable:
     instance: str | None = None  # the block's instance name, where it has one
     block_array: str = ""  # "[2]" for an array of blocks
     line: int = 0  # line of src.text
+    block_qualifiers: tuple[str, ...] = ()  # the block's own (the first of ``qualifiers``)
+    block_layout: tuple[tuple[str, str | None], ...] = ()  # the block's own (the first of ``layout``)
+    block_line: int = 0  # line of the block's declaration
+
+    @property
+    def member_qualifiers(self) -> tuple[str, ...]:
+        return self.qualifiers[len(self.block_qualifiers) :]
+
+    @property
+    def member_layout(self) -> tuple[tuple[str, str | None], ...]:
+        return self.layout[len(self.block_layout) :]
 
     @property
     def interpolation(self) -> str:
@@ -515,7 +526,7 @@ def _variables(root: Node) -> list[Variable]:
                     found.append(
                         Variable(
                             f"{block}.{name}", _type_of(m), storage, words + mwords, layout + mlayout, dims,
-                            name, block, instance, block_array, m.start_point[0] + 1,
+                            name, block, instance, block_array, m.start_point[0] + 1, words, layout, line,
                         )
                     )  # fmt: skip
             continue
