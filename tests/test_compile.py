@@ -171,3 +171,46 @@ def test_an_array_sized_by_a_constant_is_measured(renderer):
 @pytest.mark.parametrize("decl", ["float a[65535];", "vec4 a[16383];", "mat4 a[4095];", "float a[8];"])
 def test_arrays_below_the_limit_build(renderer, decl):
     build(renderer, REF_V.encode(), _with_array(decl).encode()).release()
+
+
+# a file without #version that needs 4.20: a uniform block at an explicit binding
+_BINDING_FRAG = """layout(std140, binding = 2) uniform Light { vec4 colour; };
+out vec4 c;
+void main() { c = colour; }
+"""
+
+
+def test_a_file_without_version_is_compiled_at_the_lowest_version_its_features_need(renderer):
+    from harness.program.compile import version_notes
+
+    vert, frag = ShaderSource(VERT, "s.vert"), ShaderSource(_BINDING_FRAG, "s.frag")
+    assert prepare(frag, "fragment").text.startswith("#version 420 core\n#line 1\n")
+    assert prepare(vert, "vertex").text.startswith("#version 330 core\n")  # nothing in it needs more
+    build_program(renderer.ctx, vert, frag).release()
+    (note,) = version_notes(vert, frag)
+    assert "s.frag has no #version" in note and "#version 420 core" in note and "layout(binding = 2) (s.frag:1)" in note
+
+
+def test_a_compile_error_says_the_version_the_harness_supplied(renderer):
+    with pytest.raises(BuildError) as e:
+        build(renderer, b"void main() {\n    gl_Position = vec4(0.0) +;\n}\n")
+    first = e.value.errors[0]
+    assert first.line == 2 and "the file has no #version: the harness supplied #version 330 core" in first.message
+    with pytest.raises(BuildError) as e:  # a file with its own #version: nothing said about versions
+        build(renderer, b"#version 330 core\nvoid main() {\n    gl_Position = vec4(0.0) +;\n}\n")
+    assert "#version" not in e.value.errors[0].message
+
+
+def test_a_file_without_version_that_fails_is_tried_at_higher_versions(renderer):
+    """A function the front end does not list (textureQueryLevels, GLSL 4.30) still builds: at the
+    lowest version that compiles it, found by bisection."""
+    frag = "uniform sampler2D t;\nout vec4 c;\nvoid main() { c = vec4(float(textureQueryLevels(t))); }\n"
+    vert, fs = ShaderSource(VERT, "s.vert"), ShaderSource(frag, "q.frag")
+    try:
+        build_program(renderer.ctx, vert, fs).release()
+    except BuildError as e:
+        pytest.fail(f"not retried at the version asked for: {e}")
+    from harness.program.compile import version_notes
+
+    (note,) = version_notes(vert, fs)
+    assert "q.frag has no #version" in note and "#version 430 core, the lowest at which it compiles" in note

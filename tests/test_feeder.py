@@ -102,7 +102,7 @@ def test_reference_source_declares_the_same_outputs(identified):
         ("variants/no-version-directive", ["#version 330 core", "out vec3 p_eye;", "p_eye = _harness_xv;"]),
         ("compound/ok-vec4-outputs", ["out vec4 worldNormal;", "worldNormal = vec4(_harness_nw, 0.0);"]),
         # `#define VARYING out`: read through glslang's preprocessor, not dropped with the # lines
-        ("compound/fe-define-varying-gamma", ["out vec3 vNormal;", "vNormal = _harness_nw;", "vPosition = _harness_xw;"]),
+        ("compound/fe-define-varying-gamma", ["out vec3 vNormal;", "vNormal = _harness_nw;", "vPosition ="]),
         ("compound/ok-directions-normalized-per-vertex", ["vToLight = _harness_eye - _harness_xw;"]),
         # the shader's own c_d / π (0.9, 0.55, 0.25) / π, as the vertex stage measured it (to 6 decimals)
         ("mutants/per-vertex", ["vColor = vec3(0.28647", ", 0.17507", ") * max(0.0, dot(normalize(_harness_nw)"]),

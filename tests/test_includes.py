@@ -135,3 +135,37 @@ def test_include_of_a_fifo_is_not_opened(tmp_path):
         with pytest.raises(DiscoveryError) as e:
             discover(tmp_path)
     assert e.value.reason == "include" and "pipe.glsl" in str(e.value)
+
+
+def _include_pair(tmp_path):
+    """A correct pair whose fragment shader includes its lighting from the course's folder."""
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parent.parent / "shaders" / "compound" / "fe-define-varying"
+    course = tmp_path / "course"
+    course.mkdir()
+    frag = (src / "task3.frag").read_text()
+    head, _, body = frag.partition("void main()")
+    (course / "lighting.glsl").write_text(head.replace("#version 330 core\n", ""))
+    (tmp_path / "task3.frag").write_text('#version 330 core\n#include "lighting.glsl"\nvoid main()' + body)
+    (tmp_path / "task3.vert").write_text((src / "task3.vert").read_text())
+    return {"kind": "pair", "vertex": str(tmp_path / "task3.vert"), "fragment": str(tmp_path / "task3.frag")}, course
+
+
+def test_check_of_a_pair_expands_includes_from_the_include_folder(tmp_path):
+    """`harness check VERT FRAG --include-dir DIR`: #include expanded as `grade` expands it."""
+    from harness.batch.task import grade_task
+
+    entry, course = _include_pair(tmp_path)
+    done = grade_task("s", entry, {"include_dirs": [str(course)], "reports": False})
+    assert done["result"]["passed"], done["result"]["errors"]
+    assert done["sources"]["fragment"][1].startswith('#version 330 core\n#include "lighting.glsl"')  # as written
+
+
+def test_check_of_a_pair_without_the_include_folder_names_the_line(tmp_path):
+    from harness.batch.task import grade_task
+
+    entry, _ = _include_pair(tmp_path)
+    done = grade_task("s", entry, {"reports": False})
+    (error,) = done["result"]["errors"]
+    assert error["kind"] == "discovery" and error["line"] == 2 and "--include-dir" in error["message"]

@@ -155,14 +155,20 @@ class _NoPair(Exception):
     """A hand-in with no shader files discovery accepts: graded whole all the same."""
 
 
-def _pair(entry: dict[str, Any], max_source: int) -> tuple[ShaderSource, ShaderSource]:
-    """The two files ``harness check VERT FRAG`` names, as they are (no discovery), held to the
-    limits discovery holds every stage to: size and text. Returns (vertex, fragment)."""
+def _pair(
+    entry: dict[str, Any], max_source: int, include_dirs: list[str] | None = None
+) -> tuple[ShaderSource, ShaderSource, dict[str, str]]:
+    """The two files ``harness check VERT FRAG`` names (no discovery), held to the limits
+    discovery holds every stage to: size and text; their ``#include`` lines expanded as ``grade``
+    expands them (beside the file, then the ``--include-dir`` folders). Returns (vertex,
+    fragment, each stage's own text as the student wrote it)."""
     from harness.safefile import open_regular
     from harness.submission.candidates import DiscoveryError, is_binary
+    from harness.submission.includes import inline_includes
     from harness.submission.source import ShaderSource, decode
 
     out = []
+    own: dict[str, str] = {}
     for stage in ("vertex", "fragment"):
         path = str(entry[stage])
         with open_regular(path, follow=True) as f:  # never a FIFO: `check` found a regular file
@@ -183,8 +189,16 @@ def _pair(entry: dict[str, Any], max_source: int) -> tuple[ShaderSource, ShaderS
                 stage=stage,
                 reason="binary",
             )
-        out.append(ShaderSource(decode(data), path))
-    return out[0], out[1]
+        text = decode(data)
+        own[stage] = text
+        real = Path(os.path.realpath(path))
+        lines, origin = inline_includes(
+            text, path, Path(path), real.parent, [Path(d) for d in include_dirs or []], 1, stage, (real,),
+            max_source=max_source,
+        )  # fmt: skip
+        identity = all(o == (path, n + 1) for n, o in enumerate(origin))
+        out.append(ShaderSource("\n".join(lines), path, None if identity else origin))
+    return out[0], out[1], own
 
 
 def _materialize(entry: dict[str, Any], dest: Path, limits) -> tuple[Path, list[str]]:
@@ -258,9 +272,13 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
         result_doc = None
         try:
             if entry["kind"] == "pair":
-                vs, fs = _pair(entry, options.get("max_source", MAX_SOURCE))
+                include_dirs, stands_for = _include_dirs(options)
+                vs, fs, own = _pair(entry, options.get("max_source", MAX_SOURCE), include_dirs)
+                for src in (vs, fs):  # messages name the include folder the user gave, not a copy
+                    if stands_for and src.line_map:
+                        src.line_map = [(_as_given(f, stands_for), n) for f, n in src.line_map]
                 sources = {"vertex": vs, "fragment": fs}
-                shown = {stage: (src.path, src.text) for stage, src in sources.items()}
+                shown = {stage: (src.path, own[stage]) for stage, src in sources.items()}
             else:
                 include_dirs, stands_for = _include_dirs(options)
                 root, notes = _materialize(entry, tmp / "sub", limits)
@@ -360,6 +378,8 @@ def grade_task(student: str, entry: dict[str, Any], options: dict[str, Any]) -> 
                 if other:
                     result.interpretation["submission"] = "; ".join(other)
                 result_doc = result.to_json()
+                if result.interpretation.get("version"):  # the #version supplied: in text too, as in JSON and HTML
+                    notes.append(result.interpretation["version"])
             except MemoryError:
                 raise
             except Exception as e:

@@ -4,12 +4,12 @@ The compiler sees a normalised text: ``#version`` first (moved up when blank lin
 precede it), then a ``#line`` directive so that Mesa's ``0:LINE(COL)`` numbers stay the
 student's. A file without ``#version`` gets the lowest core version its features need, 330
 where nothing needs more (``layout(binding = N)`` -> 420, ``layout(location)`` on a varying ->
-410: :attr:`harness.submission.glsl.Glsl.features`), and where the driver still asks for a
-higher one ("requires GLSL 4.30") it is tried once at that; the version the harness supplied is
-said in the result (:func:`version_notes`) and in the first compile error of that stage. Code
-before ``#version`` (a declaration, a ``#define``, a stray ``;``) is handed over as it is:
-every GLSL compiler rejects it ("#version must appear on the first line"), so the student gets
-that error at their own line. Before
+410: :attr:`harness.submission.glsl.Glsl.features`), and where that fails to compile, the
+lowest higher version at which it builds (a function of 4.x the front end does not list); the
+version the harness supplied is said in the result (:func:`version_notes`) and in the first
+compile error of that stage. Code before ``#version`` (a declaration, a ``#define``, a stray
+``;``) is handed over as it is: every GLSL compiler rejects it ("#version must appear on the
+first line"), so the student gets that error at their own line. Before
 compiling, :mod:`harness.program.source_checks` refuses what the course's setting cannot run
 (compatibility built-ins, arrays too large for the driver), with its own message.
 """
@@ -29,8 +29,6 @@ from harness.submission.source import ShaderSource
 
 DEFAULT_VERSION = f"#version {_DEFAULT}"
 _DEFAULT_NUMBER = int(_DEFAULT.split()[0])
-# Mesa: "binding requires GLSL 4.20 or ARB_shading_language_420pack"; "... not supported in GLSL 3.30"
-_REQUIRES = re.compile(r"requires GLSL (\d)\.(\d\d)")
 _CORE_VERSIONS = (330, 400, 410, 420, 430, 440, 450, 460)
 _VERSION = re.compile(r"^[ \t]*#[ \t]*version\b.*$", re.M)
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C0000: ..."; others "ERROR: 0:12: ..."
@@ -52,14 +50,14 @@ class Prepared:
 
 def supplied_version(src: ShaderSource, stage: str = "vertex") -> int | None:
     """The core version the harness gives ``src`` (None where the file has its own ``#version``):
-    the lowest its features need, or what the driver asked for when that failed."""
+    the lowest its features need, or the lowest that compiled where that failed."""
     g = parse(src, stage)
     if g.version is not None:
         return None
     return _RAISED.get((src.text, stage), g.needed_version)
 
 
-_RAISED: dict[tuple[str, str], int] = {}  # (text, stage) -> the version a failed compile asked for
+_RAISED: dict[tuple[str, str], int] = {}  # (text, stage) -> the lowest version that compiled it
 _MAX_RAISED = 512  # kept per process; a batch grades one student at a time
 
 
@@ -122,7 +120,7 @@ def version_notes(vertex: ShaderSource, fragment: ShaderSource) -> list[str]:
             file, line = src.origin(why.line)
             because = f", the lowest with {why.what} ({file}:{line})"
         elif (src.text, stage) in _RAISED:
-            because = ", the version the driver asked for"
+            because = ", the lowest at which it compiles"
         notes.append(
             f"{src.path} has no #version: the harness compiled it as #version {number} core{because} "
             f"(not the default {DEFAULT_VERSION}); add the #version line your course uses"
@@ -151,24 +149,45 @@ def _supplied_said(errors: list[ErrorInfo], vertex: ShaderSource, fragment: Shad
     return out
 
 
-def _raise_version(msg: str, vertex: ShaderSource, fragment: ShaderSource) -> bool:
-    """Where a stage without #version failed asking for a higher version, remember it; True if so."""
+def _compiles(ctx: moderngl.Context, vertex: str, fragment: str) -> bool:
+    try:
+        ctx.program(vertex_shader=vertex, fragment_shader=fragment).release()
+        return True
+    except moderngl.Error:
+        return False
+
+
+def _try_higher(ctx: moderngl.Context, errors: list[ErrorInfo], vertex: ShaderSource, fragment: ShaderSource) -> bool:
+    """For each stage without #version whose compile failed: the lowest higher core version at
+    which the pair builds, found by bisection (the context's highest first, 450 on llvmpipe: where
+    even that fails, the error is the student's, said at the version supplied; one more compile). Remembered for
+    :func:`prepare`; True where one was found."""
     raised = False
-    heading = {"vertex_shader": "vertex", "fragment_shader": "fragment"}
-    stage = None
-    for line in msg.splitlines():
-        stage = heading.get(line.strip(), stage)
-        m = _REQUIRES.search(line)
-        if m is None or stage is None:
-            continue
-        src = vertex if stage == "vertex" else fragment
-        wanted = int(m.group(1) + m.group(2))
+    for stage, src in (("vertex", vertex), ("fragment", fragment)):
         current = supplied_version(src, stage)
-        if current is not None and wanted > current and wanted in _CORE_VERSIONS:
-            if len(_RAISED) >= _MAX_RAISED:
-                _RAISED.clear()
-            _RAISED[(src.text, stage)] = wanted
-            raised = True
+        if current is None or not any(e.stage == stage and e.kind == "compile-error" for e in errors):
+            continue
+        other = prepare(fragment if stage == "vertex" else vertex, "fragment" if stage == "vertex" else "vertex").text
+        body = f"#line 1\n{src.text}"
+
+        def builds(number: int, stage=stage, other=other, body=body) -> bool:
+            text = f"#version {number} core\n{body}"
+            return _compiles(ctx, text, other) if stage == "vertex" else _compiles(ctx, other, text)
+
+        higher = [n for n in _CORE_VERSIONS if current < n <= ctx.version_code]
+        if not higher or not builds(higher[-1]):
+            continue
+        lo, hi = 0, len(higher) - 1  # higher[hi] builds
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if builds(higher[mid]):
+                hi = mid
+            else:
+                lo = mid + 1
+        if len(_RAISED) >= _MAX_RAISED:
+            _RAISED.clear()
+        _RAISED[(src.text, stage)] = higher[hi]
+        raised = True
     return raised
 
 
@@ -190,12 +209,13 @@ def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderS
         return ctx.program(vertex_shader=v.text, fragment_shader=f.text)
     except moderngl.Error as e:
         msg = str(e)
-    if _raise_version(msg, vertex, fragment):  # once: a file without #version at what the driver asked for
+    kind = "link-error" if "Linker" in msg or "link" in msg.lower().split("\n", 1)[0] else "compile-error"
+    errors = parse_log(msg, {"vertex": vertex, "fragment": fragment}, kind)
+    if _try_higher(ctx, errors, vertex, fragment):  # a file without #version, at the lowest version that builds
         v, f = prepare(vertex, "vertex"), prepare(fragment, "fragment")
         try:
             return ctx.program(vertex_shader=v.text, fragment_shader=f.text)
         except moderngl.Error as e:
             msg = str(e)
-    kind = "link-error" if "Linker" in msg or "link" in msg.lower().split("\n", 1)[0] else "compile-error"
-    errors = parse_log(msg, {"vertex": vertex, "fragment": fragment}, kind)
+        errors = parse_log(msg, {"vertex": vertex, "fragment": fragment}, kind)
     raise BuildError(_supplied_said(errors, vertex, fragment))
