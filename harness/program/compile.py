@@ -24,7 +24,7 @@ import moderngl
 from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays, too_many_outputs
 from harness.result import ErrorInfo
 from harness.submission.glsl import DEFAULT_VERSION as _DEFAULT
-from harness.submission.glsl import parse
+from harness.submission.glsl import parse, parse_many
 from harness.submission.source import ShaderSource
 
 DEFAULT_VERSION = f"#version {_DEFAULT}"
@@ -193,6 +193,7 @@ def _try_higher(ctx: moderngl.Context, errors: list[ErrorInfo], vertex: ShaderSo
 
 def build_program(ctx: moderngl.Context, vertex: ShaderSource, fragment: ShaderSource) -> moderngl.Program:
     """Compile and link; raise :class:`BuildError` with mapped messages on failure."""
+    parse_many([(vertex, "vertex"), (fragment, "fragment")])  # both stages' glslang side by side, once
     refused = [e for stage, src in (("vertex", vertex), ("fragment", fragment)) for e in huge_arrays(src, stage)]
     refused = refused or too_many_outputs(vertex)
     if not refused:

@@ -118,43 +118,70 @@ def _cache_file(key: str) -> Path:
     return references_dir() / "glsl" / f"{key}.txt"
 
 
-def preprocess(text: str, stage: str) -> tuple[str | None, str]:
-    """glslang's ``-E`` of ``text`` for ``stage``: (the text, line for line, or None; glslang's
-    error where it refused it). Kept on disk by the SHA-256 of input, stage and binary."""
-    key = hashlib.sha256(f"{_binary_id()}\0{stage}\0{text}".encode()).hexdigest()[:32]
-    path = _cache_file(key)
-    kept = read_cached(path, 8 * 2**20)
-    if kept is not None:
-        status, _, body = kept.decode("utf-8", "replace").partition("\n")
-        return (body, "") if status == "ok" else (None, body)
+def _key(text: str, stage: str) -> str:
+    return hashlib.sha256(f"{_binary_id()}\0{stage}\0{text}".encode()).hexdigest()[:32]
+
+
+def _kept(text: str, stage: str) -> tuple[str | None, str] | None:
+    kept = read_cached(_cache_file(_key(text, stage)), 8 * 2**20)
+    if kept is None:
+        return None
+    status, _, body = kept.decode("utf-8", "replace").partition("\n")
+    return (body, "") if status == "ok" else (None, body)
+
+
+def _start(text: str, stage: str) -> subprocess.Popen:
     exe, env = glslang()
     try:
-        run = subprocess.run(
+        proc = subprocess.Popen(
             [exe, "-E", "--stdin", "-S", _STAGE_FLAG.get(stage, "vert")],
-            input=text.encode("utf-8"),
-            capture_output=True,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
             env=env,
-            timeout=_TIMEOUT,
-            check=False,
         )
-    except subprocess.TimeoutExpired:
-        return None, f"the preprocessor took over {_TIMEOUT:.0f} s"
     except OSError as e:
         raise EnvironmentProblem(f"glslangValidator ({exe}) cannot be run: {e.strerror or e}") from None
-    out = run.stdout.decode("utf-8", "replace")
-    if run.returncode == 0:
+    return proc
+
+
+def _finish(proc: subprocess.Popen, text: str, stage: str) -> tuple[str | None, str]:
+    try:
+        stdout, stderr = proc.communicate(text.encode("utf-8"), timeout=_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        return None, f"the preprocessor took over {_TIMEOUT:.0f} s"
+    out = stdout.decode("utf-8", "replace")
+    if proc.returncode == 0:
         result: tuple[str | None, str] = (out, "")
     else:
-        lines = [ln.strip() for ln in (out + "\n" + run.stderr.decode("utf-8", "replace")).splitlines()]
+        lines = [ln.strip() for ln in (out + "\n" + stderr.decode("utf-8", "replace")).splitlines()]
         errors = [ln.removeprefix("ERROR: ").removeprefix("stdin:") for ln in lines if ln.startswith("ERROR:")]
         errors = [e for e in errors if "compilation errors" not in e]
-        result = (None, "; ".join(errors[:3]) or f"glslang exited with status {run.returncode}")
+        result = (None, "; ".join(errors[:3]) or f"glslang exited with status {proc.returncode}")
     try:
-        with atomic_path(path, ".txt", own=True) as tmp:
+        with atomic_path(_cache_file(_key(text, stage)), ".txt", own=True) as tmp:
             tmp.write_text(("ok\n" + out) if result[0] is not None else ("error\n" + result[1]), encoding="utf-8")
     except OSError:  # a read-only cache: made again next time
         pass
     return result
+
+
+def preprocess_many(items: list[tuple[str, str]]) -> list[tuple[str | None, str]]:
+    """glslang's ``-E`` of each (text, stage): (the text, line for line, or None; glslang's error
+    where it refused it). Those not kept on disk (by the SHA-256 of input, stage and binary) run
+    at once, side by side: a pair costs one glslang's time, not two."""
+    found: list[tuple[str | None, str] | None] = [_kept(t, s) for t, s in items]
+    running = {i: _start(t, s) for i, ((t, s), f) in enumerate(zip(items, found)) if f is None}
+    for i, proc in running.items():
+        found[i] = _finish(proc, *items[i])
+    return [f for f in found if f is not None]
+
+
+def preprocess(text: str, stage: str) -> tuple[str | None, str]:
+    """:func:`preprocess_many` of one text."""
+    return preprocess_many([(text, stage)])[0]
 
 
 # ------------------------------------------------------------------ what the parse holds
@@ -555,35 +582,45 @@ _PARSED: dict[tuple, Glsl] = {}
 def parse(src: ShaderSource, stage: str) -> Glsl:
     """The parse of ``src`` as ``stage`` ("vertex" / "fragment"): made once per text, path, line
     map and stage in a process (glslang's part kept on disk too)."""
-    key = (src.text, src.path, tuple(src.line_map) if src.line_map else None, stage)
-    found = _PARSED.get(key)
-    if found is not None:
-        return found
-    parser = Parser(_LANGUAGE)
-    raw = parser.parse(src.text.encode("utf-8"))
+    return parse_many([(src, stage)])[0]
+
+
+def _key_of(src: ShaderSource, stage: str) -> tuple:
+    return (src.text, src.path, tuple(src.line_map) if src.line_map else None, stage)
+
+
+def parse_many(items: list[tuple[ShaderSource, str]]) -> list[Glsl]:
+    """:func:`parse` of each (source, stage), glslang run for all of them side by side (a pair:
+    one glslang's time)."""
+    todo = [(s, st) for s, st in items if _key_of(s, st) not in _PARSED]
+    if todo:
+        parser = Parser(_LANGUAGE)
+        raws = [parser.parse(s.text.encode("utf-8")) for s, _ in todo]
+        inputs = [_glslang_input(s, raw) for (s, _), raw in zip(todo, raws)]
+        outs = preprocess_many([(text, st) for (text, _), (_, st) in zip(inputs, todo)])
+        for (src, stage), raw, (_, shift), (out, error) in zip(todo, raws, inputs, outs):
+            pre = src.text if out is None else "\n".join(out.split("\n")[shift:])
+            tree = parser.parse(pre.encode("utf-8"))
+            extensions = []
+            for n in tree.root_node.children:
+                if n.type == "preproc_call":
+                    d = n.child_by_field_name("directive")
+                    if d is not None and _text(d).strip() == "#extension":
+                        extensions.append(_squash(_text(n)))
+            version, version_line = _version_of(raw.root_node)
+            g = Glsl(src, stage, version, version_line, pre, error, _variables(tree.root_node), extensions, tree, raw)
+            if len(_PARSED) >= _MAX_CACHED:
+                _PARSED.pop(next(iter(_PARSED)))
+            _PARSED[_key_of(src, stage)] = g
+    return [_PARSED[_key_of(s, st)] for s, st in items]
+
+
+def _glslang_input(src: ShaderSource, raw) -> tuple[str, int]:
+    """What glslang reads for ``src`` and how many lines of its output come before src.text's first."""
     version, version_line = _version_of(raw.root_node)
-    if version is None:
-        # the version the harness supplies, on a line of its own: glslang keeps lines, so one is dropped after
-        text, shift = f"#version {DEFAULT_VERSION}\n#line 1\n{src.text}", 2
-    else:
-        lines = src.text.split("\n")  # blank lines and comments before #version: blanked, lines kept
-        text = "\n".join([""] * (version_line - 1) + lines[version_line - 1 :]) if version_line > 1 else src.text
-        shift = 0
-    out, error = preprocess(text, stage)
-    if out is None:
-        pre = src.text
-    else:
-        pre_lines = out.split("\n")[shift:]
-        pre = "\n".join(pre_lines)
-    tree = parser.parse(pre.encode("utf-8"))
-    extensions = []
-    for n in tree.root_node.children:
-        if n.type == "preproc_call":
-            d = n.child_by_field_name("directive")
-            if d is not None and _text(d).strip() == "#extension":
-                extensions.append(_squash(_text(n)))
-    g = Glsl(src, stage, version, version_line, pre, error, _variables(tree.root_node), extensions, tree, raw)
-    if len(_PARSED) >= _MAX_CACHED:
-        _PARSED.pop(next(iter(_PARSED)))
-    _PARSED[key] = g
-    return g
+    if version is None:  # the version the harness supplies, on lines of its own, dropped from the output
+        return f"#version {DEFAULT_VERSION}\n#line 1\n{src.text}", 2
+    if version_line > 1:  # blank lines and comments before #version: blanked, lines kept
+        lines = src.text.split("\n")
+        return "\n".join([""] * (version_line - 1) + lines[version_line - 1 :]), 0
+    return src.text, 0
