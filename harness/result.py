@@ -43,6 +43,11 @@ class Diagnosis:
     evidence: list[str] = field(default_factory=list)
     score: float | None = None  # how well the hypothesis explains the images (lower is better)
     scale: list[float] | None = None  # c_d E_L / pi per channel the explaining lighting hypothesis fitted
+    # the statement of the student's source the finding is about (issue 25): file and line as the
+    # student numbers them, the statement on one line
+    file: str | None = None
+    line: int | None = None
+    excerpt: str | None = None
 
 
 @dataclass
@@ -71,6 +76,8 @@ class CheckItem:
     assessed: bool = True
     # what the grading found beside a mistake: a minor deviation and its cost (rubric.toml [[minor]])
     notes: list[str] = field(default_factory=list)
+    # beside each note, the statement it is about ({file, line, excerpt}), or None
+    note_sources: list[dict[str, Any] | None] = field(default_factory=list)
 
 
 @dataclass

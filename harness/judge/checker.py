@@ -268,10 +268,32 @@ class Checker:
         t = time.perf_counter()
         self._grade(result, binding, images, vertex, fragment, stages)
         result.timings["diagnosis"] = time.perf_counter() - t - result.timings.get("fragment_stage", 0.0)
+        self._pin(result, binding, vertex, fragment, stages)
         if broken:
             for cid, why in broken.items():
                 result.errors.append(ErrorInfo("harness", f"case {cid}: {'; '.join(why)}"))
             result.status, result.passed = ERROR, False
+
+    def _pin(
+        self,
+        result: CheckResult,
+        binding: Binding,
+        vertex: ShaderSource,
+        fragment: ShaderSource,
+        stages: VertexEvidence | None,
+    ) -> None:
+        """Every finding named by its statement; a wrong output no catalogue entry names is
+        explained by its sub-expressions, captured (only where a check fails and one is unnamed)."""
+        from harness.judge.pinpoint import departures, pin
+        from harness.judge.rubric_data import load_rubric
+
+        found = []
+        unnamed = stages is not None and stages.ok and any(not v.identified for v in stages.stage.verdicts)
+        if unnamed and not result.passed:
+            t = time.perf_counter()
+            found = departures(self.renderer, vertex, binding, self.suite, stages)
+            result.timings["subexpressions"] = time.perf_counter() - t
+        pin(result, vertex, fragment, found, load_rubric(self.suite).codes("geometry"))
 
     @staticmethod
     def _describe_bindings(result: CheckResult, binding: Binding) -> None:

@@ -1,0 +1,323 @@
+"""Which statement of a student's shader writes an output, read with tree-sitter-glsl.
+
+A finding a TA can act on names a line: "vert.glsl:18 ``vNormal = ...``". The narrow API here
+(:func:`writer_of`, :func:`reader_of`, :func:`colour_writer`, :func:`expression_tree`) is all the
+judge asks of the shader's text; another front end can replace its inside. Lines are mapped
+back to the student's own file and line through :meth:`ShaderSource.origin` (includes expanded).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import tree_sitter_glsl
+from tree_sitter import Language, Node, Parser
+
+from harness.submission.source import ShaderSource
+
+_LANGUAGE = Language(tree_sitter_glsl.language())
+EXCERPT = 100  # characters of a statement shown beside its line
+
+
+@dataclass(frozen=True)
+class Span:
+    """Where a finding sits in the student's source."""
+
+    file: str
+    line: int
+    excerpt: str  # the statement, on one line
+
+    @property
+    def where(self) -> str:
+        return f"{self.file}:{self.line}"
+
+    def to_json(self) -> dict[str, object]:
+        return {"file": self.file, "line": self.line, "excerpt": self.excerpt}
+
+
+@dataclass
+class Expr:
+    """A sub-expression of a statement, with the statement it is evaluated before."""
+
+    text: str
+    anchor: int  # byte offset of the statement it belongs to (the capture is inserted before it)
+    children: list[Expr] = field(default_factory=list)
+    matrix_operand: str = ""  # a ``X * (...)`` whose X is a matrix: X
+    span: Span | None = None
+
+
+@lru_cache(maxsize=64)
+def _parse(text: str):
+    return Parser(_LANGUAGE).parse(text.encode("utf-8"))
+
+
+def _text(data: bytes, node: Node) -> str:
+    return data[node.start_byte : node.end_byte].decode("utf-8", "replace")
+
+
+def _one_line(s: str) -> str:
+    s = " ".join(s.split())
+    return s if len(s) <= EXCERPT else s[: EXCERPT - 1] + "…"
+
+
+def _span(source: ShaderSource, data: bytes, node: Node) -> Span:
+    file, line = source.origin(node.start_point[0] + 1)
+    return Span(file, line, _one_line(_text(data, node)))
+
+
+def _walk(node: Node):
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        yield n
+        stack.extend(reversed(n.children))
+
+
+def _target(data: bytes, lhs: Node) -> tuple[str, str]:
+    """(root identifier, last field) of an assignment's left side: ``v.n.xyz`` -> ("v", "xyz")."""
+    n, last = lhs, ""
+    while n.type in ("field_expression", "subscript_expression", "parenthesized_expression"):
+        if n.type == "field_expression":
+            f = n.child_by_field_name("field")
+            last = last or (_text(data, f) if f is not None else "")
+            n = n.child_by_field_name("argument") or n.children[0]
+        else:
+            n = n.children[0] if n.type == "subscript_expression" else n.children[1]
+    return _text(data, n), last
+
+
+def _field_names(data: bytes, lhs: Node) -> list[str]:
+    names = []
+    n = lhs
+    while n.type == "field_expression":
+        f = n.child_by_field_name("field")
+        if f is not None:
+            names.append(_text(data, f))
+        n = n.child_by_field_name("argument") or n.children[0]
+    return names
+
+
+def _writes(data: bytes, node: Node, name: str) -> Node | None:
+    """The right side where ``node`` (an assignment or a declaration's initializer) writes
+    ``name`` (``Block.member``: a member of an interface block, through its instance or not)."""
+    if node.type == "assignment_expression":
+        lhs, rhs = node.child_by_field_name("left"), node.child_by_field_name("right")
+    elif node.type == "init_declarator":
+        lhs, rhs = node.child_by_field_name("declarator"), node.child_by_field_name("value")
+    else:
+        return None
+    if lhs is None or rhs is None:
+        return None
+    root, _ = _target(data, lhs)
+    block, _, member = name.rpartition(".")
+    if not block:
+        return rhs if root == name else None
+    return rhs if root == member or member in _field_names(data, lhs) else None
+
+
+def _statement(node: Node) -> Node:
+    """The statement holding ``node``: an expression statement or a declaration in a function."""
+    n = node
+    while n.parent is not None and n.type not in ("expression_statement", "declaration"):
+        n = n.parent
+    return n
+
+
+def _in_function(node: Node) -> bool:
+    n = node.parent
+    while n is not None:
+        if n.type == "compound_statement":
+            return True
+        n = n.parent
+    return False
+
+
+def _last_write(tree, data: bytes, name: str, before: int | None = None) -> tuple[Node, Node] | None:
+    """(statement, right side) of the last write of ``name`` in the text (before byte ``before``)."""
+    found = None
+    for n in _walk(tree.root_node):
+        if before is not None and n.start_byte >= before:
+            continue
+        rhs = _writes(data, n, name)
+        if rhs is not None and _in_function(n):
+            found = (_statement(n), rhs)
+    return found
+
+
+def writer_of(source: ShaderSource | None, name: str) -> Span | None:
+    """The statement that last writes output ``name`` (``gl_Position``, ``vNormal``,
+    ``Block.member``) in the text, or None where no statement does (or the source is absent)."""
+    if source is None or not name:
+        return None
+    data = source.text.encode("utf-8")
+    found = _last_write(_parse(source.text), data, name)
+    return None if found is None else _span(source, data, found[0])
+
+
+def reader_of(source: ShaderSource | None, name: str) -> Span | None:
+    """The first statement in a function that reads ``name`` (a uniform, an input), or None."""
+    if source is None or not name:
+        return None
+    data = source.text.encode("utf-8")
+    short = name.rpartition(".")[2]
+    for n in _walk(_parse(source.text).root_node):
+        if n.type == "identifier" and _text(data, n) == short and _in_function(n):
+            parent = n.parent
+            if parent is not None and parent.type in ("init_declarator", "declaration") and parent.children[0] == n:
+                continue
+            return _span(source, data, _statement(n))
+    return None
+
+
+def colour_outputs(source: ShaderSource) -> list[str]:
+    """The fragment shader's colour outputs: its ``out`` variables, else ``gl_FragColor`` /
+    ``gl_FragData``."""
+    data = source.text.encode("utf-8")
+    names = []
+    for n in _parse(source.text).root_node.children:
+        if n.type != "declaration" or _in_function(n):
+            continue
+        if any(c.type == "out" for c in n.children):
+            names += [_text(data, c) for c in n.children if c.type == "identifier"]
+    return names or ["gl_FragColor", "gl_FragData"]
+
+
+def colour_writer(source: ShaderSource | None) -> Span | None:
+    """The statement that last writes the fragment shader's colour."""
+    if source is None:
+        return None
+    spans = [s for s in (writer_of(source, n) for n in colour_outputs(source)) if s is not None]
+    return max(spans, key=lambda s: s.line) if spans else None
+
+
+# ------------------------------------------------------------------ sub-expressions of a writer
+_LEAVES = ("number_literal", "true", "false")
+_DEPTH = 6  # locals followed back at most this far
+
+
+def _declared_matrices(data: bytes, tree) -> set[str]:
+    out = set()
+    for n in _walk(tree.root_node):
+        if n.type == "declaration":
+            kind = next((c for c in n.children if c.type in ("type_identifier", "primitive_type")), None)
+            if kind is not None and _text(data, kind).startswith(("mat", "dmat")):
+                for c in _walk(n):
+                    if (
+                        c.type == "identifier"
+                        and c.parent is not None
+                        and c.parent.type in ("declaration", "init_declarator")
+                    ):
+                        out.add(_text(data, c))
+    return out
+
+
+def _locals(data: bytes, tree) -> set[str]:
+    out = set()
+    for n in _walk(tree.root_node):
+        if n.type == "init_declarator" and _in_function(n):
+            d = n.child_by_field_name("declarator")
+            if d is not None:
+                out.add(_text(data, d))
+    return out
+
+
+def _chain(data: bytes, node: Node) -> list[Node]:
+    """The operands of a chain of ``*`` (left-associated as parsed)."""
+    if node.type == "binary_expression" and _text(data, node.child_by_field_name("operator")) == "*":
+        return _chain(data, node.child_by_field_name("left")) + _chain(data, node.child_by_field_name("right"))
+    if node.type == "parenthesized_expression" and node.named_child_count == 1:
+        inner = node.named_children[0]
+        if inner.type == "binary_expression" and _text(data, inner.child_by_field_name("operator")) == "*":
+            return _chain(data, inner)
+    return [node]
+
+
+def expression_tree(source: ShaderSource, name: str) -> Expr | None:
+    """The right side of the statement that writes ``name``, as a tree of sub-expressions: a
+    chain ``A * B * v`` as ``A * (B * v)`` (the vector's path through the matrices, as a TA
+    reads it), a local followed back to the statement that sets it. None where nothing writes it."""
+    data = source.text.encode("utf-8")
+    tree = _parse(source.text)
+    found = _last_write(tree, data, name)
+    if found is None:
+        return None
+    matrices, local = _declared_matrices(data, tree), _locals(data, tree)
+
+    def build(node: Node, anchor: int, depth: int) -> Expr | None:
+        if node.type in _LEAVES or node.type == "comment":
+            return None
+        if node.type == "parenthesized_expression" and node.named_child_count == 1:
+            return build(node.named_children[0], anchor, depth)
+        text = _text(data, node)
+        expr = Expr(text, anchor)
+        if node.type == "identifier":
+            if text in local and depth < _DEPTH:
+                back = _last_write(tree, data, text, anchor)
+                if back is not None:
+                    child = build(back[1], back[0].start_byte, depth + 1)
+                    if child is not None:
+                        child.span = _span(source, data, back[0])
+                        expr.children.append(child)
+            return expr
+        ops = _chain(data, node)
+        if len(ops) > 2 and _text(data, ops[-1]) not in matrices:
+            # A * B * v read as A * (B * v): each suffix a sub-expression of its own
+            left, right = build(ops[0], anchor, depth), _suffix(ops[1:], anchor, depth)
+            expr.children = [c for c in (left, right) if c is not None]
+            if _text(data, ops[0]) in matrices:
+                expr.matrix_operand = _text(data, ops[0])
+            return expr
+        for c in node.named_children:
+            if c.type in ("argument_list",):
+                for a in c.named_children:
+                    sub = build(a, anchor, depth)
+                    if sub is not None:
+                        expr.children.append(sub)
+            elif (
+                c.type not in ("identifier", "field_identifier", "primitive_type", "type_identifier")
+                or node.type == "binary_expression"
+            ):
+                sub = build(c, anchor, depth)
+                if sub is not None:
+                    expr.children.append(sub)
+        if node.type == "binary_expression" and len(ops) == 2 and _text(data, ops[0]) in matrices:
+            expr.matrix_operand = _text(data, ops[0])
+        return expr
+
+    def _suffix(ops: list[Node], anchor: int, depth: int) -> Expr | None:
+        if len(ops) == 1:
+            return build(ops[0], anchor, depth)
+        e = Expr(" * ".join(_text(data, o) for o in ops), anchor)
+        e.children = [c for c in (build(ops[0], anchor, depth), _suffix(ops[1:], anchor, depth)) if c is not None]
+        if _text(data, ops[0]) in matrices:
+            e.matrix_operand = _text(data, ops[0])
+        return e
+
+    root = build(found[1], found[0].start_byte, 0)
+    if root is not None:
+        root.span = _span(source, data, found[0])
+    return root
+
+
+def inserted_before(source: ShaderSource, inserts: list[tuple[int, str]], header: str) -> str:
+    """``source.text`` with each ``(byte offset, text)`` inserted there and ``header`` before the
+    function that holds the first of them (declarations must precede their use)."""
+    data = source.text.encode("utf-8")
+    tree = _parse(source.text)
+    first = min(o for o, _ in inserts)
+    top = next((n for n in tree.root_node.children if n.start_byte <= first < n.end_byte), None)
+    at = top.start_byte if top is not None else 0
+    pieces = sorted([*inserts, (at, header)], key=lambda p: p[0], reverse=True)
+    out = data
+    for offset, text in pieces:
+        out = out[:offset] + text.encode("utf-8") + out[offset:]
+    return out.decode("utf-8", "replace")
+
+
+def uses_legacy_io(source: ShaderSource) -> bool:
+    """A shader that hands on with ``varying`` (GLSL 1.10/1.20, ES 1.00): extra outputs are ``varying``."""
+    data = source.text.encode("utf-8")
+    return any(
+        _text(data, n) in ("varying", "attribute") for n in _walk(_parse(source.text).root_node) if not n.children
+    )
