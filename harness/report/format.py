@@ -86,3 +86,10 @@ def exact_cases_line(stage: dict) -> str:
     if total is None or passed is None:
         return ""
     return f"{passed} of {total} cases match eq. (7) on exact inputs"
+
+
+def source_where(source: object) -> str:
+    """``file:line`` of a finding's ``source`` ({file, line, excerpt}), "" where it has none."""
+    if isinstance(source, dict) and source.get("file") and source.get("line"):
+        return f"{source['file']}:{source['line']}"
+    return ""

@@ -17,7 +17,16 @@ import numpy as np
 
 from harness.report import images as imaging
 from harness.report.excerpt import SourceRow, source_rows, where
-from harness.report.format import charged_to, exact_cases_line, fmt_num, fmt_points, fmt_seconds, listed, total_time
+from harness.report.format import (
+    charged_to,
+    exact_cases_line,
+    fmt_num,
+    fmt_points,
+    fmt_seconds,
+    listed,
+    source_where,
+    total_time,
+)
 from harness.report.host_view import HostView, host_view, stage_of
 from harness.report.sanitize import first_line
 from harness.report.verdict import Verdict, kind_is_harness_fault, verdict
@@ -68,6 +77,8 @@ class RubricRow:
     ta_graded: bool = False
     cases: list[CaseLink] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)  # the check's own notes, passed or not
+    where: str = ""  # file:line of the statement the diagnosis is about
+    excerpt: str = ""  # that statement
 
 
 @dataclass
@@ -119,6 +130,7 @@ class VertexRow:
     type: str
     meaning: str
     evidence: list[str] = field(default_factory=list)
+    where: str = ""  # file:line of the statement that writes it
 
 
 @dataclass
@@ -151,6 +163,8 @@ class FragmentView:
     reason: str = ""  # why the shader was not fed exact inputs
     cases: str = ""  # "N of M cases match eq. (7) on exact inputs" ("" where not recorded)
     evidence: list[str] = field(default_factory=list)  # what every term's evidence says, shown once
+    where: str = ""  # file:line of the statement that writes the colour
+    excerpt: str = ""
 
 
 @dataclass
@@ -256,7 +270,9 @@ def _vertex(r: CheckResult) -> VertexView | None:
         correct = o.get("correct")
         css, mark = _MARK[correct if correct is True or correct is False else None]
         evidence = [str(e) for e in listed(o.get("evidence"))]
-        rows.append(VertexRow(css, mark, *(str(o.get(k) or "") for k in ("name", "type", "meaning")), evidence))
+        row = VertexRow(css, mark, *(str(o.get(k) or "") for k in ("name", "type", "meaning")), evidence)
+        row.where = source_where(o.get("source"))
+        rows.append(row)
     notes = [str(n) for n in listed(stage.get("notes"))]
     fallback = str(stage.get("fallback") or "")
     cases = len(listed(stage.get("cases")))
@@ -281,6 +297,9 @@ def _fragment(r: CheckResult) -> FragmentView | None:
     fallback = str(stage.get("fallback") or "")
     reason = str(stage.get("reason") or "")
     view = FragmentView(rows, notes, fallback, "" if reason == fallback else reason, exact_cases_line(stage), shared)
+    source = next((term.get("source") for term in terms if isinstance(term.get("source"), dict)), None)
+    if source_where(source):
+        view.where, view.excerpt = source_where(source), str(source.get("excerpt") or "")
     return view if rows or notes or fallback or view.reason or view.cases else None
 
 
@@ -329,12 +348,24 @@ def _rubric_row(c: CheckItem, anchors: dict[str, str]) -> RubricRow:
         css,
         ta_graded=not c.assessed,
         cases=[CaseLink(cid, f"#{anchors[cid]}" if cid in anchors else None) for cid in c.cases],
-        notes=[str(n) for n in listed(getattr(c, "notes", None))],
+        notes=_notes(c),
     )
     if c.diagnosis is not None and not c.passed:
         row.message, row.hint, row.evidence = c.diagnosis.message, c.diagnosis.hint, list(c.diagnosis.evidence)
+        if c.diagnosis.file and c.diagnosis.line:
+            row.where, row.excerpt = f"{c.diagnosis.file}:{c.diagnosis.line}", c.diagnosis.excerpt or ""
         row.ta_graded = False
     return row
+
+
+def _notes(c: CheckItem) -> list[str]:
+    """The check's notes, each with the file:line of the statement it is about."""
+    sources = listed(getattr(c, "note_sources", None))
+    out = []
+    for i, n in enumerate(listed(getattr(c, "notes", None))):
+        where = source_where(sources[i]) if i < len(sources) else ""
+        out.append(f"{n} ({where})" if where else str(n))
+    return out
 
 
 def _source_for(e: ErrorInfo, sources: dict[str, tuple[str, str]]) -> tuple[str, str] | None:

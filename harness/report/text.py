@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 
-from harness.report.format import exact_cases_line, listed, term_tail
+from harness.report.format import exact_cases_line, listed, source_where, term_tail
 from harness.report.host_view import host_lines, host_view
 from harness.report.sanitize import for_terminal as t
 from harness.report.sanitize import terminal_lines
@@ -63,7 +63,13 @@ def vertex_stage_lines(result: CheckResult) -> list[str]:
         o for o in listed(stage.get("outputs")) if isinstance(o, dict)
     ]
     for o in outputs:
-        lines.append(f"  {_mark(o.get('correct'))} {t(o.get('name') or '?')}: {t(o.get('meaning') or '')}")
+        where = source_where(o.get("source"))
+        lines.append(
+            f"  {_mark(o.get('correct'))} {t(o.get('name') or '?')}: {t(o.get('meaning') or '')}"
+            + (f"  ({t(where)})" if where else "")
+        )
+        if o.get("departure"):
+            lines.append(f"      {t(o['departure'])}")
     lines += [f"  note: {t(n)}" for n in listed(stage.get("notes"))]
     return lines if len(lines) > 2 else []
 
@@ -95,6 +101,9 @@ def fragment_stage_lines(result: CheckResult) -> list[str]:
     cases = exact_cases_line(stage)
     if cases:
         lines.append(f"  {cases}")
+    source = next((x.get("source") for x in listed(stage.get("terms")) if isinstance(x, dict)), None)
+    if source_where(source):
+        lines.append(f"  your colour is written at {t(source_where(source))}: {t(source.get('excerpt') or '')}")
     lines += [f"  note: {t(n)}" for n in listed(stage.get("notes"))]
     return lines if len(lines) > 2 else []
 
@@ -155,11 +164,15 @@ def print_result(
             if ch.diagnosis and not ch.passed:
                 d = ch.diagnosis
                 w(_block(f"       [{t(d.code)}] ", d.message, "       "))
+                if getattr(d, "file", None) and getattr(d, "line", None):
+                    w(f"         at {t(d.file)}:{d.line}: {t(d.excerpt or '')}\n")
                 for e in d.evidence[:2]:
                     w(f"         evidence: {t(e)}\n")
                 w(_block("       hint: ", d.hint, "       "))
-            for n in listed(getattr(ch, "notes", None)):
-                w(f"       note: {t(n)}\n")
+            sources = listed(getattr(ch, "note_sources", None))
+            for i, n in enumerate(listed(getattr(ch, "notes", None))):
+                where = source_where(sources[i]) if i < len(sources) else ""
+                w(f"       note: {t(n)}" + (f" ({t(where)})" if where else "") + "\n")
     for n in result.not_assessed:
         w(f"  not assessed: {t(n)}\n")
     n_pass = sum(c.passed for c in result.cases)
