@@ -19,7 +19,7 @@ from harness import __version__
 from harness.errors import CONFIGURATION, ConfigurationError
 from harness.judge.calibration import calibrate, uncalibrated_note, undecided_matrices
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
-from harness.program.binding import Binding, assign_roles, describe
+from harness.program.binding import HARNESS_SCALE, Binding, assign_roles, describe
 from harness.program.budget import VERTEX, RenderTooSlow
 from harness.program.compile import BuildError, build_program
 from harness.program.introspect import inputs_of
@@ -254,10 +254,12 @@ class Checker:
         from harness.judge.stages import settle_readings, vertex_evidence  # what the vertex shader hands on
 
         stages = vertex_evidence(self.renderer, vertex, binding, self.suite, result)
+        calibrated = {b.name: binding.interpretation(b.name) for b in result.bindings}
         settled = settle_readings(self.renderer, vertex, binding, self.suite, stages, result)
         if settled is not stages:
             stages = settled
-            self._describe_bindings(result, binding)
+            overridden = {n: c for n, c in calibrated.items() if binding.interpretation(n) != c}
+            self._describe_bindings(result, binding, overridden)
         result.timings["vertex_stage"] = time.perf_counter() - t
         t = time.perf_counter()
         images = {c.id: self.renderer.render(prog, binding, c) for c in self.suite.cases}
@@ -296,12 +298,16 @@ class Checker:
         pin(result, vertex, fragment, found, load_rubric(self.suite).codes("geometry"))
 
     @staticmethod
-    def _describe_bindings(result: CheckResult, binding: Binding) -> None:
-        """Each input's interpretation in words, as calibration (or the vertex outputs) chose it."""
+    def _describe_bindings(result: CheckResult, binding: Binding, overridden: dict[str, str] | None = None) -> None:
+        """Each input's interpretation in words, as calibration (or the vertex outputs) chose it;
+        ``overridden``: the inputs the vertex outputs read otherwise, with calibration's choice."""
         for b in result.bindings:
             role = binding.roles[b.name]
             interp = binding.interpretation(b.name)
             b.interpretation = describe(role, interp)
+            if overridden and b.name in overridden:  # never "chosen by calibration" beside "overrode it"
+                said = f" (read from the vertex outputs; calibration chose {overridden[b.name]})"
+                b.interpretation = b.interpretation.replace(" (chosen by calibration)", "") + said
             if role.role == "matrix":  # a calibrated guess: show what it was taken as
                 b.role = interp.replace("/", ":")
             if len(role.interpretations) > 1:
@@ -375,6 +381,19 @@ class Checker:
             "shading_bad_fraction": suite.threshold("shading_bad_fraction"),
         }
         all_ok = True
+        drawn_at = k if expected is None else expected  # the brightness the pictures show
+        if expected is None:
+            from harness.judge.brightness import unphysical
+
+            if unphysical(k, suite) is not None:
+                # the student's own brightness is black, negative or white: references drawn at it
+                # would be black beside "100% shaded differently"; the harness's own c_d E_L / pi instead
+                drawn_at = np.asarray(HARNESS_SCALE, float)
+                if keep_images:
+                    result.interpretation["reference pictures"] = (
+                        f"drawn at the harness's own c_d E_L / pi {np.round(drawn_at, 3).tolist()}: the brightness "
+                        f"found in your images, {[float(f'{x:.2g}') for x in k]}, shows nothing on a screen"
+                    )
         for c in suite.cases:
             im = images[c.id]
             per_source = {}
@@ -397,8 +416,8 @@ class Checker:
             if keep_images:
                 result.images[c.id] = CaseImages(
                     im.colour,
-                    primary[c.id].expected_colour(k if expected is None else expected),
-                    self.references("pyrender")[c.id].expected_colour(k if expected is None else expected)
+                    primary[c.id].expected_colour(drawn_at),
+                    self.references("pyrender")[c.id].expected_colour(drawn_at)
                     if "pyrender" in self.reference_sources
                     else None,
                     im.coverage,

@@ -221,6 +221,7 @@ def pin(
     geometry_codes: frozenset[str] = frozenset(),
 ) -> None:
     """Name the statement of every finding of ``result``: diagnoses, minor notes, stage outputs."""
+    one_brightness(result)
     stage = (result.stages or {}).get("vertex") if isinstance((result.stages or {}).get("vertex"), dict) else {}
     sources = {"vertex": vertex, "fragment": fragment}
     light = next((b.name for b in result.bindings if b.role == "light_position"), "")
@@ -265,7 +266,7 @@ def pin(
 
 
 def _note_source(note: str, stage: dict[str, Any], vertex: ShaderSource | None, colour: Span | None):
-    if "per vertex" in note and vertex is not None:
+    if ("per vertex" in note or note.startswith("Your vertex shader")) and vertex is not None:
         for o in stage.get("outputs") or []:
             if isinstance(o, dict) and str(o.get("quantity") or "").startswith("light."):
                 span = writer_of(vertex, str(o.get("name")))
@@ -282,3 +283,23 @@ def _unexplained(d: Diagnosis, departure: Departure | None) -> None:
         d.evidence.insert(0, departure.words)
         _set(d, departure.span)
         d.hint = f"Look at {departure.span.where}: check each factor of that statement against Figure 1 and eq. (7)."
+
+
+def one_brightness(result: CheckResult) -> None:
+    """One brightness factor per report: where the fragment shader, fed exactly, shows its
+    brightness term, that is the factor the report gives (the problems line included), not the
+    images' fit, which a vertex-stage mistake spoils ([9.3] beside "x 3.14" in one report)."""
+    frag = (result.stages or {}).get("fragment")
+    if not isinstance(frag, dict) or not (frag.get("fed") and frag.get("exact")) or result.expected_scale is None:
+        return
+    term = next((t for t in frag.get("terms") or [] if isinstance(t, dict) and t.get("term") == "brightness"), None)
+    size = term.get("size") if term is not None else None
+    if not size or len(size) != len(result.expected_scale):
+        return
+    frag["brightness"] = [round(float(f) * float(e), 6) for f, e in zip(size, result.expected_scale)]
+    for e in result.errors:
+        if e.kind == "radiometry":
+            e.message = (
+                f"brightness is {[round(float(f), 3) for f in size]} times c_d/pi * E_L (eq. 7) for the c_d and E_L "
+                "the harness set, measured on exact inputs"
+            )

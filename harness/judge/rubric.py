@@ -179,14 +179,20 @@ def _decide_fragment(
                 result.errors = [e for e in result.errors if e.kind != "radiometry"]
             if images_failed and spec.metrics and spec.id not in explained:
                 off = [c.id for c in cases_of(spec, result) if not c.passed]
+                # the fragment shader's own mistakes charged elsewhere: it is not "right" as a whole
+                elsewhere = [c for k, cs in fragment.stage.charged.items() if k != spec.id for c in cs]
+                codes = list(dict.fromkeys([*vertex_codes, *elsewhere]))
                 why = (
-                    f"because of {', '.join(vertex_codes)} (charged to its own check)"
-                    if vertex_codes
+                    f"because of {', '.join(codes)} ({'each ' if len(codes) > 1 else ''}charged to its own check)"
+                    if codes
                     else "though each stage on its own computes what the assignment asks"
                 )
+                said = "your fragment shader is right here"
+                if elsewhere:
+                    said = "your fragment shader's part of this check is right"
                 if off:
                     item.notes.append(
-                        f"Judged on exact inputs: your fragment shader is right here. The end-to-end renders "
+                        f"Judged on exact inputs: {said}. The end-to-end renders "
                         f"differ in {len(off)} of this check's cases {why}."
                     )
     return decided

@@ -190,6 +190,7 @@ class ReportView:
     vertex: VertexView | None = None  # result.stages["vertex"], where the check captured it
     fragment: FragmentView | None = None  # result.stages["fragment"], where the check fed it
     host: HostView | None = None  # result.stages["host"]: a hand-in graded with its framework
+    scale_label: str = "found in your images"  # or: of the fragment shader on exact inputs
 
 
 def metric_limits(limits: Mapping[str, object] | None) -> dict[str, float]:
@@ -227,7 +228,9 @@ def build_view(
     cases = [_case(r.cases[i], anchors[r.cases[i].id], r.images.get(r.cases[i].id), lim, save) for i in order]
     scale = None
     if r.fitted_scale is not None or r.expected_scale is not None:
-        scale = (_vector(r.fitted_scale), _vector(r.expected_scale))
+        exact = ((r.stages or {}).get("fragment") or {}).get("brightness")
+        found = exact if isinstance(exact, list) and r.expected_scale is not None else r.fitted_scale
+        scale = (_vector(found), _vector(r.expected_scale))
     return ReportView(
         title=title or default_title(r),
         files=[(str(k), str(p)) for k, p in (r.sources or {}).items()],
@@ -252,6 +255,7 @@ def build_view(
         vertex=_vertex(r),
         fragment=_fragment(r),
         host=host_view(r, sources, save),
+        scale_label=_scale_label(r),
     )
 
 
@@ -301,6 +305,13 @@ def _fragment(r: CheckResult) -> FragmentView | None:
     if source_where(source):
         view.where, view.excerpt = source_where(source), str(source.get("excerpt") or "")
     return view if rows or notes or fallback or view.reason or view.cases else None
+
+
+def _scale_label(r: CheckResult) -> str:
+    exact = ((r.stages or {}).get("fragment") or {}).get("brightness")
+    if isinstance(exact, list) and r.expected_scale is not None:
+        return "of your fragment shader on exact inputs"
+    return "found in your images"
 
 
 def _toc(r: CheckResult) -> list[tuple[str, str]]:

@@ -140,7 +140,11 @@ def print_result(
         for b in result.bindings:
             extra = f"  {t(b.interpretation)}" if b.interpretation else ""
             w(f"  {t(b.role):18s} <- {t(b.name)} ({t(b.kind)} {t(b.gl_type)}){extra}\n")
-    if result.fitted_scale is not None:
+    exact = ((result.stages or {}).get("fragment") or {}).get("brightness")
+    if exact is not None and result.expected_scale is not None:  # one factor per report: the exact one
+        w(f"\n  brightness c_d*E_L/pi of your fragment shader on exact inputs: {t(exact)}")
+        w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)\n")
+    elif result.fitted_scale is not None:
         w(f"\n  brightness c_d*E_L/pi found in your images: {t(result.fitted_scale)}")
         if result.expected_scale is not None:
             w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)")

@@ -8,6 +8,7 @@ back to the student's own file and line through :meth:`ShaderSource.origin` (inc
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -16,7 +17,9 @@ from tree_sitter import Language, Node, Parser
 
 from harness.submission.source import ShaderSource
 
-_LANGUAGE = Language(tree_sitter_glsl.language())
+with warnings.catch_warnings():  # tree-sitter-glsl 0.2 hands its language over as an int (deprecated, still read)
+    warnings.simplefilter("ignore", DeprecationWarning)
+    _LANGUAGE = Language(tree_sitter_glsl.language())
 EXCERPT = 100  # characters of a statement shown beside its line
 
 
