@@ -68,3 +68,44 @@ def test_no_report_contradicts_itself(checked, folder):
     document = json.dumps(result.to_json(), ensure_ascii=False)
     assert not contradictions(out.getvalue()), out.getvalue()
     assert not contradictions(document)
+
+
+@pytest.mark.parametrize("folder", FOLDERS, ids=[f"{p.parent.name}/{p.name}" for p in FOLDERS])
+def test_every_runtime_finding_names_its_statement(checked, folder):
+    """Issue 25, item 7: each failing check's diagnosis, each note and each vertex output carry the
+    file and line of the statement they are about (a build failure's: its error's line, if any)."""
+    result = checked(folder)
+    doc = result.to_json()
+    if result.status == "failed" and not any(e.kind in ("compile-error", "link-error") for e in result.errors):
+        gate = result.checks[0].diagnosis if result.checks and not result.checks[0].passed else None
+        for c in doc["checks"]:
+            d = c["diagnosis"]
+            if d is not None and not c["passed"] and gate is None:
+                assert d["file"] and d["line"] and d["excerpt"], (c["id"], d)
+            assert len(c["note_sources"]) == len(c["notes"])
+            assert all(s is None or (s["file"] and s["line"]) for s in c["note_sources"])
+    vertex = (doc["stages"] or {}).get("vertex") or {}
+    for o in [vertex.get("position"), *(vertex.get("outputs") or [])]:
+        if isinstance(o, dict):
+            assert o["source"] and o["source"]["line"], o
+
+
+def test_references_are_drawn_at_the_harness_brightness_where_the_students_is_black(checker, tmp_path):
+    """A shader with constants of its own so dim that a screen shows the object black: the
+    pictures show the harness's c_d E_L / pi, not black references beside "100% shaded differently"."""
+    import numpy as np
+
+    from harness.program.binding import HARNESS_SCALE
+    from harness.submission.source import ShaderSource
+
+    frag = (SHADERS / "reference" / "task3.frag").read_text(encoding="utf-8")
+    dim = frag.replace("vec3 f_r = diffuseColor / PI;", "vec3 f_r = vec3(0.8, 0.6, 0.4) * 1e-4;")
+    dim = dim.replace("f_r * lightColor *", "f_r *")
+    assert dim != frag
+    vertex = ShaderSource.from_file(SHADERS / "reference" / "task3.vert")
+    result = checker.check(vertex, ShaderSource(dim, "dim.frag"), keep_images=True)
+    assert result.expected_scale is None and max(result.fitted_scale) < 1e-3
+    cid, case = next(iter(result.images.items()))
+    drawn = checker.references("analytic")[cid].expected_colour(np.asarray(HARNESS_SCALE, float))
+    assert np.array_equal(case.analytic, drawn) and float(case.analytic.max()) > 0.1  # at its own, < 1e-4
+    assert "reference pictures" in result.interpretation

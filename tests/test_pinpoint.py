@@ -45,8 +45,8 @@ void main() {
 def test_the_writer_of_each_output_is_its_last_assignment():
     src = ShaderSource(BLOCK_VERT, "v.glsl")
     assert writer_of(src, "gl_Position").line == 14
-    assert writer_of(src, "VS_OUT.nrm").line == 11 and writer_of(src, "VS_OUT.nrm").excerpt == "vs_out.nrm = n;"
-    assert writer_of(src, "VS_OUT.pos").line == 12
+    assert writer_of(src, "VS_OUT.nrm").line == 12 and writer_of(src, "VS_OUT.nrm").excerpt == "vs_out.nrm = n;"
+    assert writer_of(src, "VS_OUT.pos").line == 13
     assert writer_of(src, "nothing") is None and writer_of(None, "gl_Position") is None
     # a colour overwritten after the shading: the constant is the statement that counts
     frag = ShaderSource(OVERWRITE_FRAG, "f.glsl")
@@ -60,7 +60,7 @@ def test_lines_are_the_students_own_through_the_line_map():
     line_map = [("main.vert", i + 1) for i in range(10)] + [("normals.glsl", 40 + i) for i in range(len(lines) - 10)]
     src = ShaderSource(BLOCK_VERT, "main.vert", line_map)
     assert (writer_of(src, "VS_OUT.nrm").file, writer_of(src, "VS_OUT.nrm").line) == ("normals.glsl", 41)
-    assert writer_of(src, "gl_Position").where == "normals.glsl:44"
+    assert writer_of(src, "gl_Position").where == "normals.glsl:43"
 
 
 def test_a_product_chain_is_read_as_the_vector_through_each_matrix():
