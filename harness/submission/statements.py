@@ -247,6 +247,23 @@ def expression_tree(source: ShaderSource, name: str) -> Expr | None:
         return None
     matrices, local = _declared_matrices(data, tree), _locals(data, tree)
 
+    def is_matrix(node: Node) -> bool:
+        """A matrix by its declaration or its making: ``M``, ``mat3(M)``, ``transpose(inverse(M))``."""
+        if node.type == "parenthesized_expression" and node.named_child_count == 1:
+            return is_matrix(node.named_children[0])
+        if node.type == "identifier":
+            return _text(data, node) in matrices
+        if node.type == "call_expression":
+            fn = _text(data, node.child_by_field_name("function") or node.children[0])
+            args = node.child_by_field_name("arguments")
+            first = args.named_children[0] if args is not None and args.named_child_count else None
+            return fn.startswith(("mat", "dmat")) or (
+                fn in ("transpose", "inverse") and first is not None and is_matrix(first)
+            )
+        if node.type == "binary_expression" and _text(data, node.child_by_field_name("operator")) == "*":
+            return is_matrix(node.child_by_field_name("left")) and is_matrix(node.child_by_field_name("right"))
+        return False
+
     def build(node: Node, anchor: int, depth: int) -> Expr | None:
         if node.type in _LEAVES or node.type == "comment":
             return None
@@ -264,11 +281,11 @@ def expression_tree(source: ShaderSource, name: str) -> Expr | None:
                         expr.children.append(child)
             return expr
         ops = _chain(data, node)
-        if len(ops) > 2 and _text(data, ops[-1]) not in matrices:
+        if len(ops) > 2 and not is_matrix(ops[-1]):
             # A * B * v read as A * (B * v): each suffix a sub-expression of its own
             left, right = build(ops[0], anchor, depth), _suffix(ops[1:], anchor, depth)
             expr.children = [c for c in (left, right) if c is not None]
-            if _text(data, ops[0]) in matrices:
+            if is_matrix(ops[0]):
                 expr.matrix_operand = _text(data, ops[0])
             return expr
         for c in node.named_children:
@@ -284,7 +301,7 @@ def expression_tree(source: ShaderSource, name: str) -> Expr | None:
                 sub = build(c, anchor, depth)
                 if sub is not None:
                     expr.children.append(sub)
-        if node.type == "binary_expression" and len(ops) == 2 and _text(data, ops[0]) in matrices:
+        if node.type == "binary_expression" and len(ops) == 2 and is_matrix(ops[0]):
             expr.matrix_operand = _text(data, ops[0])
         return expr
 
@@ -293,7 +310,7 @@ def expression_tree(source: ShaderSource, name: str) -> Expr | None:
             return build(ops[0], anchor, depth)
         e = Expr(" * ".join(_text(data, o) for o in ops), anchor)
         e.children = [c for c in (build(ops[0], anchor, depth), _suffix(ops[1:], anchor, depth)) if c is not None]
-        if _text(data, ops[0]) in matrices:
+        if is_matrix(ops[0]):
             e.matrix_operand = _text(data, ops[0])
         return e
 
