@@ -93,3 +93,13 @@ def source_where(source: object) -> str:
     if isinstance(source, dict) and source.get("file") and source.get("line"):
         return f"{source['file']}:{source['line']}"
     return ""
+
+
+def exact_brightness(result) -> list | None:
+    """c_d E_L / pi per channel of the fragment shader on exact inputs, where the fragment stage
+    measured it and the harness set c_d and E_L (the report's one brightness factor), else None."""
+    stage = (getattr(result, "stages", None) or {}).get("fragment")
+    found = stage.get("brightness") if isinstance(stage, dict) else None
+    if not isinstance(found, list) or getattr(result, "expected_scale", None) is None:
+        return None
+    return found

@@ -19,6 +19,7 @@ from harness.report import images as imaging
 from harness.report.excerpt import SourceRow, source_rows, where
 from harness.report.format import (
     charged_to,
+    exact_brightness,
     exact_cases_line,
     fmt_num,
     fmt_points,
@@ -228,9 +229,8 @@ def build_view(
     cases = [_case(r.cases[i], anchors[r.cases[i].id], r.images.get(r.cases[i].id), lim, save) for i in order]
     scale = None
     if r.fitted_scale is not None or r.expected_scale is not None:
-        exact = ((r.stages or {}).get("fragment") or {}).get("brightness")
-        found = exact if isinstance(exact, list) and r.expected_scale is not None else r.fitted_scale
-        scale = (_vector(found), _vector(r.expected_scale))
+        exact = exact_brightness(r)
+        scale = (_vector(exact if exact is not None else r.fitted_scale), _vector(r.expected_scale))
     return ReportView(
         title=title or default_title(r),
         files=[(str(k), str(p)) for k, p in (r.sources or {}).items()],
@@ -308,8 +308,7 @@ def _fragment(r: CheckResult) -> FragmentView | None:
 
 
 def _scale_label(r: CheckResult) -> str:
-    exact = ((r.stages or {}).get("fragment") or {}).get("brightness")
-    if isinstance(exact, list) and r.expected_scale is not None:
+    if exact_brightness(r) is not None:
         return "of your fragment shader on exact inputs"
     return "found in your images"
 

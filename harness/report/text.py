@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 
-from harness.report.format import exact_cases_line, listed, source_where, term_tail
+from harness.report.format import exact_brightness, exact_cases_line, listed, source_where, term_tail
 from harness.report.host_view import host_lines, host_view
 from harness.report.sanitize import for_terminal as t
 from harness.report.sanitize import terminal_lines
@@ -63,11 +63,10 @@ def vertex_stage_lines(result: CheckResult) -> list[str]:
         o for o in listed(stage.get("outputs")) if isinstance(o, dict)
     ]
     for o in outputs:
+        lines.append(f"  {_mark(o.get('correct'))} {t(o.get('name') or '?')}: {t(o.get('meaning') or '')}")
         where = source_where(o.get("source"))
-        lines.append(
-            f"  {_mark(o.get('correct'))} {t(o.get('name') or '?')}: {t(o.get('meaning') or '')}"
-            + (f"  ({t(where)})" if where else "")
-        )
+        if where:
+            lines.append(f"      at {t(where)}: {t(o['source'].get('excerpt') or '')}")
         if o.get("departure"):
             lines.append(f"      {t(o['departure'])}")
     lines += [f"  note: {t(n)}" for n in listed(stage.get("notes"))]
@@ -140,8 +139,8 @@ def print_result(
         for b in result.bindings:
             extra = f"  {t(b.interpretation)}" if b.interpretation else ""
             w(f"  {t(b.role):18s} <- {t(b.name)} ({t(b.kind)} {t(b.gl_type)}){extra}\n")
-    exact = ((result.stages or {}).get("fragment") or {}).get("brightness")
-    if exact is not None and result.expected_scale is not None:  # one factor per report: the exact one
+    exact = exact_brightness(result)
+    if exact is not None:  # one factor per report: the exact one
         w(f"\n  brightness c_d*E_L/pi of your fragment shader on exact inputs: {t(exact)}")
         w(f" (expected {t(result.expected_scale)} for the c_d and E_L the harness set)\n")
     elif result.fitted_scale is not None:
