@@ -48,7 +48,7 @@ import sys
 import sysconfig
 import warnings
 from dataclasses import dataclass, field
-from functools import cache, cached_property
+from functools import cache, cached_property, lru_cache
 from pathlib import Path
 
 import tree_sitter_glsl
@@ -589,13 +589,20 @@ def _key_of(src: ShaderSource, stage: str) -> tuple:
     return (src.text, src.path, tuple(src.line_map) if src.line_map else None, stage)
 
 
+@lru_cache(maxsize=_MAX_CACHED)
+def raw_tree(text: str):
+    """The tree-sitter parse of a shader's own text, as the student wrote it (excerpts, statements):
+    one per text in a process, shared by :func:`parse` and :mod:`harness.submission.statements`."""
+    return Parser(_LANGUAGE).parse(text.encode("utf-8"))
+
+
 def parse_many(items: list[tuple[ShaderSource, str]]) -> list[Glsl]:
     """:func:`parse` of each (source, stage), glslang run for all of them side by side (a pair:
     one glslang's time)."""
     todo = [(s, st) for s, st in items if _key_of(s, st) not in _PARSED]
     if todo:
         parser = Parser(_LANGUAGE)
-        raws = [parser.parse(s.text.encode("utf-8")) for s, _ in todo]
+        raws = [raw_tree(s.text) for s, _ in todo]
         inputs = [_glslang_input(s, raw) for (s, _), raw in zip(todo, raws)]
         outs = preprocess_many([(text, st) for (text, _), (_, st) in zip(inputs, todo)])
         for (src, stage), raw, (_, shift), (out, error) in zip(todo, raws, inputs, outs):

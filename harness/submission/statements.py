@@ -1,25 +1,20 @@
-"""Which statement of a student's shader writes an output, read with tree-sitter-glsl.
+"""Which statement of a student's shader writes an output, read from the front end's parse of its text.
 
 A finding a TA can act on names a line: "vert.glsl:18 ``vNormal = ...``". The narrow API here
 (:func:`writer_of`, :func:`reader_of`, :func:`colour_writer`, :func:`expression_tree`) is all the
-judge asks of the shader's text; another front end can replace its inside. Lines are mapped
+judge asks of the shader's text; the tree is the front end's (:func:`harness.submission.glsl.raw_tree`). Lines are mapped
 back to the student's own file and line through :meth:`ShaderSource.origin` (includes expanded).
 """
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
-from functools import lru_cache
 
-import tree_sitter_glsl
-from tree_sitter import Language, Node, Parser
+from tree_sitter import Node
 
+from harness.submission.glsl import raw_tree
 from harness.submission.source import ShaderSource
 
-with warnings.catch_warnings():  # tree-sitter-glsl 0.2 hands its language over as an int (deprecated, still read)
-    warnings.simplefilter("ignore", DeprecationWarning)
-    _LANGUAGE = Language(tree_sitter_glsl.language())
 EXCERPT = 100  # characters of a statement shown beside its line
 
 
@@ -50,9 +45,7 @@ class Expr:
     span: Span | None = None
 
 
-@lru_cache(maxsize=64)
-def _parse(text: str):
-    return Parser(_LANGUAGE).parse(text.encode("utf-8"))
+_parse = raw_tree  # one parse of the student's text, shared with the front end (harness.submission.glsl)
 
 
 def _text(data: bytes, node: Node) -> str:
