@@ -1039,7 +1039,7 @@ def _run(
         lights += [x + NORMAL_LENGTH for x in lights if x != "gouraud"]
     fit, _ = _search(front, lights)
     known = set()
-    if binding.has("diffuse_colour") or binding.has("colour_attribute") or binding.has("brdf"):
+    if any(binding.has(r) for r in ("diffuse_colour", "colour_attribute", "brdf", "texture")):
         known.add("c_d")
     if binding.has("light_colour"):
         known.add("E_L")

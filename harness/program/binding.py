@@ -138,6 +138,12 @@ POSITION_WORDS = {
 CAMERA_WORDS = {"camera", "cam", "eye", "kamera", "camara"}
 LIGHT_WORDS = {"light", "lamp", "lights", "licht", "luz"}
 
+# the solids have no texture coordinates: an attribute named for them is fed this defined
+# quantity, the centre of the harness's texture (whose texels are all c_d: program.textures)
+TEXCOORD = np.array([0.5, 0.5, 0.0, 1.0])
+TEXCOORD_NOTE = "texture coordinates, which the solids lack: fed (0.5, 0.5), the centre of the harness's texture"
+TEXTURE_NOTE = "a sampler: bound to the harness's texture, every texel c_d (the diffuse colour)"
+
 # harness-chosen radiometry: distinct channels so a swapped or dropped channel shows
 DIFFUSE = np.array([0.8, 0.6, 0.4])  # c_d
 IRRADIANCE = np.array([2.4, 2.7, 3.0])  # E_L
@@ -190,7 +196,7 @@ class Binding:
     @property
     def expected_scale(self) -> np.ndarray | None:
         """c_d E_L / pi where the harness sets both factors, else None (the shader's constants)."""
-        diffuse = self.has("diffuse_colour") or self.has("colour_attribute")
+        diffuse = self.has("diffuse_colour") or self.has("colour_attribute") or self.has("texture")
         if self.has("light_colour") and (diffuse or self.has("brdf")):
             return HARNESS_SCALE
         return None
@@ -201,11 +207,14 @@ def _attribute_role(inp: Input) -> Role | None:
     words = {w for part in path_tokens(inp.name) for w in part}
     if words & {"normal", "normals", "nor", "norm", "n", "nrm"}:
         return Role("normal", note="name")
+    if words & {"tex", "uv", "texcoord", "st"} and inp.gl_type in ("vec2", "vec3", "vec4"):
+        # before position: "texCoord" holds "coord"
+        return Role("texcoord", note=TEXCOORD_NOTE)
     if words & {"pos", "position", "positions", "vertex", "vert", "vertices", "xyz", "p", "coord", "point"}:
         return Role("position", note="name")
     if words & {"color", "colour", "col", "rgb", "rgba", "albedo", "diffuse"}:
         return Role("colour_attribute", note="name: fed the harness's diffuse colour")
-    if words & {"tex", "uv", "texcoord", "st", "tangent", "bitangent"}:
+    if words & {"tangent", "bitangent"}:
         return Role("zero", note="not used by the assignment: fed zeros")
     return None
 
@@ -409,6 +418,9 @@ def assign_roles(inputs: list[Input], overrides: dict[str, str] | None = None, m
     for inp in inputs:
         if inp.kind == "attribute" or inp.name in roles:
             continue
+        if inp.kind == "sampler":
+            roles[inp.name] = Role("texture", note=TEXTURE_NOTE)
+            continue
         parts = path_tokens(inp.name)
         if inp.kind == "block-member" and inp.block:
             parts = path_tokens(inp.block) + parts if len(parts) == 1 and not parts[0] else parts
@@ -492,6 +504,8 @@ KNOWN_ROLES = {
     "viewport",
     "matrix",
     "unknown",
+    "texcoord",
+    "texture",
 } | {f"inverse_{r}" for r in MATRIX_CANDIDATES}
 
 
@@ -506,7 +520,7 @@ _MATRIX_ROLES = (
 )
 _VECTOR_ROLES = {"camera_position", "light_position", "light_direction", "light_colour", "diffuse_colour", "brdf"}
 _SCALAR_ROLES = {"light_intensity", "pi", "aspect", "near", "far"}
-_ATTRIBUTE_ROLES = {"position", "normal", "colour_attribute", "zero"}
+_ATTRIBUTE_ROLES = {"position", "normal", "colour_attribute", "texcoord", "zero"}
 
 
 class BindingsError(ConfigurationError):
@@ -541,6 +555,8 @@ def check_spec(name: str, spec: object, where: str = "the bindings file") -> Non
 def shape_problem(role: str, interp: str, inp: Input) -> str | None:
     """Why ``role`` cannot feed ``inp`` (its GL type or kind), or None where it fits."""
     t = inp.gl_type
+    if (inp.kind == "sampler") != (role == "texture"):
+        return f"a sampler takes the role 'texture', and only a sampler does ({inp.name} is a {t} {inp.kind})"
     if inp.kind == "attribute" and role not in _ATTRIBUTE_ROLES:
         return f"an attribute takes one of {', '.join(sorted(_ATTRIBUTE_ROLES))}, not a uniform's role"
     if role in ("position", "normal") and inp.kind != "attribute":
@@ -702,8 +718,10 @@ def role_value(role: str, interp: str, frame: Frame) -> np.ndarray | float | Non
         return np.append(IRRADIANCE, 1.0)
     if role == "light_intensity":
         return float(IRRADIANCE.mean())
-    if role in ("diffuse_colour", "colour_attribute"):
+    if role in ("diffuse_colour", "colour_attribute", "texture"):
         return np.append(DIFFUSE, 1.0)
+    if role == "texcoord":
+        return TEXCOORD
     if role == "brdf":
         return np.append(DIFFUSE / math.pi, 1.0)
     if role == "pi":
@@ -730,6 +748,8 @@ DESCRIPTIONS = {
     ("light_direction", "view"): "unit vector towards the camera, view coordinates",
     ("unknown", "zero"): "not recognised: fed 0",
     ("unknown", "one"): "not recognised: fed 1",
+    ("texture", ""): TEXTURE_NOTE,
+    ("texcoord", ""): TEXCOORD_NOTE,
 }
 
 

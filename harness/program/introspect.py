@@ -77,6 +77,10 @@ class Input:
         return (int(t[3]), int(t[-1])) if "x" in t else (int(t[3]),) * 2
 
 
+# samplers the harness binds to a texture of its own (program.textures); other sampler types
+# (shadow, integer, buffer samplers) are left unbound
+SAMPLER_TYPES = {0x8B5E: "sampler2D", 0x8B5F: "sampler3D", 0x8B60: "samplerCube", 0x8DC1: "sampler2DArray"}
+
 GL_ACTIVE_UNIFORMS, GL_ACTIVE_UNIFORM_MAX_LENGTH = 0x8B86, 0x8B87
 GL_UNIFORM_BLOCK_INDEX, GL_UNIFORM_OFFSET, GL_UNIFORM_ARRAY_STRIDE = 0x8A3A, 0x8A3B, 0x8A3C
 GL_UNIFORM_MATRIX_STRIDE, GL_UNIFORM_IS_ROW_MAJOR = 0x8A3D, 0x8A3E
@@ -143,7 +147,10 @@ def inputs_of(prog: moderngl.Program) -> list[Input]:
                 continue
             items.append(Input(name, "attribute", GL_TYPES.get(m.gl_type, hex(m.gl_type)), m.location, m.array_length))
         elif isinstance(m, moderngl.Uniform):
-            if m.gl_type not in GL_TYPES:  # samplers, images: not ours to feed
+            if m.gl_type in SAMPLER_TYPES:  # bound to the harness's own texture (program.textures)
+                items.append(Input(name, "sampler", SAMPLER_TYPES[m.gl_type], m.location, m.array_length))
+                continue
+            if m.gl_type not in GL_TYPES:  # images, other samplers: not ours to feed
                 continue
             items.append(Input(name, "uniform", GL_TYPES[m.gl_type], m.location, m.array_length))
         elif isinstance(m, moderngl.UniformBlock):

@@ -20,6 +20,7 @@ from harness.errors import EnvironmentProblem  # noqa: E402
 from harness.program.binding import Binding, Frame, role_value  # noqa: E402
 from harness.program.budget import RENDER, RenderBudget, charged  # noqa: E402
 from harness.program.introspect import Input, block_sizes  # noqa: E402
+from harness.program.textures import bind_textures  # noqa: E402
 from harness.scene.solids import solid  # noqa: E402
 from harness.scene.suite import RenderCase  # noqa: E402
 
@@ -232,7 +233,7 @@ class Renderer:
             elif role == "normal":
                 content.append((mesh["normal4" if comps == 4 else "normal3"], f"{min(comps, 4)}f", inp.name))
             else:
-                value = role_value(role, "", None) if role == "colour_attribute" else None
+                value = role_value(role, "", None) if role in ("colour_attribute", "texcoord") else None
                 row = np.zeros(comps, np.float32) if value is None else _fit(value, inp)
                 data = np.tile(row.astype(np.int32 if kind == "i" else np.float32), (n, 1))
                 buf = self.ctx.buffer(data.tobytes())
@@ -412,6 +413,9 @@ class Renderer:
             prog[bname].binding = k
             block_bufs[bname] = ctx.buffer(reserve=max(size, 16))
             block_bufs[bname].bind_to_uniform_block(k)
+        samplers = [i for i in binding.inputs if i.kind == "sampler"]
+        if samplers:
+            bind_textures(ctx, prog, samplers)
         extra = extra or {}
         for name, value in extra.items():
             if name in prog:
@@ -422,7 +426,7 @@ class Renderer:
             for index, inst in enumerate(case.instances):
                 staged = {b: bytearray(s) for b, s in blocks.items()}
                 for inp in binding.inputs:
-                    if inp.kind == "attribute":
+                    if inp.kind in ("attribute", "sampler"):
                         continue
                     if inp.name in extra:
                         continue
