@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from harness.judge.fragment_stage import FragmentStage, judge_fragment
+from harness.judge.fragment_stage import CHANGE_MIN, FragmentStage, judge_fragment
 from harness.judge.rubric_data import Rubric, RubricCheck, load_catalogue
 from harness.judge.stages import Decision
 from harness.result import CheckResult, Diagnosis
@@ -36,6 +36,11 @@ if TYPE_CHECKING:
     from harness.submission.source import ShaderSource
 
 # the fragment stage's terms that are minor deviations ([[minor]] ids of rubric.toml)
+# what a shading check's credit needs the colour to depend on -> (a code of the check that needs
+# it, the code charged where the colour does not depend on it): the light is the point light's
+# (the check owning light-position), the normal Lambert's (owning unlit); both are charged as
+# unlit, "no light term", with the finding in words
+INDEPENDENT = {"light": ("light-position", "unlit"), "normal": ("unlit", "unlit")}
 MINOR_TERMS = {"unnormalized": "direction-normalized-per-vertex", "unclamped": "unclamped"}
 
 
@@ -66,7 +71,14 @@ class FragmentEvidence:
         return ""
 
     def decision(self, check: RubricCheck, result: CheckResult) -> Decision | None:
-        """The fragment stage's decision of a check, by its family; None: not its to decide."""
+        """The fragment stage's decision of a check, by its family; None: not its to decide.
+        Dependence before credit: a colour that does not change on exact inputs when the light
+        moves (the normal turns) fails the check that owns light-independent (unlit), fitted
+        or not, unless a mistake of its own is charged to it."""
+        if self.stage.fed and owns(check) and not self.stage.charged.get(check.id):
+            independent = self._independence(check)
+            if independent is not None:
+                return independent
         if not self.decides:
             return None
         if check.family == "radiometry" and result.expected_scale is None:
@@ -79,6 +91,38 @@ class FragmentEvidence:
         if check.family == "normals":  # only the fragment shader's part: normalizing what it is given
             return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
         return Decision(True, self._why([]))
+
+    def _independence(self, check: RubricCheck) -> Decision | None:
+        fs = self.stage
+        for what, (needs, code) in INDEPENDENT.items():
+            owner = self.rubric.owner(needs)
+            if fs.depends.get(what, True) or owner is None or owner.id != check.id:
+                continue
+            entry = load_catalogue().get(code)
+            moved = "the light moves" if what == "light" else "the normal turns"
+            words = f"your colour does not depend on the {what}"
+            w = fs.writer
+            if w is not None:
+                words += f": {w.where()} {'overwrites' if w.overwrites else 'writes'} it"
+            evidence = [
+                f"on exact inputs the colour of every probe sample stays the same when {moved} "
+                f"(changes of at most {CHANGE_MIN:g} of the brightest colour)",
+                *(f"your fragment shader on exact inputs: {t.words}" for t in fs.terms if fs.exact),
+            ]
+            message = f"{words[0].upper()}{words[1:]}: on exact inputs it stays the same when {moved}."
+            hint = entry.hint + (" Make it the value the colour output holds last." if w and w.overwrites else "")
+            return Decision(False, "on exact inputs " + words, Diagnosis(code, message, hint, evidence))
+        return None
+
+    def elsewhere(self, check_id: str) -> list[str]:
+        """The codes the fragment stage charges to checks other than ``check_id`` (its terms'
+        and the dependence findings'): what a passing check's failing renders are owed to."""
+        codes = [c for chk, cs in self.stage.charged.items() if chk != check_id for c in cs]
+        for what, (needs, code) in INDEPENDENT.items():
+            owner = self.rubric.owner(needs)
+            if not self.stage.depends.get(what, True) and owner is not None and owner.id != check_id:
+                codes.append(code)
+        return list(dict.fromkeys(codes))
 
     def _terms_of(self, codes: list[str]) -> list[str]:
         return [t.words for t in self.stage.terms if t.code in codes and not t.minor and t.correct is not True]
@@ -101,6 +145,9 @@ class FragmentEvidence:
             f"fitted to {fs.samples} samples of {len(fs.cases)} cases and the probe, off by at most {fs.residual:.1e}; "
             f"{passed} of {len(fs.cases)} cases match eq. (7) on exact inputs",
         ]
+        if fs.writer is not None and set(codes) & {c for _, c in INDEPENDENT.values()}:
+            verb = "overwrites the colour output" if fs.writer.overwrites else "writes the colour output last"
+            evidence.append(f"{fs.writer.where()} {verb}")
         if len(entries) == 1:
             return Diagnosis(codes[0], entries[0].message, entries[0].hint, evidence)
         message = " ".join(f"({i + 1}) {e.message}" for i, e in enumerate(entries))

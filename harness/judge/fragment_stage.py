@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from harness.judge.colour_write import ColourWrite, colour_write
 from harness.judge.compare import PreparedReference, StudentImage
 from harness.judge.rubric_data import Rubric, load_rubric
 from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, Binding
@@ -156,6 +157,10 @@ class FragmentStage:
     notes: list[str] = field(default_factory=list)
     seconds: float = 0.0
     timings: dict[str, float] = field(default_factory=dict)
+    # whether the colour changes on the probe when the light moves ("light") and when the cells
+    # turn ("normal"): measured on exact inputs; empty where the probe was not drawn
+    depends: dict[str, bool] = field(default_factory=dict)
+    writer: ColourWrite | None = None  # the statement that last writes the colour output
 
     @property
     def codes(self) -> tuple[str, ...]:
@@ -209,6 +214,10 @@ class FragmentStage:
                 {"name": w.name, "meaning": w.meaning, "replaced": w.replaced, "note": w.note} for w in self.written
             ],
             "notes": list(self.notes),
+            "depends": dict(self.depends),
+            "colour_written": None
+            if self.writer is None
+            else {"file": self.writer.file, "line": self.writer.line, "excerpt": self.writer.excerpt},
             "seconds": round(self.seconds, 4),
             "timings": {k: round(v, 4) for k, v in self.timings.items()},
         }
@@ -222,7 +231,13 @@ class FragmentStage:
         cases = f"{len(self.cases) - len(failed)}/{len(self.cases)} cases match eq. (7)"
         if failed:
             cases += f" (off: {', '.join(failed[:4])}{' ...' if len(failed) > 4 else ''})"
+        unchanged = [w for w, d in self.depends.items() if not d]
+        if unchanged:
+            cases += "; the colour does not change when " + " or ".join(_UNCHANGED[w] for w in unchanged)
         return [head, *(f"    {t.line()}" for t in self.terms), f"    {cases}", *(f"    {n}" for n in self.notes)]
+
+
+_UNCHANGED = {"light": "the light moves", "normal": "the normal turns"}
 
 
 def _evidence(t: Term, samples: int, residual: float) -> list[str]:
@@ -894,7 +909,7 @@ def judge_fragment(
         feeder, why = None, f"the feeder failed: {type(e).__name__}: {' '.join(str(e).split())[:300]}"
     if feeder is None:
         return FragmentStage(False, why, seconds=time.perf_counter() - t0)
-    result = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes))
+    result = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes), writer=colour_write(fragment))
     try:
         if stage.transform_correct is False or any(w.replaced for w in feeder.written):
             _recalibrate(feeder, binding, suite, references, result.notes)
@@ -938,6 +953,64 @@ def _recalibrate(
         now = own.interpretation(name)
         if was is not None and was != now:
             notes.append(f"{name}: taken as {now} on exact inputs (calibrated on the student's vertex shader: {was})")
+
+
+# ------------------------------------------------------------------ dependence before credit
+# the light moved for the dependence probe: 2.9 units from the probe's eye, off to the other side
+MOVED_EYE = (-1.5, 1.6, 2.2)
+TURN = math.radians(35.0)  # each probe cell turned about its own edge
+# a colour "changes" where some sample moves by more than this fraction of the brightest colour:
+# a constant is unchanged to the bit (0), and eq. (7) changes by up to 1 at some probe cells
+CHANGE_MIN = 1e-3
+
+
+def _moved_light(probe: Probe) -> Probe:
+    """The probe with the camera, and so the light, moved: positions and normals as they were."""
+    cam = probe.case.camera
+    return replace(probe, case=replace(probe.case, camera=replace(cam, eye=MOVED_EYE)))
+
+
+def _turned(probe: Probe) -> Probe:
+    """The probe with every cell turned by TURN about its first edge (through its first corner):
+    normals and positions turn together, so a normal rebuilt from dFdx turns too."""
+    key = next(k for k in probe.arrays if k.endswith("position"))
+    nkey = next(k for k in probe.arrays if k.endswith("normal"))
+    pos = probe.arrays[key].astype(np.float64).reshape(-1, 6, 3)
+    nrm = probe.arrays[nkey].astype(np.float64).reshape(-1, 6, 3)
+    pivot = pos[:, :1, :]
+    axis = pos[:, 1, :] - pos[:, 0, :]
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+
+    def turn(v: np.ndarray) -> np.ndarray:  # Rodrigues, per cell
+        k = axis[:, None, :]
+        return (
+            v * math.cos(TURN)
+            + np.cross(k, v) * math.sin(TURN)
+            + k * np.sum(k * v, axis=2, keepdims=True) * (1 - math.cos(TURN))
+        )
+
+    arrays = dict(probe.arrays)
+    arrays[key] = (pivot + turn(pos - pivot)).reshape(-1, 3).astype(np.float32)
+    arrays[nkey] = turn(nrm).reshape(-1, 3).astype(np.float32)
+    return replace(probe, arrays=arrays)
+
+
+_VARIANTS: dict[int, tuple[Probe, Probe, Probe]] = {}
+
+
+def _dependence(feeder: Feeder, probe: Probe, base: np.ndarray) -> dict[str, bool]:
+    """Whether the fragment shader's colour changes on exact inputs when the light moves and
+    when the normal turns (two renders of the probe): Lambert and the point light earn credit
+    only for a colour that depends on them."""
+    top = max(float(np.max(np.abs(base))), 1e-6)
+    out = {}
+    held = _VARIANTS.get(id(probe))
+    if held is None or held[0] is not probe:  # made once per probe (make_probe keeps one per process)
+        held = _VARIANTS[id(probe)] = (probe, _moved_light(probe), _turned(probe))
+    for what, p in (("light", held[1]), ("normal", held[2])):
+        colour = feeder.render_probe(p).colour
+        out[what] = bool(np.max(np.abs(colour.astype(np.float64) - base)) > CHANGE_MIN * top)
+    return out
 
 
 def _case_verdicts(
@@ -989,6 +1062,8 @@ def _run(
     images = {c.id: feeder.render_at(c, surfaces[c.id].rows, surfaces[c.id].cols) for c in cases}
     pr: Probe | None = make_probe() if probe else None
     probe_image = feeder.render_probe(pr) if pr is not None else None
+    if pr is not None:
+        result.depends = _dependence(feeder, pr, probe_image.colour)
     result.timings["render"] = time.perf_counter() - t
     t = time.perf_counter()
     parts, missing = [], []

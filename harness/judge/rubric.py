@@ -179,9 +179,11 @@ def _decide_fragment(
                 result.errors = [e for e in result.errors if e.kind != "radiometry"]
             if images_failed and spec.metrics and spec.id not in explained:
                 off = [c.id for c in cases_of(spec, result) if not c.passed]
+                owed = list(dict.fromkeys([*vertex_codes, *fragment.elsewhere(spec.id)]))
+                whose = "its" if len(owed) == 1 else "their"
                 why = (
-                    f"because of {', '.join(vertex_codes)} (charged to its own check)"
-                    if vertex_codes
+                    f"because of {', '.join(owed)} (charged to {whose} own check)"
+                    if owed
                     else "though each stage on its own computes what the assignment asks"
                 )
                 if off:
