@@ -108,6 +108,7 @@ TERM_CODES: dict[str, str | None] = {
     "unclamped": None,  # invisible in the suite: the light at the camera sees no face with n·l < 0
     "residual": "unexplained",
     "negative": "unphysical-brightness",  # a light term below black: judge/brightness.py
+    "light-vector-space": "mixed-spaces",  # l from a clip-space position: _light_vector_space
 }
 
 
@@ -914,6 +915,9 @@ def judge_fragment(
         if stage.transform_correct is False or any(w.replaced for w in feeder.written):
             _recalibrate(feeder, binding, suite, references, result.notes)
         _run(result, feeder, feeds, binding, suite, cases, probe, rubric)
+        if not result.exact:
+            alt = (renderer, vertex, fragment, feeds, binding, suite, cases, probe, rubric)
+            result = _light_vector_space(result, *alt)
     except RenderTooSlow:  # the student's fragment shader over its draw budget: the check stops
         raise
     except Exception as e:
@@ -923,6 +927,65 @@ def judge_fragment(
     finally:
         feeder.release()
     result.seconds = time.perf_counter() - t0
+    return result
+
+
+# ------------------------------------------------------------------ a light vector from a position in another space
+# positions a vertex stage can hand on that no lighting uses (clip, NDC), and the spaces tried
+# in their place: where the fragment shader computes eq. (7) with one of them, the per-fragment
+# cosine is right and only the light vector is wrong (point light's mistake, not lambert's)
+_POSITION_SPACES = {"position.clip": "clip-space", "position.ndc": "normalized device"}
+_TRIED_SPACES = ("position.world", "position.view")
+
+
+def _light_vector_space(
+    result: FragmentStage,
+    renderer: Renderer,
+    vertex: ShaderSource,
+    fragment: ShaderSource,
+    feeds: Sequence[FeedOutput],
+    binding: Binding,
+    suite: Suite,
+    cases: Sequence[RenderCase],
+    probe: bool,
+    rubric: Rubric,
+) -> FragmentStage:
+    """Where no model explains the response and the fragment shader reads a clip-space (or NDC)
+    position, that position fed in world and then view space instead: the first under which
+    the response is eq. (7) exactly is adopted, with a term charged to the light vector's check
+    (mixed-spaces). Else ``result`` as it was. Costs a feeder and a fragment stage per space
+    tried, only for a response that no model explained."""
+    read = {w.name for w in result.written}
+    odd = [f for f in feeds if f.meaning in _POSITION_SPACES and f.name in read]
+    if not odd:
+        return result
+    for space in _TRIED_SPACES:
+        alt_feeds = [replace(f, meaning=space, w=1.0) if f in odd else f for f in feeds]
+        feeder, _ = build_feeder(renderer, vertex, fragment, alt_feeds, binding)
+        if feeder is None:
+            continue
+        alt = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes), writer=result.writer)
+        try:
+            _run(alt, feeder, alt_feeds, binding, suite, cases, probe, rubric)
+        finally:
+            feeder.release()
+        if not (alt.exact and any(t.term == "diffuse" for t in alt.terms)):
+            continue
+        where = space.split(".")[1]
+        names = ", ".join(f.name for f in odd)
+        what = " and ".join(dict.fromkeys(_POSITION_SPACES[f.meaning] for f in odd))
+        words = (
+            f"the light vector formed from {names}, the {what} position your vertex shader hands on: with the "
+            f"{where}-space position in its place your fragment shader computes eq. (7), so the cosine per "
+            "fragment is right and the direction to the light is not"
+        )
+        code = TERM_CODES["light-vector-space"]
+        owner = rubric.owner(code)
+        alt.terms.append(Term("light-vector-space", words, (), None, code, owner.id if owner else None, False))
+        alt.notes.insert(0, f"{names}: the {what} position in your pipeline; fed the {where}-space position instead")
+        alt.notes.append(f"first fed as handed on: {result.lines()[0]}")
+        alt.timings = {k: v + result.timings.get(k, 0.0) for k, v in alt.timings.items()}
+        return alt
     return result
 
 
