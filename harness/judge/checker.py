@@ -313,8 +313,17 @@ class Checker:
         exact inputs, and diagnose the images only for what the stages leave unnamed."""
         from harness.judge.rubric import grade
 
-        grade(result, self.suite, stages=stages)
-        if result.passed:
+        extra = None
+        if stages is not None and self.exact_inputs:
+            from harness.judge.extra_terms import extra_terms  # costs nothing where no uniform is fed 0
+
+            t = time.perf_counter()
+            extra = extra_terms(self.renderer, vertex, fragment, binding, stages)
+            result.timings["extra_terms"] = time.perf_counter() - t
+        grade(result, self.suite, stages=stages, extra=extra)
+        if all(c.passed for c in result.checks if c.assessed) and not any(
+            e.kind == "radiometry" for e in result.errors
+        ):
             return  # every case and check passes end to end: the stages cannot change that
         from harness.judge.diagnosis import diagnose  # a failing check's only: 55 ms of imports
         from harness.judge.fragment_evidence import fragment_evidence, needed
@@ -328,12 +337,12 @@ class Checker:
                 )
                 result.timings["fragment_stage"] = time.perf_counter() - t
                 if evidence is not None:
-                    grade(result, self.suite, stages=stages, fragment=evidence)
+                    grade(result, self.suite, stages=stages, fragment=evidence, extra=extra)
             if all(c.passed or not c.assessed or c.diagnosis is not None for c in result.checks):
                 return  # every failing check is named by the stage that owns it
         how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
         diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
-        grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence)
+        grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence, extra=extra)
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite

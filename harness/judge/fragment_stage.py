@@ -1018,6 +1018,42 @@ def _recalibrate(
             notes.append(f"{name}: taken as {now} on exact inputs (calibrated on the student's vertex shader: {was})")
 
 
+# ------------------------------------------------------------------ a response on the probe alone, in words
+_EXTRA_TERMS = ("ambient", "constant", "blinn-phong", "phong")  # terms beside the light term
+
+
+def probe_terms(colour: np.ndarray, probe: Probe) -> str:
+    """The fragment shader's response at the probe's samples (``colour``, as drawn there) in
+    words: the fitted terms beside the light term ("an ambient term of 8 c_d∘E_L; a Blinn-Phong
+    lobe ..."), for judge.extra_terms."""
+    n = len(probe.rows)
+    data = _Data(
+        np.asarray(colour, np.float64),
+        probe.n,
+        probe.x,
+        np.tile(probe.eye, (n, 1)),
+        np.tile(probe.target, (n, 1)),
+        probe.gouraud,
+        np.ones(n),
+        np.ones(n, bool),
+        np.broadcast_to(probe.case.view[:3], (n, 3, 4)),
+    )
+    front = data.take(np.flatnonzero(data.c > FRONT))
+    fit, _ = _search(front, [x for x in LIGHTS if x != "gouraud"])
+    if not fit.exact:
+        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)"
+    terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
+    found = [t.words.split(": no light term")[0] for t in terms if t.term in _EXTRA_TERMS]
+    return "; ".join(found) or "a change in the light term's size"
+
+
+class _NoOwners:
+    """probe_terms' rubric: its words name no check (the finding's check is its [[minor]]'s)."""
+
+    def owner(self, code: str | None) -> None:
+        return None
+
+
 # ------------------------------------------------------------------ dependence before credit
 # the light moved for the dependence probe: 2.9 units from the probe's eye, off to the other side
 MOVED_EYE = (-1.5, 1.6, 2.2)

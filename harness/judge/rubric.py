@@ -33,6 +33,7 @@ from harness.result import CaseResult, CheckItem, CheckResult, Diagnosis
 from harness.scene.suite import Suite
 
 if TYPE_CHECKING:
+    from harness.judge.extra_terms import ExtraTerms
     from harness.judge.fragment_evidence import FragmentEvidence
     from harness.judge.stages import Decision, ShadingUnderVertex, VertexEvidence
 
@@ -56,7 +57,10 @@ def grade(
     explained: bool = False,
     stages: VertexEvidence | None = None,
     fragment: FragmentEvidence | None = None,
+    extra: ExtraTerms | None = None,
 ) -> None:
+    """``extra``: the terms behind zero-fed uniforms found on exact inputs (judge.extra_terms),
+    priced as their [[minor]] entry whatever the images say."""
     rubric = load_rubric(suite)
     result.not_assessed = list(rubric.not_assessed)
     gate_error = next((e for e in result.errors if e.kind in rubric.gate_codes), None)
@@ -97,12 +101,15 @@ def grade(
     if stages is not None:
         result.stages["vertex"] = stages.to_json(decided)
     minor = _minor_of(rubric, stages, fragment) if gate_error is None and fragment is not None else {}
+    seen_minor = bool(minor)  # a term behind a zero-fed uniform is not in the images: it explains none of them
+    if gate_error is None and extra is not None:
+        _extra_minor(rubric, extra, minor)
     if gate_error is None and fragment is not None:
         decided_f = _decide_fragment(items, rubric, fragment, stages, result, set(minor))
         result.stages["fragment"] = fragment.to_json(decided_f)
     if gate_error is None:
         _brightness(items, rubric, result, suite)
-        lost = _unexplained(items, rubric, result, suite, stages, diagnosis if explained else None, bool(minor))
+        lost = _unexplained(items, rubric, result, suite, stages, diagnosis if explained else None, seen_minor)
         if diagnosis is not None:  # the last grading of a check: what is still unexplained says so
             _name_unexplained([i for i in items if i.id in lost], rubric, result, suite, stages)
     for item in items:
@@ -206,6 +213,16 @@ def _minor_of(
         if m is not None:
             out.setdefault(m.check, []).append(m)
     return out
+
+
+def _extra_minor(rubric: Rubric, extra: ExtraTerms, minor: dict[str, list[MinorDeviation]]) -> None:
+    from dataclasses import replace
+
+    from harness.judge.extra_terms import MINOR
+
+    m = rubric.minor_deviation(MINOR)
+    if m is not None:
+        minor.setdefault(m.check, []).append(replace(m, note=f"{m.note} {extra.detail()}"))
 
 
 def _attribute(

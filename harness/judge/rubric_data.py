@@ -64,7 +64,7 @@ TOP_KEYS = ("rubric", "check", "minor", "not_assessed", "handin")
 HANDIN_KEYS = ("total", "points", "check", "not_assessed")
 MINOR_KEYS = ("id", "check", "cost", "note")
 # the minor deviations the stages can recognise (harness/judge/stages.py says how)
-MINOR_IDS = ("direction-normalized-per-vertex", "unclamped", "per-frame-objects")
+MINOR_IDS = ("direction-normalized-per-vertex", "unclamped", "per-frame-objects", "extra-term-behind-uniform")
 ENTRY_KEYS = ("message", "hint", "unattached")
 
 

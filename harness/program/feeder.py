@@ -418,15 +418,15 @@ class Feeder:
         """:meth:`render` at some pixels only (rows top-down)."""
         return self.renderer.render_at(self.program, self.binding, case, rows, cols)
 
-    def render_probe(self, probe: Probe) -> Samples:
-        """The probe at its own pixels."""
+    def render_probe(self, probe: Probe, values: dict | None = None) -> Samples:
+        """The probe at its own pixels; ``values``: uniforms set to these instead of their roles'."""
         arrays = {_renamed(k, self.prefix): v for k, v in probe.arrays.items()}
         return self.renderer.render_arrays(  # type: ignore[return-value]  # read at ``at``: Samples
             self.program,
             self.binding,
             probe.case,
             arrays,
-            extra={_renamed(PROBE_SWITCH, self.prefix): 1},
+            extra={**(values or {}), _renamed(PROBE_SWITCH, self.prefix): 1},
             at=(probe.rows, probe.cols),
         )
 

@@ -1,0 +1,83 @@
+"""Real shapes of fragment shaders the stage analysis got wrong (issue 25): a colour that does
+not depend on the light, c_d from a texture, a light vector from the clip-space position, and
+extra terms behind zero-fed uniforms. End to end on llvmpipe, each fixture of shaders/compound/fr-*."""
+
+from __future__ import annotations
+
+from helpers import SHADERS
+
+COMPOUND = SHADERS / "compound"
+
+
+def _check(result, cid):
+    return next(c for c in result.checks if c.id == cid)
+
+
+def test_an_overwritten_colour_earns_neither_lambert_nor_point_light(checked):
+    result = checked(COMPOUND / "fr-colour-overwritten")
+    point = _check(result, "point-light")
+    assert not point.passed and point.points == 0
+    # the statement that last writes the colour, named with its file and line
+    assert "task3.frag:20 `color = vec4(0.3, 0.3, 0.3, 1.0);` overwrites it" in point.diagnosis.message
+    assert not _check(result, "lambert").passed
+    assert any("overwrites the colour output" in e for e in _check(result, "lambert").diagnosis.evidence)
+    fragment = result.stages["fragment"]
+    assert fragment["depends"] == {"light": False, "normal": False}
+    assert fragment["colour_written"]["line"] == 20
+    # no passing check says the fragment shader is right without naming what the renders owe
+    for c in result.checks:
+        assert not any("though each stage on its own" in n for n in c.notes), c
+
+
+def test_a_colour_that_changes_with_the_light_keeps_its_credit(checked):
+    result = checked(SHADERS / "mutants" / "brightness-scale")  # eq. (7) without its 1/pi
+    assert result.stages["fragment"]["depends"] == {"light": True, "normal": True}
+    assert _check(result, "lambert").passed and _check(result, "point-light").passed
+    # a light fixed in the world does not follow the camera: its own mistake is charged, not "unlit"
+    fixed = checked(SHADERS / "mutants" / "light-position")
+    assert fixed.stages["fragment"]["depends"] == {"light": False, "normal": True}
+    assert _check(fixed, "lambert").passed
+    assert _check(fixed, "point-light").diagnosis.code == "light-position"
+
+
+def test_a_sampler_is_bound_to_the_harness_texture_and_listed(checked):
+    result = checked(COMPOUND / "fr-texture-lambert")
+    roles = {b.name: (b.role, b.interpretation) for b in result.bindings}
+    assert roles["faceTex"][0] == "texture" and "c_d" in roles["faceTex"][1]
+    assert roles["texCoord"][0] == "texcoord" and "(0.5, 0.5)" in roles["texCoord"][1]
+    # judged as for a uniform c_d, radiometry from the texel
+    assert result.passed and result.score == result.max_score == 20
+    assert result.expected_scale is not None
+
+
+def test_a_texture_alone_is_a_constant_c_d_without_light(checked):
+    result = checked(COMPOUND / "fr-texture-only")
+    words = [t["words"] for t in result.stages["fragment"]["terms"]]
+    assert any("constant colour c_d" in w for w in words), words
+    point = _check(result, "point-light")
+    assert not point.passed and "task3.frag:15" in point.diagnosis.message
+
+
+def test_a_light_vector_from_the_clip_position_costs_point_light_only(checked):
+    result = checked(COMPOUND / "fr-clip-light-vector")
+    failed = [c.id for c in result.checks if not c.passed]
+    assert failed == ["point-light"], failed
+    assert _check(result, "point-light").diagnosis.code == "mixed-spaces"
+    fragment = result.stages["fragment"]
+    assert fragment["exact"] and any(t["term"] == "light-vector-space" for t in fragment["terms"])
+    assert any("pos: the clip-space position" in n for n in fragment["notes"])
+
+
+def test_terms_behind_zero_fed_uniforms_are_priced_as_their_minor_entry(checked, suite):
+    from harness.judge.rubric_data import load_rubric
+
+    minor = load_rubric(suite).minor_deviation("extra-term-behind-uniform")
+    result = checked(COMPOUND / "fr-terms-behind-uniforms")
+    lambert = _check(result, minor.check)
+    assert lambert.passed and lambert.points == round(lambert.max_points * (1 - minor.cost), 6) < lambert.max_points
+    note = next(n for n in lambert.notes if "behind uniforms" in n)
+    assert "ambientStrength" in note and "an ambient term of 8 c_d∘E_L" in note and "Blinn-Phong" in note
+    assert "task3.frag:21" in note and "task3.frag:24" in note
+    # the reference feeds no uniform 0: nothing found, nothing deducted
+    reference = checked(SHADERS / "reference")
+    assert reference.score == 20 and not any("behind uniforms" in n for c in reference.checks for n in c.notes)
