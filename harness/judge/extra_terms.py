@@ -13,10 +13,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from harness.judge.colour_write import first_use
-from harness.judge.fragment_stage import CHANGE_MIN, feed_outputs, probe_terms
-from harness.program.feeder import build_feeder, make_probe
-
 if TYPE_CHECKING:
     from harness.judge.stages import VertexEvidence
     from harness.program.binding import Binding
@@ -64,6 +60,11 @@ def extra_terms(
     names = _candidates(binding)
     if not names or not stages.ok or stages.capture is None or stages.capture.cases is None:
         return None
+    # imported only here: a passing check without such uniforms never loads the fragment stage
+    from harness.judge.colour_write import first_use
+    from harness.judge.fragment_stage import CHANGE_MIN, feed_outputs, probe_terms
+    from harness.program.feeder import build_feeder, make_probe
+
     try:
         feeder, _ = build_feeder(renderer, vertex, fragment, feed_outputs(stages.capture, stages.stage), binding)
     except Exception:  # a driver or binding surprise: the finding is not made, the grade stands
