@@ -56,6 +56,20 @@ def test_a_texture_alone_is_a_constant_c_d_without_light(checked):
     assert any("constant colour c_d" in w for w in words), words
     point = _check(result, "point-light")
     assert not point.passed and "task3.frag:15" in point.diagnosis.message
+    # the pattern texture shows which coordinates it samples at: the ones fed
+    assert "tex: sampled at (0.5, 0.5), the texture coordinates the harness feeds" in result.stages["fragment"]["notes"]
+
+
+def test_the_pattern_texture_reads_coordinates_of_the_shaders_own(checker, tmp_path):
+    from helpers import pair
+
+    from harness.submission.source import ShaderSource
+
+    vertex, fragment = pair(COMPOUND / "fr-texture-only")
+    own = fragment.text.replace("texture(tex, uv)", "texture(tex, worldPos.xy * 0.1 + 0.5)")
+    result = checker.check(vertex, ShaderSource(own, "task3.frag"))
+    notes = result.stages["fragment"]["notes"]
+    assert any(n.startswith("tex: sampled at coordinates of the shader's own, from (") for n in notes), notes
 
 
 def test_a_light_vector_from_the_clip_position_costs_point_light_only(checked):

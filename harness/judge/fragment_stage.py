@@ -35,10 +35,11 @@ import numpy as np
 from harness.judge.colour_write import ColourWrite, colour_write
 from harness.judge.compare import PreparedReference, StudentImage
 from harness.judge.rubric_data import Rubric, load_rubric
-from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, Binding
+from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, TEXCOORD, Binding
 from harness.program.budget import RenderTooSlow
 from harness.program.feeder import Feeder, FeedOutput, Probe, Written, build_feeder, make_probe, surface
 from harness.program.render import Renderer
+from harness.program.textures import PATTERN_SIZE, pattern
 from harness.reference.image import RefImage
 from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
@@ -1112,6 +1113,27 @@ def _dependence(feeder: Feeder, probe: Probe, base: np.ndarray) -> dict[str, boo
     return out
 
 
+def _texture_coordinates(feeder: Feeder, probe: Probe, base: np.ndarray, samplers: list[str]) -> str:
+    """Which coordinates the fragment shader samples its textures at, from the probe drawn with
+    the pattern texture: its colour over the uniform texel's, times c_d, is (s, t, 1)."""
+    with pattern(feeder.renderer.ctx):
+        colour = feeder.render_probe(probe).colour.astype(np.float64)
+    live = np.all(np.abs(base) > 1e-4 * max(float(np.max(np.abs(base))), 1e-6), axis=1)
+    names = ", ".join(samplers)
+    if not live.any():
+        return f"{names}: sampled where the colour is black: which coordinates are used is not seen"
+    ratio = colour[live] / base[live]
+    if np.max(np.abs(ratio[:, 2] - 1.0)) > 1e-3:  # the third channel is c_d's own: not a plain texel times light
+        return f"{names}: the texel is not used as a factor of the colour; which coordinates are used is not read"
+    st = ratio[:, :2]
+    lo, hi = st.min(axis=0), st.max(axis=0)
+    fed = np.asarray(TEXCOORD[:2])
+    if np.all(hi - lo <= 1.0 / PATTERN_SIZE) and np.all(np.abs(st.mean(axis=0) - fed) <= 1.0 / PATTERN_SIZE):
+        return f"{names}: sampled at ({fed[0]:g}, {fed[1]:g}), the texture coordinates the harness feeds"
+    span = f"from ({lo[0]:.2f}, {lo[1]:.2f}) to ({hi[0]:.2f}, {hi[1]:.2f})"
+    return f"{names}: sampled at coordinates of the shader's own, {span}, not the ({fed[0]:g}, {fed[1]:g}) fed"
+
+
 def _case_verdicts(
     result: FragmentStage,
     data: _Data,
@@ -1163,6 +1185,9 @@ def _run(
     probe_image = feeder.render_probe(pr) if pr is not None else None
     if pr is not None:
         result.depends = _dependence(feeder, pr, probe_image.colour)
+        samplers = [i.name for i in feeder.binding.inputs if i.kind == "sampler" and i.gl_type == "sampler2D"]
+        if samplers:
+            result.notes.append(_texture_coordinates(feeder, pr, probe_image.colour, samplers))
     result.timings["render"] = time.perf_counter() - t
     t = time.perf_counter()
     parts, missing = [], []
