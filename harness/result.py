@@ -30,7 +30,7 @@ class ErrorInfo:
 class BindingInfo:
     role: str  # position, normal, model, view, projection, light_position, ...
     name: str  # the student's name (block members as Block.member)
-    kind: str  # attribute / uniform / block-member
+    kind: str  # attribute / uniform / block-member / sampler
     gl_type: str
     interpretation: str = ""  # e.g. "inverse transpose of V*M (view-space lighting)"
 
