@@ -92,6 +92,8 @@ def test_terms_behind_zero_fed_uniforms_are_priced_as_their_minor_entry(checked,
     note = next(n for n in lambert.notes if "behind uniforms" in n)
     assert "ambientStrength" in note and "an ambient term of 8 c_d∘E_L" in note and "Blinn-Phong" in note
     assert "task3.frag:21" in note and "task3.frag:24" in note
+    found = result.stages["extra_terms"]
+    assert [w["line"] for w in found["where"]] == [21, 24] and found["uniforms"][0] == "ambientStrength"
     # the reference feeds no uniform 0: nothing found, nothing deducted
     reference = checked(SHADERS / "reference")
     assert reference.score == 20 and not any("behind uniforms" in n for c in reference.checks for n in c.notes)

@@ -320,6 +320,8 @@ class Checker:
             t = time.perf_counter()
             extra = extra_terms(self.renderer, vertex, fragment, binding, stages)
             result.timings["extra_terms"] = time.perf_counter() - t
+            if extra is not None:
+                result.stages["extra_terms"] = extra.to_json()
         grade(result, self.suite, stages=stages, extra=extra)
         if all(c.passed for c in result.checks if c.assessed) and not any(
             e.kind == "radiometry" for e in result.errors

@@ -53,9 +53,9 @@ def colour_write(fragment: ShaderSource) -> ColourWrite | None:
     return ColourWrite(file, line, statement if len(statement) <= 90 else statement[:87] + "...", overwrites)
 
 
-def first_use(fragment: ShaderSource, name: str) -> str | None:
-    """``file:line `statement``` of the first statement in ``fragment`` that reads ``name``
-    (a uniform), its declaration left out; None where none is found."""
+def first_use(fragment: ShaderSource, name: str) -> ColourWrite | None:
+    """The first statement in ``fragment`` that reads ``name`` (a uniform), its declaration
+    left out (``overwrites`` always False); None where none is found."""
     text = _COMMENT.sub(_blank, fragment.text)
     for m in re.finditer(rf"\b{re.escape(name)}\b", text):
         start = max(text.rfind(";", 0, m.start()), text.rfind("{", 0, m.start()), text.rfind("}", 0, m.start())) + 1
@@ -64,5 +64,5 @@ def first_use(fragment: ShaderSource, name: str) -> str | None:
         if re.match(r"(?:layout\s*\([^)]*\)\s*)?uniform\b", statement):
             continue
         file, line = fragment.origin(text.count("\n", 0, m.start()) + 1)
-        return f"{file}:{line} `{statement if len(statement) <= 90 else statement[:87] + '...'}`"
+        return ColourWrite(file, line, statement if len(statement) <= 90 else statement[:87] + "...", False)
     return None

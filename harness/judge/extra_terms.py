@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from harness.judge.colour_write import ColourWrite
     from harness.judge.stages import VertexEvidence
     from harness.program.binding import Binding
     from harness.program.render import Renderer
@@ -29,12 +30,21 @@ SCALAR, VECTOR = 8.0, 0.5
 class ExtraTerms:
     uniforms: list[str]  # the zero-fed uniforms that change the colour when fed non-zero
     words: str  # what the fit names, "an ambient term of 8 c_d∘E_L; a Blinn-Phong lobe ..."
-    where: list[str] = field(default_factory=list)  # "task3.frag:21 `vec3 ambient = ...`"
+    where: list[ColourWrite] = field(default_factory=list)  # the first statement using each uniform
 
     def detail(self) -> str:
         values = f"fed {SCALAR:g} (a scalar) or {VECTOR:g} per component instead of 0"
-        lines = f" ({'; '.join(self.where)})" if self.where else ""
+        lines = f" ({'; '.join(w.where() for w in self.where)})" if self.where else ""
         return f"Found on exact inputs with {', '.join(self.uniforms)} {values}: {self.words}{lines}."
+
+    def to_json(self) -> dict:
+        """``result.stages["extra_terms"]``: what was found, and where."""
+        return {
+            "minor": MINOR,
+            "uniforms": list(self.uniforms),
+            "found": self.words,
+            "where": [{"file": w.file, "line": w.line, "excerpt": w.excerpt} for w in self.where],
+        }
 
 
 def _candidates(binding: Binding) -> list[str]:
