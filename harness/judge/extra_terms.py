@@ -48,16 +48,16 @@ class ExtraTerms:
 
 
 def _candidates(binding: Binding) -> list[str]:
-    """Uniforms fed 0 as not part of eq. (7) (ambient, specular, shininess, emissive names) or
-    calibrated to 0 (a factor whose name says nothing)."""
+    """Uniforms fed 0 as not part of eq. (7): named ambient, specular, shininess, emissive
+    (binding._vector_role). A factor whose name says nothing, calibrated to 0, is left alone: an
+    offset the application sets to 0 (shaders/variants/unnamed-factor-switch-offset's bias) is
+    as likely as a term, and its name does not say which."""
     out = []
     for inp in binding.inputs:
         if inp.kind not in ("uniform", "block-member") or inp.gl_type not in ("float", "vec3", "vec4"):
             continue
         role = binding.roles[inp.name]
         if role.role == "zero" and role.note.startswith("not part of eq. (7)"):
-            out.append(inp.name)
-        elif role.role == "unknown" and binding.interpretation(inp.name) == "zero":
             out.append(inp.name)
     return out
 
