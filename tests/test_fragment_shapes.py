@@ -97,3 +97,29 @@ def test_terms_behind_zero_fed_uniforms_are_priced_as_their_minor_entry(checked,
     # the reference feeds no uniform 0: nothing found, nothing deducted
     reference = checked(SHADERS / "reference")
     assert reference.score == 20 and not any("behind uniforms" in n for c in reference.checks for n in c.notes)
+
+
+def test_the_colour_write_is_the_last_statement_that_writes_the_output():
+    from harness.judge.colour_write import colour_write, first_use
+    from harness.submission.source import ShaderSource
+
+    text = (
+        "#version 330 core\nout vec4 c;\nuniform float k;\nvoid main() {\n"
+        "    c = vec4(1.0); // c = vec4(0.0);\n    c.rgb *= k;\n    /* c = vec4(2.0); */\n}\n"
+    )
+    w = colour_write(ShaderSource(text, "f.frag"))
+    assert (w.line, w.excerpt, w.overwrites) == (6, "c.rgb *= k;", False)  # comments are not statements
+    again = colour_write(ShaderSource(text.replace("c.rgb *= k;", "c = vec4(0.3);"), "f.frag"))
+    assert again.overwrites and again.where() == "f.frag:6 `c = vec4(0.3);`"
+    legacy = colour_write(ShaderSource("void main() {\n gl_FragColor = vec4(1.0);\n}\n", "old.frag"))
+    assert legacy.line == 2
+    assert first_use(ShaderSource(text, "f.frag"), "k").line == 6  # its declaration (line 3) left out
+
+
+def test_only_a_sampler_takes_the_texture_role():
+    from harness.program.binding import shape_problem
+    from harness.program.introspect import Input
+
+    sampler, colour = Input("tex", "sampler", "sampler2D"), Input("kd", "uniform", "vec3")
+    assert shape_problem("texture", "", sampler) is None
+    assert shape_problem("diffuse_colour", "", sampler) and shape_problem("texture", "", colour)
