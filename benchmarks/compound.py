@@ -56,12 +56,13 @@ MUTANT_LABELS: dict[str, dict[str, str | None]] = {
         "transform": "pass",
         "normals": "pass",
         "lambert": "fail",
-        "point-light": None,
+        "point-light": "fail",  # abs(n) does not change when the light moves: no point light (issue 25)
         "model-matrix": None,
         "radiometry": None,
     },
-    # flat u_color: no light, so there is no light position to judge and no c_d E_L / pi product
-    "unlit": {"point-light": None, "radiometry": None},
+    # flat u_color: no light, so no point light earns its check (dependence before credit,
+    # issue 25) and there is no c_d E_L / pi product to judge
+    "unlit": {"point-light": "fail", "radiometry": None},
     # c_d or E_L hard-coded in the fragment (or vertex) shader: radiometry is not assessed
     "light-directional": {"radiometry": "not-assessed"},
     "matrix-transposed": {"radiometry": "not-assessed"},
