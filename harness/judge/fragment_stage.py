@@ -32,12 +32,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from harness.judge.colour_write import ColourWrite, colour_write
 from harness.judge.compare import PreparedReference, StudentImage
 from harness.judge.rubric_data import Rubric, load_rubric
-from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, Binding
+from harness.program.binding import DIFFUSE, HARNESS_SCALE, IRRADIANCE, TEXCOORD, Binding
 from harness.program.budget import RenderTooSlow
 from harness.program.feeder import Feeder, FeedOutput, Probe, Written, build_feeder, make_probe, surface
 from harness.program.render import Renderer
+from harness.program.textures import PATTERN_SIZE, pattern
 from harness.reference.image import RefImage
 from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
@@ -107,6 +109,7 @@ TERM_CODES: dict[str, str | None] = {
     "unclamped": None,  # invisible in the suite: the light at the camera sees no face with n·l < 0
     "residual": "unexplained",
     "negative": "unphysical-brightness",  # a light term below black: judge/brightness.py
+    "light-vector-space": "mixed-spaces",  # l from a clip-space position: _light_vector_space
 }
 
 
@@ -156,6 +159,10 @@ class FragmentStage:
     notes: list[str] = field(default_factory=list)
     seconds: float = 0.0
     timings: dict[str, float] = field(default_factory=dict)
+    # whether the colour changes on the probe when the light moves ("light") and when the cells
+    # turn ("normal"): measured on exact inputs; empty where the probe was not drawn
+    depends: dict[str, bool] = field(default_factory=dict)
+    writer: ColourWrite | None = None  # the statement that last writes the colour output
 
     @property
     def codes(self) -> tuple[str, ...]:
@@ -209,6 +216,10 @@ class FragmentStage:
                 {"name": w.name, "meaning": w.meaning, "replaced": w.replaced, "note": w.note} for w in self.written
             ],
             "notes": list(self.notes),
+            "depends": dict(self.depends),
+            "colour_written": None
+            if self.writer is None
+            else {"file": self.writer.file, "line": self.writer.line, "excerpt": self.writer.excerpt},
             "seconds": round(self.seconds, 4),
             "timings": {k: round(v, 4) for k, v in self.timings.items()},
         }
@@ -222,7 +233,13 @@ class FragmentStage:
         cases = f"{len(self.cases) - len(failed)}/{len(self.cases)} cases match eq. (7)"
         if failed:
             cases += f" (off: {', '.join(failed[:4])}{' ...' if len(failed) > 4 else ''})"
+        unchanged = [w for w, d in self.depends.items() if not d]
+        if unchanged:
+            cases += "; the colour does not change when " + " or ".join(_UNCHANGED[w] for w in unchanged)
         return [head, *(f"    {t.line()}" for t in self.terms), f"    {cases}", *(f"    {n}" for n in self.notes)]
+
+
+_UNCHANGED = {"light": "the light moves", "normal": "the normal turns"}
 
 
 def _evidence(t: Term, samples: int, residual: float) -> list[str]:
@@ -894,11 +911,14 @@ def judge_fragment(
         feeder, why = None, f"the feeder failed: {type(e).__name__}: {' '.join(str(e).split())[:300]}"
     if feeder is None:
         return FragmentStage(False, why, seconds=time.perf_counter() - t0)
-    result = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes))
+    result = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes), writer=colour_write(fragment))
     try:
         if stage.transform_correct is False or any(w.replaced for w in feeder.written):
             _recalibrate(feeder, binding, suite, references, result.notes)
         _run(result, feeder, feeds, binding, suite, cases, probe, rubric)
+        if not result.exact:
+            alt = (renderer, vertex, fragment, feeds, binding, suite, cases, probe, rubric)
+            result = _light_vector_space(result, *alt)
     except RenderTooSlow:  # the student's fragment shader over its draw budget: the check stops
         raise
     except Exception as e:
@@ -908,6 +928,65 @@ def judge_fragment(
     finally:
         feeder.release()
     result.seconds = time.perf_counter() - t0
+    return result
+
+
+# ------------------------------------------------------------------ a light vector from a position in another space
+# positions a vertex stage can hand on that no lighting uses (clip, NDC), and the spaces tried
+# in their place: where the fragment shader computes eq. (7) with one of them, the per-fragment
+# cosine is right and only the light vector is wrong (point light's mistake, not lambert's)
+_POSITION_SPACES = {"position.clip": "clip-space", "position.ndc": "normalized device"}
+_TRIED_SPACES = ("position.world", "position.view")
+
+
+def _light_vector_space(
+    result: FragmentStage,
+    renderer: Renderer,
+    vertex: ShaderSource,
+    fragment: ShaderSource,
+    feeds: Sequence[FeedOutput],
+    binding: Binding,
+    suite: Suite,
+    cases: Sequence[RenderCase],
+    probe: bool,
+    rubric: Rubric,
+) -> FragmentStage:
+    """Where no model explains the response and the fragment shader reads a clip-space (or NDC)
+    position, that position fed in world and then view space instead: the first under which
+    the response is eq. (7) exactly is adopted, with a term charged to the light vector's check
+    (mixed-spaces). Else ``result`` as it was. Costs a feeder and a fragment stage per space
+    tried, only for a response that no model explained."""
+    read = {w.name for w in result.written}
+    odd = [f for f in feeds if f.meaning in _POSITION_SPACES and f.name in read]
+    if not odd:
+        return result
+    for space in _TRIED_SPACES:
+        alt_feeds = [replace(f, meaning=space, w=1.0) if f in odd else f for f in feeds]
+        feeder, _ = build_feeder(renderer, vertex, fragment, alt_feeds, binding)
+        if feeder is None:
+            continue
+        alt = FragmentStage(True, written=list(feeder.written), notes=list(feeder.notes), writer=result.writer)
+        try:
+            _run(alt, feeder, alt_feeds, binding, suite, cases, probe, rubric)
+        finally:
+            feeder.release()
+        if not (alt.exact and any(t.term == "diffuse" for t in alt.terms)):
+            continue
+        where = space.split(".")[1]
+        names = ", ".join(f.name for f in odd)
+        what = " and ".join(dict.fromkeys(_POSITION_SPACES[f.meaning] for f in odd))
+        words = (
+            f"the light vector formed from {names}, the {what} position your vertex shader hands on: with the "
+            f"{where}-space position in its place your fragment shader computes eq. (7), so the cosine per "
+            "fragment is right and the direction to the light is not"
+        )
+        code = TERM_CODES["light-vector-space"]
+        owner = rubric.owner(code)
+        alt.terms.append(Term("light-vector-space", words, (), None, code, owner.id if owner else None, False))
+        alt.notes.insert(0, f"{names}: the {what} position in your pipeline; fed the {where}-space position instead")
+        alt.notes.append(f"first fed as handed on: {result.lines()[0]}")
+        alt.timings = {k: v + result.timings.get(k, 0.0) for k, v in alt.timings.items()}
+        return alt
     return result
 
 
@@ -938,6 +1017,121 @@ def _recalibrate(
         now = own.interpretation(name)
         if was is not None and was != now:
             notes.append(f"{name}: taken as {now} on exact inputs (calibrated on the student's vertex shader: {was})")
+
+
+# ------------------------------------------------------------------ a response on the probe alone, in words
+_EXTRA_TERMS = ("ambient", "constant", "blinn-phong", "phong")  # terms beside the light term
+
+
+def probe_terms(colour: np.ndarray, probe: Probe) -> str:
+    """The fragment shader's response at the probe's samples (``colour``, as drawn there) in
+    words: the fitted terms beside the light term ("an ambient term of 8 c_d∘E_L; a Blinn-Phong
+    lobe ..."), for judge.extra_terms."""
+    n = len(probe.rows)
+    data = _Data(
+        np.asarray(colour, np.float64),
+        probe.n,
+        probe.x,
+        np.tile(probe.eye, (n, 1)),
+        np.tile(probe.target, (n, 1)),
+        probe.gouraud,
+        np.ones(n),
+        np.ones(n, bool),
+        np.broadcast_to(probe.case.view[:3], (n, 3, 4)),
+    )
+    front = data.take(np.flatnonzero(data.c > FRONT))
+    fit, _ = _search(front, [x for x in LIGHTS if x != "gouraud"])
+    if not fit.exact:
+        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)"
+    terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
+    found = [t.words.split(": no light term")[0] for t in terms if t.term in _EXTRA_TERMS]
+    return "; ".join(found) or "a change in the light term's size"
+
+
+class _NoOwners:
+    """probe_terms' rubric: its words name no check (the finding's check is its [[minor]]'s)."""
+
+    def owner(self, code: str | None) -> None:
+        return None
+
+
+# ------------------------------------------------------------------ dependence before credit
+# the light moved for the dependence probe: 2.9 units from the probe's eye, off to the other side
+MOVED_EYE = (-1.5, 1.6, 2.2)
+TURN = math.radians(35.0)  # each probe cell turned about its own edge
+# a colour "changes" where some sample moves by more than this fraction of the brightest colour:
+# a constant is unchanged to the bit (0), and eq. (7) changes by up to 1 at some probe cells
+CHANGE_MIN = 1e-3
+
+
+def _moved_light(probe: Probe) -> Probe:
+    """The probe with the camera, and so the light, moved: positions and normals as they were."""
+    cam = probe.case.camera
+    return replace(probe, case=replace(probe.case, camera=replace(cam, eye=MOVED_EYE)))
+
+
+def _turned(probe: Probe) -> Probe:
+    """The probe with every cell turned by TURN about its first edge (through its first corner):
+    normals and positions turn together, so a normal rebuilt from dFdx turns too."""
+    key = next(k for k in probe.arrays if k.endswith("position"))
+    nkey = next(k for k in probe.arrays if k.endswith("normal"))
+    pos = probe.arrays[key].astype(np.float64).reshape(-1, 6, 3)
+    nrm = probe.arrays[nkey].astype(np.float64).reshape(-1, 6, 3)
+    pivot = pos[:, :1, :]
+    axis = pos[:, 1, :] - pos[:, 0, :]
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+
+    def turn(v: np.ndarray) -> np.ndarray:  # Rodrigues, per cell
+        k = axis[:, None, :]
+        return (
+            v * math.cos(TURN)
+            + np.cross(k, v) * math.sin(TURN)
+            + k * np.sum(k * v, axis=2, keepdims=True) * (1 - math.cos(TURN))
+        )
+
+    arrays = dict(probe.arrays)
+    arrays[key] = (pivot + turn(pos - pivot)).reshape(-1, 3).astype(np.float32)
+    arrays[nkey] = turn(nrm).reshape(-1, 3).astype(np.float32)
+    return replace(probe, arrays=arrays)
+
+
+_VARIANTS: dict[int, tuple[Probe, Probe, Probe]] = {}
+
+
+def _dependence(feeder: Feeder, probe: Probe, base: np.ndarray) -> dict[str, bool]:
+    """Whether the fragment shader's colour changes on exact inputs when the light moves and
+    when the normal turns (two renders of the probe): Lambert and the point light earn credit
+    only for a colour that depends on them."""
+    top = max(float(np.max(np.abs(base))), 1e-6)
+    out = {}
+    held = _VARIANTS.get(id(probe))
+    if held is None or held[0] is not probe:  # made once per probe (make_probe keeps one per process)
+        held = _VARIANTS[id(probe)] = (probe, _moved_light(probe), _turned(probe))
+    for what, p in (("light", held[1]), ("normal", held[2])):
+        colour = feeder.render_probe(p).colour
+        out[what] = bool(np.max(np.abs(colour.astype(np.float64) - base)) > CHANGE_MIN * top)
+    return out
+
+
+def _texture_coordinates(feeder: Feeder, probe: Probe, base: np.ndarray, samplers: list[str]) -> str:
+    """Which coordinates the fragment shader samples its textures at, from the probe drawn with
+    the pattern texture: its colour over the uniform texel's, times c_d, is (s, t, 1)."""
+    with pattern(feeder.renderer.ctx):
+        colour = feeder.render_probe(probe).colour.astype(np.float64)
+    live = np.all(np.abs(base) > 1e-4 * max(float(np.max(np.abs(base))), 1e-6), axis=1)
+    names = ", ".join(samplers)
+    if not live.any():
+        return f"{names}: sampled where the colour is black: which coordinates are used is not seen"
+    ratio = colour[live] / base[live]
+    if np.max(np.abs(ratio[:, 2] - 1.0)) > 1e-3:  # the third channel is c_d's own: not a plain texel times light
+        return f"{names}: the texel is not used as a factor of the colour; which coordinates are used is not read"
+    st = ratio[:, :2]
+    lo, hi = st.min(axis=0), st.max(axis=0)
+    fed = np.asarray(TEXCOORD[:2])
+    if np.all(hi - lo <= 1.0 / PATTERN_SIZE) and np.all(np.abs(st.mean(axis=0) - fed) <= 1.0 / PATTERN_SIZE):
+        return f"{names}: sampled at ({fed[0]:g}, {fed[1]:g}), the texture coordinates the harness feeds"
+    span = f"from ({lo[0]:.2f}, {lo[1]:.2f}) to ({hi[0]:.2f}, {hi[1]:.2f})"
+    return f"{names}: sampled at coordinates of the shader's own, {span}, not the ({fed[0]:g}, {fed[1]:g}) fed"
 
 
 def _case_verdicts(
@@ -989,6 +1183,11 @@ def _run(
     images = {c.id: feeder.render_at(c, surfaces[c.id].rows, surfaces[c.id].cols) for c in cases}
     pr: Probe | None = make_probe() if probe else None
     probe_image = feeder.render_probe(pr) if pr is not None else None
+    if pr is not None:
+        result.depends = _dependence(feeder, pr, probe_image.colour)
+        samplers = [i.name for i in feeder.binding.inputs if i.kind == "sampler" and i.gl_type == "sampler2D"]
+        if samplers:
+            result.notes.append(_texture_coordinates(feeder, pr, probe_image.colour, samplers))
     result.timings["render"] = time.perf_counter() - t
     t = time.perf_counter()
     parts, missing = [], []
@@ -1039,7 +1238,7 @@ def _run(
         lights += [x + NORMAL_LENGTH for x in lights if x != "gouraud"]
     fit, _ = _search(front, lights)
     known = set()
-    if binding.has("diffuse_colour") or binding.has("colour_attribute") or binding.has("brdf"):
+    if any(binding.has(r) for r in ("diffuse_colour", "colour_attribute", "brdf", "texture")):
         known.add("c_d")
     if binding.has("light_colour"):
         known.add("E_L")

@@ -2,8 +2,9 @@
 
 A finding a TA can act on names a line: "vert.glsl:18 ``vNormal = ...``". The narrow API here
 (:func:`writer_of`, :func:`reader_of`, :func:`colour_writer`, :func:`expression_tree`) is all the
-judge asks of the shader's text; the tree is the front end's (:func:`harness.submission.glsl.raw_tree`). Lines are mapped
-back to the student's own file and line through :meth:`ShaderSource.origin` (includes expanded).
+judge asks of the shader's text; the tree is the front end's (:func:`harness.submission.glsl.raw_tree`).
+Lines are mapped back to the student's own file and line through :meth:`ShaderSource.origin`
+(includes expanded).
 """
 
 from __future__ import annotations
