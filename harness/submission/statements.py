@@ -335,3 +335,24 @@ def uses_legacy_io(source: ShaderSource) -> bool:
     return any(
         _text(data, n) in ("varying", "attribute") for n in _walk(_parse(source.text).root_node) if not n.children
     )
+
+
+def colour_overwritten(source: ShaderSource | None) -> bool:
+    """Whether the last write of the colour is a plain ``=`` of the whole output that does not
+    read it, after another write of it: what came before is thrown away (``color = vec4(0.3);``
+    after the shading)."""
+    if source is None:
+        return False
+    data, tree = source.text.encode("utf-8"), _parse(source.text)
+    for name in colour_outputs(source):
+        writes = [n for n in _walk(tree.root_node) if _writes(data, n, name) is not None and _in_function(n)]
+        if not writes:
+            continue
+        last = writes[-1]
+        lhs, rhs = last.child_by_field_name("left"), last.child_by_field_name("right")
+        if len(writes) < 2 or last.type != "assignment_expression" or lhs is None or rhs is None:
+            return False
+        operator = data[lhs.end_byte : rhs.start_byte].decode("utf-8", "replace").strip()
+        reads = any(n.type == "identifier" and _text(data, n) == name for n in _walk(rhs))
+        return operator == "=" and lhs.type == "identifier" and not reads
+    return False
