@@ -88,8 +88,14 @@ def test_terms_behind_zero_fed_uniforms_are_priced_as_their_minor_entry(checked,
     minor = load_rubric(suite).minor_deviation("extra-term-behind-uniform")
     result = checked(COMPOUND / "fr-terms-behind-uniforms")
     lambert = _check(result, minor.check)
-    assert lambert.passed and lambert.points == round(lambert.max_points * (1 - minor.cost), 6) < lambert.max_points
-    note = next(n for n in lambert.notes if "behind uniforms" in n)
+    if minor.cost < 1:
+        assert lambert.passed and lambert.points == round(lambert.max_points * (1 - minor.cost), 6) < lambert.max_points
+        note = next(n for n in lambert.notes if "behind uniforms" in n)
+    else:  # the course prices it at the whole check (the default): the check's mistake, as found
+        d = lambert.diagnosis
+        assert not lambert.passed and lambert.points == 0 and d.code == "ambient" and d.line == 21
+        note = " ".join([d.message, *d.evidence])
+        assert sum(c.max_points - c.points for c in result.checks) == lambert.max_points  # that check alone
     assert "ambientStrength" in note and "an ambient term of 8 c_d∘E_L" in note and "Blinn-Phong" in note
     assert "task3.frag:21" in note and "task3.frag:24" in note
     found = result.stages["extra_terms"]

@@ -31,6 +31,7 @@ class ExtraTerms:
     uniforms: list[str]  # the zero-fed uniforms that change the colour when fed non-zero
     words: str  # what the fit names, "an ambient term of 8 c_d∘E_L; a Blinn-Phong lobe ..."
     where: list[ColourWrite] = field(default_factory=list)  # the first statement using each uniform
+    codes: list[str] = field(default_factory=list)  # the catalogue's codes of the terms found (ambient, specular)
 
     def detail(self) -> str:
         values = f"fed {SCALAR:g} (a scalar) or {VECTOR:g} per component instead of 0"
@@ -43,6 +44,7 @@ class ExtraTerms:
             "minor": MINOR,
             "uniforms": list(self.uniforms),
             "found": self.words,
+            "codes": list(self.codes),
             "where": [{"file": w.file, "line": w.line, "excerpt": w.excerpt} for w in self.where],
         }
 
@@ -97,4 +99,5 @@ def extra_terms(
         return None
     changed = [n for n in read]  # fed together: the term is behind one or more of them
     where = [w for n in changed if (w := first_use(fragment, n))]
-    return ExtraTerms(changed, probe_terms(fed, probe), list(dict.fromkeys(where)))
+    words, codes = probe_terms(fed, probe)
+    return ExtraTerms(changed, words, list(dict.fromkeys(where)), codes)

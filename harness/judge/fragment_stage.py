@@ -1023,10 +1023,10 @@ def _recalibrate(
 _EXTRA_TERMS = ("ambient", "constant", "blinn-phong", "phong")  # terms beside the light term
 
 
-def probe_terms(colour: np.ndarray, probe: Probe) -> str:
+def probe_terms(colour: np.ndarray, probe: Probe) -> tuple[str, list[str]]:
     """The fragment shader's response at the probe's samples (``colour``, as drawn there) in
     words: the fitted terms beside the light term ("an ambient term of 8 c_d∘E_L; a Blinn-Phong
-    lobe ..."), for judge.extra_terms."""
+    lobe ..."), and their diagnosis codes (``ambient``, ``specular``), for judge.extra_terms."""
     n = len(probe.rows)
     data = _Data(
         np.asarray(colour, np.float64),
@@ -1042,10 +1042,12 @@ def probe_terms(colour: np.ndarray, probe: Probe) -> str:
     front = data.take(np.flatnonzero(data.c > FRONT))
     fit, _ = _search(front, [x for x in LIGHTS if x != "gouraud"])
     if not fit.exact:
-        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)"
+        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)", []
     terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
-    found = [t.words.split(": no light term")[0] for t in terms if t.term in _EXTRA_TERMS]
-    return "; ".join(found) or "a change in the light term's size"
+    extra = [t for t in terms if t.term in _EXTRA_TERMS]
+    found = [t.words.split(": no light term")[0] for t in extra]
+    codes = list(dict.fromkeys(t.code for t in extra if t.code))
+    return "; ".join(found) or "a change in the light term's size", codes
 
 
 class _NoOwners:

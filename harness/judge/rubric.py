@@ -117,6 +117,9 @@ def grade(
             item.points = 0.0
         for m in minor.get(item.id, []):
             cost = ""
+            if item.passed and item.assessed and m.cost >= 1.0:
+                _whole_check(item, m, extra)
+                continue
             if item.passed and item.assessed:
                 item.points = round(item.max_points * (1.0 - m.cost), 6)
                 cost = f" ({item.max_points - item.points:g} points deducted)" if m.cost else " (no points deducted)"
@@ -217,6 +220,25 @@ def _minor_of(
         if m is not None:
             out.setdefault(m.check, []).append(m)
     return out
+
+
+def _whole_check(item: CheckItem, m: MinorDeviation, extra: ExtraTerms | None) -> None:
+    """A ``[[minor]]`` the course prices at the whole check is that check's mistake: it fails,
+    with the catalogue's diagnosis of what was found (an extra term behind a uniform: ``ambient``,
+    ``specular``) where there is one, else the deviation's own id and note."""
+    from harness.judge.extra_terms import MINOR
+
+    codes = list(extra.codes) if extra is not None and m.id == MINOR else []
+    entry = load_catalogue().get(codes[0]) if codes else None
+    item.passed, item.points = False, 0.0
+    if entry is None:
+        item.diagnosis = Diagnosis(m.id, m.note, "", [f"the course prices {m.id} at the whole check"])
+    else:
+        detail = extra.detail()  # the note ends with it (_extra_minor): said once, as the evidence
+        item.diagnosis = Diagnosis(codes[0], m.note.removesuffix(f" {detail}"), entry.hint, [detail])
+        if extra.where:  # the first statement that uses the uniforms: what the student changes
+            w = extra.where[0]
+            item.diagnosis.file, item.diagnosis.line, item.diagnosis.excerpt = w.file, w.line, w.excerpt
 
 
 def _extra_minor(rubric: Rubric, extra: ExtraTerms, minor: dict[str, list[MinorDeviation]]) -> None:
