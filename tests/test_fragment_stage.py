@@ -234,14 +234,15 @@ def test_missing_clamp_is_found_and_minor(judged):
     assert _term(fs, "unclamped").minor and fs.codes == () and fs.passed
 
 
-def test_falloff_found_without_a_code(judged):
+def test_falloff_is_radiometrys_mistake(judged):
+    """E_L/r²: the light term's size, not its shape (tests/real_pairs' ECSE 446 hand-ins)."""
     body = """    vec3 d = lightPosition - worldPosition;
     float r2 = dot(d, d);
     vec3 n = normalize(worldNormal);
     fragColor = vec4(diffuseColor / PI * lightColor * max(dot(n, normalize(d)), 0.0) / r2, 1.0);"""
     _, fs = judged(None, REFERENCE_VS, _fragment(body))
     assert _terms(fs) == ("falloff",) and fs.exact, fs.lines()
-    assert _term(fs, "falloff").code is None  # diagnoses.toml has no code for it yet
+    assert (_term(fs, "falloff").code, _term(fs, "falloff").check) == ("falloff", "radiometry")
     assert not fs.passed
 
 

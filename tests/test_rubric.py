@@ -93,7 +93,7 @@ def test_families_give_the_sets_the_grading_used_before_them(rubric):
     assert rubric.ids(*SHADED_FAMILIES) == {"normals", "lambert", "point-light", "model-matrix", "radiometry"}
     assert rubric.ids(*LIGHTING_FAMILIES) == {"normals", "lambert", "point-light", "model-matrix"}
     assert rubric.ids("geometry") == {"transform"}
-    assert rubric.codes("radiometry") == {"brightness-scale"}
+    assert rubric.codes("radiometry") == {"brightness-scale", "falloff"}
 
 
 def test_geometry_codes_are_the_geometry_hypotheses(rubric, catalogue):
@@ -170,7 +170,7 @@ BROKEN = {
         ["(id 'normals')", "key 'points' must be a number", "'four'"],
     ),
     "wrong-type-list": (
-        _edit('codes = ["brightness-scale"]', 'codes = "brightness-scale"'),
+        _edit('codes = ["brightness-scale", "falloff"]', 'codes = "brightness-scale"'),
         ["(id 'radiometry')", "key 'codes' must be an array"],
     ),
     "unknown-family": (
@@ -204,11 +204,11 @@ BROKEN = {
         ["add up to 21", "key 'total'", "20"],
     ),
     "code-without-catalogue-entry": (
-        _edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "too-dark"]'),
+        _edit('codes = ["brightness-scale", "falloff"]', 'codes = ["brightness-scale", "falloff", "too-dark"]'),
         ["(id 'radiometry')", "key 'codes'", "'too-dark'", "diagnoses.toml"],
     ),
     "code-in-two-checks": (
-        _edit('codes = ["brightness-scale"]', 'codes = ["brightness-scale", "gamma"]'),
+        _edit('codes = ["brightness-scale", "falloff"]', 'codes = ["brightness-scale", "falloff", "gamma"]'),
         ["(id 'radiometry')", "key 'codes'", "'gamma'", "'lambert'"],
     ),
     "gate-outside-build": (

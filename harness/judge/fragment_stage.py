@@ -105,7 +105,7 @@ TERM_CODES: dict[str, str | None] = {
     "light-position": "light-position",
     "gouraud": "per-vertex",
     "normal-length": "normalization",
-    "falloff": None,  # no code in diagnoses.toml: a 1/r² falloff is no mistake catalogued yet
+    "falloff": "falloff",  # E_L/r²: the size of the light term, radiometry's (tests/real_pairs' ECSE 446 hand-ins)
     "unclamped": None,  # invisible in the suite: the light at the camera sees no face with n·l < 0
     "residual": "unexplained",
     "negative": "unphysical-brightness",  # a light term below black: judge/brightness.py
