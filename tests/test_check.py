@@ -198,6 +198,77 @@ def test_a_check_whose_cases_fail_passes_only_where_a_finding_accounts_for_them(
             assert failing or minor, (check.id, [c.id for c in bad])
 
 
+def _reproduced(result) -> bool:
+    """Whether the result's own record holds an explanation that re-synthesizes its renders
+    (issue 25): a lighting fit on the images (under the student's vertex stage or the plain
+    diagnosis), or every vertex output identified and the fragment response fitted exactly on
+    exact inputs with every deviation named by a catalogued mistake or minor deviation."""
+    vertex = result.stages.get("vertex") or {}
+    if (vertex.get("shading") or {}).get("explained"):
+        return True
+    checks = {c.id: c for c in result.checks}
+    if not checks["transform"].passed and checks["transform"].diagnosis is not None:
+        if checks["transform"].diagnosis.code != "unexplained":
+            return True  # gl_Position identified as a known mistake: the renders are its consequence
+    fragment = result.stages.get("fragment") or {}
+    outputs = [vertex.get("position") or {}, *vertex.get("outputs", [])]
+    identified = bool(vertex.get("position")) and all(o.get("identified") for o in outputs)
+    terms = fragment.get("terms", [])
+    uncatalogued = [
+        t for t in terms if not t["code"] and not t["minor"] and t["correct"] is not True and t["term"] != "diffuse"
+    ]
+    catalogued = fragment.get("exact") and not uncatalogued and not any(t["term"] == "residual" for t in terms)
+    # fed the outputs as identified, the feeder's renders are the student's own pipeline: a
+    # response no entry names is accounted for where a fragment check fails with what was measured
+    measured = any(
+        not checks[k].passed and checks[k].diagnosis is not None and checks[k].diagnosis.code == "unexplained"
+        for k in ("lambert", "point-light")
+    )
+    return identified and bool(fragment.get("fed")) and bool(catalogued or measured)
+
+
+FALSE_PASS = SHADERS / "compound" / "vx-objectspace-outputs-inverse-square"
+
+
+@pytest.mark.parametrize("folder", ALL, ids=[f"{p.parent.name}/{p.name}" for p in ALL])
+def test_no_check_passes_whose_cases_fail_without_a_reproduced_explanation(checked, suite, folder):
+    """Issue 25, item 1: the images stay the ground truth. A check passes with failing cases only
+    where the harness's explanation reproduces the renders and holds only catalogued deviations;
+    else it fails with what was measured. Before, vx-objectspace-outputs-inverse-square (object-space
+    outputs, a world light, 1/r²) passed 20/20 with 0 of 40 cases (clamp left out) by "each stage
+    right on its own" and "an object-space normal is transform's mistake"."""
+    import math
+
+    from harness.judge.rubric import cases_of, load_rubric
+
+    result = checked(folder)
+    if result.status == "error" or result.checks[0].passed is False:
+        return
+    specs = {c.id: c for c in load_rubric(suite).checks}
+    limits = {k: t.value for k, t in suite.thresholds.items()}
+
+    def fails(case, keys):
+        return not any(
+            all(m.get(k, math.inf) <= limits[k] for k in keys) for m in [case.metrics, *case.by_source.values()]
+        )
+
+    excused = [
+        c.id
+        for c in result.checks
+        if c.passed
+        and c.assessed
+        and specs[c.id].metrics
+        and any(fails(k, list(specs[c.id].metrics)) for k in cases_of(specs[c.id], result))
+    ]
+    if excused:
+        assert _reproduced(result), (excused, result.stages.get("fragment", {}).get("terms"))
+    if folder == FALSE_PASS:  # the false pass itself: each failing check carries what was measured
+        failed = {c.id: c.diagnosis.code for c in result.checks if not c.passed}
+        assert failed == {"normals": "normals-untransformed", "lambert": "unexplained", "point-light": "mixed-spaces"}
+        lambert = next(c for c in result.checks if c.id == "lambert")
+        assert any("1/r²" in e for e in lambert.diagnosis.evidence), lambert.diagnosis
+
+
 @pytest.mark.parametrize("folder", ALL, ids=[f"{p.parent.name}/{p.name}" for p in ALL])
 def test_every_bundled_brightness_lies_within_the_measured_bounds(checked, suite, folder):
     """reference_scenes/task3.toml's brightness_min/max, against what they were measured on: every

@@ -102,7 +102,8 @@ def grade(
         result.stages["fragment"] = fragment.to_json(decided_f)
     if gate_error is None:
         _brightness(items, rubric, result, suite)
-        lost = _unexplained(items, rubric, result, suite, stages, diagnosis if explained else None, bool(minor))
+        explaining = diagnosis if explained else None
+        lost = _unexplained(items, rubric, result, suite, stages, explaining, bool(minor), fragment)
         if diagnosis is not None:  # the last grading of a check: what is still unexplained says so
             _name_unexplained([i for i in items if i.id in lost], rubric, result, suite, stages)
     for item in items:
@@ -162,12 +163,13 @@ def _decide_fragment(
         d = fragment.decision(spec, result)
         if d is None:
             continue
-        if spec.family == "normals":
-            v = stages.decision(spec) if stages is not None else None
-            if v is not None and not v.passed:
-                continue  # the vertex stage's mistake in the normal: its diagnosis stays
-            if v is None and d.passed:
-                continue  # no normal handed on and nothing wrong on exact inputs: the images decide
+        v = stages.decision(spec) if stages is not None else None
+        if v is not None and not v.passed:
+            continue  # the vertex stage's mistake (a normal, a position without M): its diagnosis stays
+        if spec.family == "normals" and v is None and d.passed:
+            continue  # no normal handed on and nothing wrong on exact inputs: the images decide
+        if d.passed and spec.metrics:
+            d = _uncatalogued(spec, fragment, result) or d
         decided[spec.id] = d
         images_failed = not item.passed
         item.passed, item.assessed = d.passed, True
@@ -190,6 +192,42 @@ def _decide_fragment(
                         f"differ in {len(off)} of this check's cases {why}."
                     )
     return decided
+
+
+def uncharged_terms(fragment: FragmentEvidence | None) -> list[str]:
+    """The fragment stage's deviations from eq. (7) that no catalogue entry names (no code, not
+    minor, not eq. 7's own term), in words: a 1/r² falloff, say. Measured, charged to no check."""
+    if fragment is None or not fragment.decides:
+        return []
+    return [
+        t.words
+        for t in fragment.stage.terms
+        if t.code is None and not t.minor and t.correct is not True and t.term != "diffuse"
+    ]
+
+
+def _uncatalogued(spec: RubricCheck, fragment: FragmentEvidence, result: CheckResult) -> Decision | None:
+    """A check the fragment stage would pass though its own cases fail on exact inputs, where the
+    response holds a term no catalogued mistake names: the explanation does not account for those
+    cases, so the check fails with what was measured (issue 25: no false pass)."""
+    from harness.judge.stages import Decision
+
+    terms = uncharged_terms(fragment)
+    if not terms:
+        return None
+    fs = fragment.stage
+    off = [c.id for c in cases_of(spec, result) if c.id in fs.cases and not fs.cases[c.id].passed]
+    if not off:
+        return None
+    entry = load_catalogue().get("unexplained")
+    message = (
+        f"On exact inputs your fragment shader computes {'; '.join(terms)}: not eq. (7), and no known mistake; "
+        f"{len(off)} of this check's cases differ from eq. (7) on exact inputs."
+    )
+    evidence = [f"your fragment shader on exact inputs: {w}" for w in terms] + [
+        f"failing on exact inputs: {', '.join(off[:6])}{' ...' if len(off) > 6 else ''}"
+    ]
+    return Decision(False, message, Diagnosis("unexplained", message, entry.hint, evidence))
 
 
 def _minor_of(
@@ -394,6 +432,7 @@ def _unexplained(
     stages: VertexEvidence | None,
     explaining: Diagnosis | None,
     minor: bool,
+    fragment: FragmentEvidence | None = None,
 ) -> set[str]:
     """The re-synthesis rule (issues 24 and 25): a check passes only where its cases pass end to
     end, or where a finding accounts for the cases that fail. A silhouette or depth that differs
@@ -414,15 +453,22 @@ def _unexplained(
         or (explaining is not None and explaining.code in geometry_codes)
     )
     under = stages.shading if stages is not None else None
-    shading = (
-        geometric
-        or bool(vertex_codes)
-        or bool(failing)
-        or minor
-        or explaining is not None
-        or (under is not None and under.explained)
-        or unphysical(result.fitted_scale, suite) is not None
-    )
+    refitted = explaining is not None or (under is not None and under.explained)  # fits that redraw the images
+    if fragment is not None and fragment.decides:
+        # the explanation is the vertex outputs as identified and the response fitted on exact
+        # inputs: it re-synthesizes the renders only where every output is identified (then the
+        # feeder handing them on is the student's own vertex stage, vertex for vertex) and every
+        # deviation it holds is charged to a check or a catalogued minor one
+        shading = geometric or refitted or (_identified(stages) and _charged(fragment) and (bool(failing) or minor))
+    else:  # the fragment stage not judged on exact inputs: the stages' findings as before
+        shading = (
+            geometric
+            or bool(vertex_codes)
+            or bool(failing)
+            or minor
+            or refitted
+            or unphysical(result.fitted_scale, suite) is not None
+        )
     silhouette = _geometric_metrics(rubric)
     overruled = set()
     for item in items:
@@ -436,6 +482,20 @@ def _unexplained(
             item.cases = [c.id for c in bad]
             overruled.add(item.id)
     return overruled
+
+
+def _identified(stages: VertexEvidence | None) -> bool:
+    """Every output of the vertex stage (gl_Position too) identified at every vertex captured."""
+    if stages is None or not stages.ok:
+        return False
+    return all(o.identified for o in [stages.stage.position, *stages.stage.outputs])
+
+
+def _charged(fragment: FragmentEvidence) -> bool:
+    """Every deviation the fragment stage measured is named by a catalogued mistake or minor
+    deviation (a term no entry names fails the checks whose exact-input cases it spoils:
+    :func:`_uncatalogued`), and no residual is left."""
+    return fragment.stage.exact and not any(t.term == "residual" for t in fragment.stage.terms)
 
 
 def _name_unexplained(

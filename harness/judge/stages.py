@@ -230,6 +230,8 @@ def redraw_of(stage: VertexStage) -> Redraw | None:
 
 # ------------------------------------------------------------------ clip and cull distances
 CLIP_CODE = "clip-distance"  # diagnoses.toml; rubric.toml says which check owns it
+# a position output without M beside a gl_Position with it: the light vector's spaces are mixed
+POSITION_CODE = "mixed-spaces"
 
 
 def clipped_words(capture: Capture | None) -> str:
@@ -342,9 +344,40 @@ class VertexEvidence:
 
     @property
     def model_left_out(self) -> bool:
-        """M left out of every position output: an object-space normal is then consistent."""
+        """M left out of every position output and of gl_Position: an object-space normal is then
+        consistent, the pipeline drawn with M = I (transform's mistake, model-ignored). Where
+        gl_Position applies M, an object-space output is a mistake of its own: the normal's
+        (normals) or the position's (the direction to the light: point light)."""
         ps = self._positions
-        return bool(ps) and all(o.quantity == "position.object" for o in ps)
+        pos = self.stage.position
+        gl_without_m = pos is not None and "model-ignored" in pos.mistakes
+        return gl_without_m and bool(ps) and all(o.quantity == "position.object" for o in ps)
+
+    @property
+    def wrong_positions(self) -> list[OutputVerdict]:
+        """Position outputs in object space beside a gl_Position that applies M: the fragment
+        shader's direction to the (world-space) light is then made from the wrong point."""
+        pos = self.stage.position
+        if pos is None or not pos.correct:
+            return []
+        return [o for o in self._positions if o.quantity == "position.object"]
+
+    def light_vector(self, check: RubricCheck) -> Decision | None:
+        """A position handed on without M, charged to the check that owns the light vector
+        (mixed-spaces: point light), once; None where the outputs give it no such mistake."""
+        wrong = self.wrong_positions
+        if not wrong or POSITION_CODE not in check.codes:
+            return None
+        o = wrong[0]
+        evidence = [
+            f"your vertex shader hands on {o.line()} (every vertex of {len(self.cases)} cases), "
+            "while gl_Position applies M: the light at the camera is a world-space point"
+        ]
+        message = (
+            f"The position handed on ({o.name}) is in object space (M not applied), so the direction to the light "
+            "at the camera is made from a point in another coordinate system."
+        )
+        return Decision(False, o.line(), _diagnosis(POSITION_CODE, evidence, message=message))
 
     @property
     def wrong_normals(self) -> list[OutputVerdict]:
@@ -373,7 +406,8 @@ class VertexEvidence:
         found = list(self.stage.position.mistakes) + [m for n in self.wrong_normals for m in n.mistakes]
         if self.clipped:
             found.append(CLIP_CODE)
-        return tuple(dict.fromkeys(c for c in found if c in own))
+        kept = [c for c in found if c in own] + ([POSITION_CODE] if self.wrong_positions else [])
+        return tuple(dict.fromkeys(kept))
 
     @property
     def unnormalized_normal(self) -> bool:
@@ -433,6 +467,8 @@ class VertexEvidence:
             return self.normals()
         if check.family == "shading" and not check.codes:
             return self.follows_model()
+        if check.family == "shading":
+            return self.light_vector(check)
         return None
 
     # ---------------------------------------------------------- the shading, under this vertex stage
