@@ -284,3 +284,18 @@ def test_every_bundled_brightness_lies_within_the_measured_bounds(checked, suite
         if result.fitted_scale and max(result.fitted_scale) > 0:
             top = max(result.fitted_scale)
             assert 10 * suite.threshold("brightness_min") < top < suite.threshold("brightness_max") / 5
+
+
+def test_a_named_matrix_is_read_as_the_vertex_outputs_read_it(checker, checked):
+    """Issue 25, item 5: u_To_camera_space (V M by its use) bound as the view matrix by its name
+    lost M (4/20 before); read as model-view every output is right, and the result says so. A
+    bindings file's reading is the course's word: kept, whatever the outputs say."""
+    folder = SHADERS / "compound" / "vx-composite-camera-matrix"
+    result = checked(folder)
+    assert result.passed and result.score == 20
+    bound = {b.name: b for b in result.bindings}
+    assert bound["u_To_camera_space"].role == "modelview"
+    assert "read it as modelview" in bound["u_To_camera_space"].interpretation
+    assert any("u_To_camera_space read as the modelview matrix" in n for n in result.stages["vertex"]["notes"])
+    told = checker.check(*pair(folder), bindings={"u_To_camera_space": "view"})
+    assert not told.passed and {b.name: b.role for b in told.bindings}["u_To_camera_space"] == "view"

@@ -280,8 +280,9 @@ class Checker:
             role = binding.roles[b.name]
             interp = binding.interpretation(b.name)
             b.interpretation = describe(role, interp)
-            if role.role == "matrix":  # a calibrated guess: show what it was taken as
-                b.role = interp.replace("/", ":")
+            # a calibrated guess shows what it was taken as; a named matrix the vertex outputs
+            # read otherwise (stages.settle_readings) its new role
+            b.role = interp.replace("/", ":") if role.role == "matrix" else role.role
             if len(role.interpretations) > 1:
                 result.interpretation[b.name] = interp
         note = uncalibrated_note(result.bindings)  # calibration is bounded: say what it left out

@@ -702,6 +702,105 @@ def settle_readings(
     ``binding.chosen`` and its evidence returned; else ``evidence`` as it was."""
     if not evidence.ok or _misread(evidence.stage) == (0, 0, 0):
         return evidence
+    settled = _settle_ambiguous(renderer, vertex, binding, suite, evidence, result)
+    if _misread(settled.stage) == (0, 0, 0):
+        return settled
+    return _settle_matrices(renderer, vertex, binding, suite, settled, result)
+
+
+# matrices a name binds that another reading may fit: the factors each gives, in order tried
+MATRIX_READINGS = {
+    "view": frozenset("V"),
+    "modelview": frozenset("VM"),
+    "model": frozenset("M"),
+    "mvp": frozenset("PVM"),
+    "viewprojection": frozenset("PV"),
+}
+
+
+def _settle_matrices(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    suite: Suite,
+    evidence: VertexEvidence,
+    result: CheckResult | None,
+) -> VertexEvidence:
+    """Where an output is wrong under the name-based reading of a matrix (a composite
+    ``u_To_camera_space`` bound as the view matrix by its name), the other readings (view,
+    model-view, model, MVP, view-projection) tried one matrix at a time: the one under which every
+    output is identified and right is adopted, and said. A reading never gives a factor another
+    active matrix already supplies (a model-view beside a model matrix would apply M twice), a
+    bindings file's role is kept, and a stage left wrong under every reading keeps the name's (a
+    forgotten M stays the student's: under view as model-view its object-space outputs are wrong)."""
+    from dataclasses import replace
+
+    from harness.program.binding import Role
+
+    named = [
+        n
+        for n, r in binding.roles.items()
+        if r.role in MATRIX_READINGS and len(r.interpretations) == 1 and r.note.startswith("name")
+    ]
+    if not named:
+        return evidence
+    declared = _declared_matrices(vertex, binding)
+    cases = capture_cases(suite)
+    for name in named:
+        current = binding.roles[name].role
+        active = [MATRIX_READINGS.get(r.role, frozenset()) for n, r in binding.roles.items() if n != name]
+        others = set().union(*active, *declared)
+        for reading, factors in MATRIX_READINGS.items():
+            # no factor of the reading may come from another matrix, active or only declared
+            if reading == current or factors & others:
+                continue
+            trial = replace(binding, roles={**binding.roles, name: Role(reading, note=binding.roles[name].note)})
+            cap = capture(renderer, vertex, trial, cases, dict(binding.chosen))
+            if not cap.ok:
+                continue
+            stage = identify(cap)
+            if stage.position is None or _misread(stage) != (0, 0, 0):
+                continue
+            words = f"{name} read as the {reading} matrix (by its name: {current}): under it every output is right"
+            binding.roles[name] = Role(reading, note=f"name read as {current}; the vertex outputs read it as {reading}")
+            settled = VertexEvidence(stage, evidence.cases, evidence.rubric, evidence.capture_seconds, cap)
+            settled.notes = [*evidence.notes]
+            settled.note(f"your inputs read as the vertex outputs make sense: {words}")
+            if result is not None:
+                result.stages["vertex"] = settled.to_json()
+            return settled
+    return evidence
+
+
+def _declared_matrices(vertex: ShaderSource, binding: Binding) -> list[frozenset[str]]:
+    """The factors named by identifiers of the vertex shader the program does not take as inputs
+    (an inactive ``u_view`` beside ``u_model``: the student meant M, and forgot V): every name
+    declared a mat4 (a local one too: only ever a reading less), comments left out. A lexical
+    look-up until the parsed source of issue 25's front end serves it."""
+    import re
+
+    from harness.program.binding import matrix_role_of_name
+
+    text = re.sub(r"//[^\n]*|/\*.*?\*/", " ", vertex.text, flags=re.S)
+    out = []
+    for word in dict.fromkeys(re.findall(r"\bmat4(?:x[34])?\s+([A-Za-z_][A-Za-z0-9_]*)", text)):
+        if word in binding.roles or word.startswith("gl_"):
+            continue
+        role = matrix_role_of_name(word)
+        if role in MATRIX_READINGS:
+            out.append(MATRIX_READINGS[role])
+    return out
+
+
+def _settle_ambiguous(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    suite: Suite,
+    evidence: VertexEvidence,
+    result: CheckResult | None = None,
+) -> VertexEvidence:
+    """settle_readings over the inputs with several readings (points, normal matrices)."""
     joint = {n for g in binding.joint for n in g.names}
     # the readings of what the outputs are made of: points and normal matrices (a matrix of
     # gl_Position's product, once gl_Position is right, stays as calibration read it)

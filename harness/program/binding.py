@@ -283,6 +283,13 @@ def _matrix_role(parts: list[list[str]], gl_type: str) -> Role | None:
     return None
 
 
+def matrix_role_of_name(name: str) -> str | None:
+    """The matrix role a name gives a mat4 (``u_view`` -> ``view``), or None: for a name the
+    program does not use (an inactive uniform says what the student meant by the others)."""
+    r = _matrix_role(path_tokens(name), "mat4")
+    return r.role if r is not None and r.role in MATRIX_CANDIDATES else None
+
+
 def _vector_role(parts: list[list[str]], inp: Input) -> Role | None:
     words = [w for p in parts for w in p]
     ws = set(words)
