@@ -212,7 +212,14 @@ def _reproduced(result) -> bool:
             return True  # gl_Position identified as a known mistake: the renders are its consequence
     fragment = result.stages.get("fragment") or {}
     outputs = [vertex.get("position") or {}, *vertex.get("outputs", [])]
-    identified = bool(vertex.get("position")) and all(o.get("identified") for o in outputs)
+    # an unidentified output fed as its use allows (issue 25, item 3) is charged once, to the
+    # failing check that owns its meaning, which names it in its evidence
+    charged = {
+        name
+        for name in vertex.get("fed_as", {})
+        if any(not c.passed and c.diagnosis and any(name in e for e in c.diagnosis.evidence) for c in result.checks)
+    }
+    identified = bool(vertex.get("position")) and all(o.get("identified") or o["name"] in charged for o in outputs)
     terms = fragment.get("terms", [])
     uncatalogued = [
         t for t in terms if not t["code"] and not t["minor"] and t["correct"] is not True and t["term"] != "diffuse"

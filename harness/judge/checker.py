@@ -327,6 +327,8 @@ class Checker:
                 evidence = fragment_evidence(
                     self.renderer, vertex, fragment, binding, stages, self.suite, self.prepared("analytic")
                 )
+                if evidence is not None and not evidence.stage.fed:
+                    stages, evidence = self._by_use(stages, evidence, vertex, fragment, binding)
                 result.timings["fragment_stage"] = time.perf_counter() - t
                 if evidence is not None:
                     grade(result, self.suite, stages=stages, fragment=evidence)
@@ -335,6 +337,22 @@ class Checker:
         how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
         diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
         grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence)
+
+    def _by_use(self, stages: VertexEvidence, evidence, vertex: ShaderSource, fragment: ShaderSource, binding):
+        """No cascade from an unidentified output (issue 25): the fragment shader fed, in its
+        place, each quantity its use allows (normal, position, direction to the light; world or
+        view space); the first under which it computes eq. (7) is adopted (the output is then
+        charged once, to its meaning's check: stages.VertexEvidence.fed_as), else nothing changes."""
+        from harness.judge.fragment_evidence import fragment_evidence
+
+        for taken, name, key in stages.meanings():
+            found = fragment_evidence(
+                self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
+            )
+            if found is not None and found.decides and not found.stage.codes and found.stage.radiometry_ok is not False:
+                taken.note(f"{name} is unidentified; fed as {key} in its place, your fragment shader computes eq. (7)")
+                return taken, found
+        return stages, evidence
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite

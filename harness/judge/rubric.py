@@ -181,9 +181,13 @@ def _decide_fragment(
                 result.errors = [e for e in result.errors if e.kind != "radiometry"]
             if images_failed and spec.metrics and spec.id not in explained:
                 off = [c.id for c in cases_of(spec, result) if not c.passed]
+                fed_as = list(stages.fed_as) if stages is not None else []
                 why = (
                     f"because of {', '.join(vertex_codes)} (charged to its own check)"
                     if vertex_codes
+                    else f"because of {', '.join(fed_as)}, which is none of the quantities the harness knows "
+                    "(charged to its own check)"
+                    if fed_as
                     else "though each stage on its own computes what the assignment asks"
                 )
                 if off:
@@ -488,7 +492,8 @@ def _identified(stages: VertexEvidence | None) -> bool:
     """Every output of the vertex stage (gl_Position too) identified at every vertex captured."""
     if stages is None or not stages.ok:
         return False
-    return all(o.identified for o in [stages.stage.position, *stages.stage.outputs])
+    # an unidentified output fed as its use allows is charged to its meaning's check: accounted for
+    return all(o.identified or o.name in stages.fed_as for o in [stages.stage.position, *stages.stage.outputs])
 
 
 def _charged(fragment: FragmentEvidence) -> bool:

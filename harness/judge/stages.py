@@ -31,13 +31,13 @@ import itertools
 import math
 import time
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from harness.judge.rubric_data import SHADED_FAMILIES, Rubric, RubricCheck, load_catalogue, load_rubric
-from harness.judge.vertex_stage import OutputVerdict, VertexStage, identify
+from harness.judge.vertex_stage import CATALOGUE, OutputVerdict, VertexStage, identify
 from harness.program.binding import Binding, assign_roles
 from harness.program.capture import capture
 from harness.program.introspect import inputs_of
@@ -59,6 +59,9 @@ MIN_LIT = 0.2
 # readings of the ambiguous inputs tried against the vertex outputs (settle_readings), at most
 MAX_READINGS = 16
 SETTLED_ROLES = ("light_position", "camera_position", "normal_matrix")
+# meanings an unidentified output is fed as, at most (one fragment stage each, 0.15-0.25 s on
+# llvmpipe; the three fixtures vx-* take the first): a failing check's cost stays bounded
+MAX_MEANINGS = 3
 
 # the codes of the vertex stage's mistakes that excuse the shading checks they make fail
 FORGIVING_FAMILIES = ("geometry", "normals")
@@ -318,6 +321,11 @@ class VertexEvidence:
     capture: Capture | None = field(default=None, repr=False)  # what was captured: the fragment stage's feeder reads it
     notes: list[str] = field(default_factory=list)  # the grading's own notes (fallback, redraw)
     shading: ShadingUnderVertex | None = None  # set by explain()
+    # unidentified outputs fed to the fragment shader as the quantity their use allows, under
+    # which it computes eq. (7) (fed_as): name -> catalogue key; each is charged once, to the
+    # check that owns its meaning (normals for a normal, point light for a position or light)
+    fed_as: dict[str, str] = field(default_factory=dict)
+    unidentified: dict[str, OutputVerdict] = field(default_factory=dict)  # fed_as's outputs as captured
     _clipped: str | None = field(default=None, repr=False)  # clipped's words, once asked
 
     @property
@@ -365,8 +373,13 @@ class VertexEvidence:
     def light_vector(self, check: RubricCheck) -> Decision | None:
         """A position handed on without M, charged to the check that owns the light vector
         (mixed-spaces: point light), once; None where the outputs give it no such mistake."""
+        if POSITION_CODE not in check.codes:
+            return None
+        fed = self._fed_as_decision(("position.", "light."), "positions and directions to the light")
+        if fed is not None:
+            return fed
         wrong = self.wrong_positions
-        if not wrong or POSITION_CODE not in check.codes:
+        if not wrong:
             return None
         o = wrong[0]
         evidence = [
@@ -429,9 +442,31 @@ class VertexEvidence:
             return Decision(False, pos.line(), _diagnosis(pos.mistakes[0], evidence))
         return Decision(False, pos.line())  # no known product: the images' diagnosis names it
 
+    def _fed_as_decision(self, prefixes: tuple[str, ...], owner: str) -> Decision | None:
+        """An unidentified output fed as ``fed_as`` says, charged to its meaning's check."""
+        for o in self.unidentified.values():
+            key = self.fed_as[o.name]
+            if not key.startswith(prefixes):
+                continue
+            words = next((e.words for e in CATALOGUE if e.key == key), key)
+            evidence = [
+                f"your vertex shader hands on {o.line()} (every vertex of {len(self.cases)} cases)",
+                f"fed {words} in its place, your fragment shader computes eq. (7) on exact inputs: only {o.name} "
+                "is wrong",
+            ]
+            message = (
+                f"{o.name} is none of the {owner} the harness knows (closest: {o.closest}); with {words} in its place "
+                "your fragment shader computes eq. (7), so the mistake is in what your vertex shader hands on."
+            )
+            return Decision(False, o.line(), _diagnosis("unexplained", evidence, message=message))
+        return None
+
     def normals(self) -> Decision | None:
         if not self.ok:
             return None
+        fed = self._fed_as_decision(("normal.",), "normals")
+        if fed is not None:
+            return fed
         wrong = self.wrong_normals
         if wrong:
             n = wrong[0]
@@ -470,6 +505,40 @@ class VertexEvidence:
         if check.family == "shading":
             return self.light_vector(check)
         return None
+
+    # ---------------------------------------------------------- an unidentified output, by its use
+    def meanings(self) -> list[tuple[VertexEvidence, str, str]]:
+        """Where one output (gl_Position identified) is unidentified, this evidence with it taken as
+        each quantity its use allows, the closest kind first: (evidence, name, catalogue key)."""
+        if not self.ok or not self.stage.position.identified:
+            return []
+        unknown = [o for o in self.stage.outputs if not o.identified]
+        if len(unknown) != 1 or not unknown[0].gl_type.startswith("vec") or unknown[0].gl_type == "vec2":
+            return []
+        o = unknown[0]
+        closest = next((e for e in CATALOGUE if e.words == o.closest), None)
+        # a quantity another output already hands on is not this one's meaning; a direction's
+        # kinds (normal, light) first where it came closest to a direction, the space of the
+        # outputs identified as right first
+        present = {(v.quantity or "").split(".")[0] for v in self.stage.outputs if v.identified}
+        kinds = [k for k in ("normal", "light", "position") if k not in present]
+        direction = closest is not None and closest.kind == "direction"
+        kinds.sort(key=lambda k: (k == "position") == direction)
+        right = [v.space for v in self.stage.outputs if v.identified and v.correct and v.space]
+        spaces = (
+            ["view", "world"] if (right[:1] or [closest.space if closest else None]) == ["view"] else ["world", "view"]
+        )
+        out = []
+        for kind in kinds:
+            for space in spaces:
+                key = f"{kind}.{space}"
+                entry = next(e for e in CATALOGUE if e.key == key)
+                taken = replace(o, identified=True, meaning=entry.words, correct=True, quantity=key, space=space)
+                stage = replace(self.stage, outputs=[taken if v is o else v for v in self.stage.outputs])
+                taken_as = replace(self, stage=stage, fed_as={o.name: key}, unidentified={o.name: o})
+                taken_as.notes = list(self.notes)
+                out.append((taken_as, o.name, key))
+        return out[:MAX_MEANINGS]
 
     # ---------------------------------------------------------- the shading, under this vertex stage
     def diagnose(
@@ -601,13 +670,15 @@ class VertexEvidence:
         out: dict[str, Any] = {
             "cases": list(self.cases),
             "position": _verdict_json(st.position, len(self.cases)) if st.position else None,
-            "outputs": [_verdict_json(v, len(self.cases)) for v in st.outputs],
+            "outputs": [_verdict_json(self.unidentified.get(v.name, v), len(self.cases)) for v in st.outputs],
             "notes": list(st.notes) + list(self.notes),
             "fallback": self.fallback,
             "seconds": round(self.capture_seconds + st.seconds, 4),
         }
         if decided:
             out["decides"] = {k: {"passed": d.passed, "why": d.why} for k, d in decided.items()}
+        if self.fed_as:
+            out["fed_as"] = dict(self.fed_as)
         if self.shading is not None:
             s = self.shading
             out["shading"] = {
@@ -733,8 +804,6 @@ def _settle_matrices(
     active matrix already supplies (a model-view beside a model matrix would apply M twice), a
     bindings file's role is kept, and a stage left wrong under every reading keeps the name's (a
     forgotten M stays the student's: under view as model-view its object-space outputs are wrong)."""
-    from dataclasses import replace
-
     from harness.program.binding import Role
 
     named = [
