@@ -306,3 +306,18 @@ def test_a_named_matrix_is_read_as_the_vertex_outputs_read_it(checker, checked):
     assert any("u_To_camera_space read as the modelview matrix" in n for n in result.stages["vertex"]["notes"])
     told = checker.check(*pair(folder), bindings={"u_To_camera_space": "view"})
     assert not told.passed and {b.name: b.role for b in told.bindings}["u_To_camera_space"] == "view"
+
+
+def test_an_unidentified_output_is_fed_as_its_use_allows_and_charged_once(checked):
+    """Issue 25, item 3: the normal through M twice is none of the catalogued normals; fed the
+    world-space normal in its place the fragment shader computes eq. (7), so only normals is
+    charged (9/20 before: lambert, point light and radiometry too), naming the output."""
+    result = checked(SHADERS / "compound" / "vx-normal-through-model-twice")
+    failed = {c.id: c for c in result.checks if not c.passed}
+    assert set(failed) == {"normals"} and result.score == 16
+    assert result.stages["vertex"]["fed_as"] == {"worldNormal": "normal.world"}
+    assert any("worldNormal" in e for e in failed["normals"].diagnosis.evidence)
+    shown = {o["name"]: o for o in result.stages["vertex"]["outputs"]}
+    assert not shown["worldNormal"]["identified"]  # the record says what was captured, not what was fed
+    lambert = next(c for c in result.checks if c.id == "lambert")
+    assert not any("each stage on its own" in n for n in lambert.notes), lambert.notes

@@ -346,9 +346,10 @@ class Checker:
         from harness.judge.fragment_evidence import fragment_evidence
 
         for taken, name, key in stages.meanings():
-            found = fragment_evidence(
-                self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
-            )
+            with np.errstate(invalid="ignore"):  # a meaning that is not it can leave NaNs in the fit
+                found = fragment_evidence(
+                    self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
+                )
             if found is not None and found.decides and not found.stage.codes and found.stage.radiometry_ok is not False:
                 taken.note(f"{name} is unidentified; fed as {key} in its place, your fragment shader computes eq. (7)")
                 return taken, found
