@@ -311,8 +311,9 @@ class Checker:
             if overridden and b.name in overridden:  # never "chosen by calibration" beside "overrode it"
                 said = f" (read from the vertex outputs; calibration chose {overridden[b.name]})"
                 b.interpretation = b.interpretation.replace(" (chosen by calibration)", "") + said
-            if role.role == "matrix":  # a calibrated guess: show what it was taken as
-                b.role = interp.replace("/", ":")
+            # a calibrated guess shows what it was taken as; a named matrix the vertex outputs
+            # read otherwise (stages.settle_readings) its new role
+            b.role = interp.replace("/", ":") if role.role == "matrix" else role.role
             if len(role.interpretations) > 1:
                 result.interpretation[b.name] = interp
         note = uncalibrated_note(result.bindings)  # calibration is bounded: say what it left out
@@ -368,6 +369,8 @@ class Checker:
                 evidence = fragment_evidence(
                     self.renderer, vertex, fragment, binding, stages, self.suite, self.prepared("analytic")
                 )
+                if evidence is not None and not evidence.stage.fed:
+                    stages, evidence = self._by_use(stages, evidence, vertex, fragment, binding)
                 result.timings["fragment_stage"] = time.perf_counter() - t
                 if evidence is not None:
                     grade(result, self.suite, stages=stages, fragment=evidence, extra=extra)
@@ -376,6 +379,23 @@ class Checker:
         how = diagnose if stages is None else stages.diagnose  # also under the student's own vertex stage
         diagnosis, explained = how(self.diagnoser, result, binding, images, vertex)
         grade(result, self.suite, diagnosis, explained, stages=stages, fragment=evidence, extra=extra)
+
+    def _by_use(self, stages: VertexEvidence, evidence, vertex: ShaderSource, fragment: ShaderSource, binding):
+        """No cascade from an unidentified output (issue 25): the fragment shader fed, in its
+        place, each quantity its use allows (normal, position, direction to the light; world or
+        view space); the first under which it computes eq. (7) is adopted (the output is then
+        charged once, to its meaning's check: stages.VertexEvidence.fed_as), else nothing changes."""
+        from harness.judge.fragment_evidence import fragment_evidence
+
+        for taken, name, key in stages.meanings():
+            with np.errstate(invalid="ignore"):  # a meaning that is not it can leave NaNs in the fit
+                found = fragment_evidence(
+                    self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
+                )
+            if found is not None and found.decides and not found.stage.codes and found.stage.radiometry_ok is not False:
+                taken.note(f"{name} is unidentified; fed as {key} in its place, your fragment shader computes eq. (7)")
+                return taken, found
+        return stages, evidence
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite

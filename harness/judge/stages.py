@@ -31,13 +31,13 @@ import itertools
 import math
 import time
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from harness.judge.rubric_data import SHADED_FAMILIES, Rubric, RubricCheck, load_catalogue, load_rubric
-from harness.judge.vertex_stage import OutputVerdict, VertexStage, identify
+from harness.judge.vertex_stage import CATALOGUE, OutputVerdict, VertexStage, identify
 from harness.program.binding import Binding, assign_roles
 from harness.program.capture import capture
 from harness.program.introspect import inputs_of
@@ -59,6 +59,9 @@ MIN_LIT = 0.2
 # readings of the ambiguous inputs tried against the vertex outputs (settle_readings), at most
 MAX_READINGS = 16
 SETTLED_ROLES = ("light_position", "camera_position", "normal_matrix")
+# meanings an unidentified output is fed as, at most (one fragment stage each, 0.15-0.25 s on
+# llvmpipe; the three fixtures vx-* take the first): a failing check's cost stays bounded
+MAX_MEANINGS = 3
 
 # the codes of the vertex stage's mistakes that excuse the shading checks they make fail
 FORGIVING_FAMILIES = ("geometry", "normals")
@@ -230,6 +233,8 @@ def redraw_of(stage: VertexStage) -> Redraw | None:
 
 # ------------------------------------------------------------------ clip and cull distances
 CLIP_CODE = "clip-distance"  # diagnoses.toml; rubric.toml says which check owns it
+# a position output without M beside a gl_Position with it: the light vector's spaces are mixed
+POSITION_CODE = "mixed-spaces"
 
 
 def clipped_words(capture: Capture | None) -> str:
@@ -316,6 +321,11 @@ class VertexEvidence:
     capture: Capture | None = field(default=None, repr=False)  # what was captured: the fragment stage's feeder reads it
     notes: list[str] = field(default_factory=list)  # the grading's own notes (fallback, redraw)
     shading: ShadingUnderVertex | None = None  # set by explain()
+    # unidentified outputs fed to the fragment shader as the quantity their use allows, under
+    # which it computes eq. (7) (fed_as): name -> catalogue key; each is charged once, to the
+    # check that owns its meaning (normals for a normal, point light for a position or light)
+    fed_as: dict[str, str] = field(default_factory=dict)
+    unidentified: dict[str, OutputVerdict] = field(default_factory=dict)  # fed_as's outputs as captured
     _clipped: str | None = field(default=None, repr=False)  # clipped's words, once asked
 
     @property
@@ -342,9 +352,45 @@ class VertexEvidence:
 
     @property
     def model_left_out(self) -> bool:
-        """M left out of every position output: an object-space normal is then consistent."""
+        """M left out of every position output and of gl_Position: an object-space normal is then
+        consistent, the pipeline drawn with M = I (transform's mistake, model-ignored). Where
+        gl_Position applies M, an object-space output is a mistake of its own: the normal's
+        (normals) or the position's (the direction to the light: point light)."""
         ps = self._positions
-        return bool(ps) and all(o.quantity == "position.object" for o in ps)
+        pos = self.stage.position
+        gl_without_m = pos is not None and "model-ignored" in pos.mistakes
+        return gl_without_m and bool(ps) and all(o.quantity == "position.object" for o in ps)
+
+    @property
+    def wrong_positions(self) -> list[OutputVerdict]:
+        """Position outputs in object space beside a gl_Position that applies M: the fragment
+        shader's direction to the (world-space) light is then made from the wrong point."""
+        pos = self.stage.position
+        if pos is None or not pos.correct:
+            return []
+        return [o for o in self._positions if o.quantity == "position.object"]
+
+    def light_vector(self, check: RubricCheck) -> Decision | None:
+        """A position handed on without M, charged to the check that owns the light vector
+        (mixed-spaces: point light), once; None where the outputs give it no such mistake."""
+        if POSITION_CODE not in check.codes:
+            return None
+        fed = self._fed_as_decision(("position.", "light."), "positions and directions to the light")
+        if fed is not None:
+            return fed
+        wrong = self.wrong_positions
+        if not wrong:
+            return None
+        o = wrong[0]
+        evidence = [
+            f"your vertex shader hands on {o.line()} (every vertex of {len(self.cases)} cases), "
+            "while gl_Position applies M: the light at the camera is a world-space point"
+        ]
+        message = (
+            f"The position handed on ({o.name}) is in object space (M not applied), so the direction to the light "
+            "at the camera is made from a point in another coordinate system."
+        )
+        return Decision(False, o.line(), _diagnosis(POSITION_CODE, evidence, message=message))
 
     @property
     def wrong_normals(self) -> list[OutputVerdict]:
@@ -373,7 +419,8 @@ class VertexEvidence:
         found = list(self.stage.position.mistakes) + [m for n in self.wrong_normals for m in n.mistakes]
         if self.clipped:
             found.append(CLIP_CODE)
-        return tuple(dict.fromkeys(c for c in found if c in own))
+        kept = [c for c in found if c in own] + ([POSITION_CODE] if self.wrong_positions else [])
+        return tuple(dict.fromkeys(kept))
 
     @property
     def unnormalized_normal(self) -> bool:
@@ -395,9 +442,31 @@ class VertexEvidence:
             return Decision(False, pos.line(), _diagnosis(pos.mistakes[0], evidence))
         return Decision(False, pos.line())  # no known product: the images' diagnosis names it
 
+    def _fed_as_decision(self, prefixes: tuple[str, ...], owner: str) -> Decision | None:
+        """An unidentified output fed as ``fed_as`` says, charged to its meaning's check."""
+        for o in self.unidentified.values():
+            key = self.fed_as[o.name]
+            if not key.startswith(prefixes):
+                continue
+            words = next((e.words for e in CATALOGUE if e.key == key), key)
+            evidence = [
+                f"your vertex shader hands on {o.line()} (every vertex of {len(self.cases)} cases)",
+                f"fed {words} in its place, your fragment shader computes eq. (7) on exact inputs: only {o.name} "
+                "is wrong",
+            ]
+            message = (
+                f"{o.name} is none of the {owner} the harness knows (closest: {o.closest}); with {words} in its place "
+                "your fragment shader computes eq. (7), so the mistake is in what your vertex shader hands on."
+            )
+            return Decision(False, o.line(), _diagnosis("unexplained", evidence, message=message))
+        return None
+
     def normals(self) -> Decision | None:
         if not self.ok:
             return None
+        fed = self._fed_as_decision(("normal.",), "normals")
+        if fed is not None:
+            return fed
         wrong = self.wrong_normals
         if wrong:
             n = wrong[0]
@@ -433,7 +502,43 @@ class VertexEvidence:
             return self.normals()
         if check.family == "shading" and not check.codes:
             return self.follows_model()
+        if check.family == "shading":
+            return self.light_vector(check)
         return None
+
+    # ---------------------------------------------------------- an unidentified output, by its use
+    def meanings(self) -> list[tuple[VertexEvidence, str, str]]:
+        """Where one output (gl_Position identified) is unidentified, this evidence with it taken as
+        each quantity its use allows, the closest kind first: (evidence, name, catalogue key)."""
+        if not self.ok or not self.stage.position.identified:
+            return []
+        unknown = [o for o in self.stage.outputs if not o.identified]
+        if len(unknown) != 1 or not unknown[0].gl_type.startswith("vec") or unknown[0].gl_type == "vec2":
+            return []
+        o = unknown[0]
+        closest = next((e for e in CATALOGUE if e.words == o.closest), None)
+        # a quantity another output already hands on is not this one's meaning; a direction's
+        # kinds (normal, light) first where it came closest to a direction, the space of the
+        # outputs identified as right first
+        present = {(v.quantity or "").split(".")[0] for v in self.stage.outputs if v.identified}
+        kinds = [k for k in ("normal", "light", "position") if k not in present]
+        direction = closest is not None and closest.kind == "direction"
+        kinds.sort(key=lambda k: (k == "position") == direction)
+        right = [v.space for v in self.stage.outputs if v.identified and v.correct and v.space]
+        spaces = (
+            ["view", "world"] if (right[:1] or [closest.space if closest else None]) == ["view"] else ["world", "view"]
+        )
+        out = []
+        for kind in kinds:
+            for space in spaces:
+                key = f"{kind}.{space}"
+                entry = next(e for e in CATALOGUE if e.key == key)
+                taken = replace(o, identified=True, meaning=entry.words, correct=True, quantity=key, space=space)
+                stage = replace(self.stage, outputs=[taken if v is o else v for v in self.stage.outputs])
+                taken_as = replace(self, stage=stage, fed_as={o.name: key}, unidentified={o.name: o})
+                taken_as.notes = list(self.notes)
+                out.append((taken_as, o.name, key))
+        return out[:MAX_MEANINGS]
 
     # ---------------------------------------------------------- the shading, under this vertex stage
     def diagnose(
@@ -565,13 +670,15 @@ class VertexEvidence:
         out: dict[str, Any] = {
             "cases": list(self.cases),
             "position": _verdict_json(st.position, len(self.cases)) if st.position else None,
-            "outputs": [_verdict_json(v, len(self.cases)) for v in st.outputs],
+            "outputs": [_verdict_json(self.unidentified.get(v.name, v), len(self.cases)) for v in st.outputs],
             "notes": list(st.notes) + list(self.notes),
             "fallback": self.fallback,
             "seconds": round(self.capture_seconds + st.seconds, 4),
         }
         if decided:
             out["decides"] = {k: {"passed": d.passed, "why": d.why} for k, d in decided.items()}
+        if self.fed_as:
+            out["fed_as"] = dict(self.fed_as)
         if self.shading is not None:
             s = self.shading
             out["shading"] = {
@@ -666,6 +773,103 @@ def settle_readings(
     ``binding.chosen`` and its evidence returned; else ``evidence`` as it was."""
     if not evidence.ok or _misread(evidence.stage) == (0, 0, 0):
         return evidence
+    settled = _settle_ambiguous(renderer, vertex, binding, suite, evidence, result)
+    if _misread(settled.stage) == (0, 0, 0):
+        return settled
+    return _settle_matrices(renderer, vertex, binding, suite, settled, result)
+
+
+# matrices a name binds that another reading may fit: the factors each gives, in order tried
+MATRIX_READINGS = {
+    "view": frozenset("V"),
+    "modelview": frozenset("VM"),
+    "model": frozenset("M"),
+    "mvp": frozenset("PVM"),
+    "viewprojection": frozenset("PV"),
+}
+
+
+def _settle_matrices(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    suite: Suite,
+    evidence: VertexEvidence,
+    result: CheckResult | None,
+) -> VertexEvidence:
+    """Where an output is wrong under the name-based reading of a matrix (a composite
+    ``u_To_camera_space`` bound as the view matrix by its name), the other readings (view,
+    model-view, model, MVP, view-projection) tried one matrix at a time: the one under which every
+    output is identified and right is adopted, and said. A reading never gives a factor another
+    active matrix already supplies (a model-view beside a model matrix would apply M twice), a
+    bindings file's role is kept, and a stage left wrong under every reading keeps the name's (a
+    forgotten M stays the student's: under view as model-view its object-space outputs are wrong)."""
+    from harness.program.binding import Role
+
+    named = [
+        n
+        for n, r in binding.roles.items()
+        if r.role in MATRIX_READINGS and len(r.interpretations) == 1 and r.note.startswith("name")
+    ]
+    if not named:
+        return evidence
+    declared = _declared_matrices(vertex, binding)
+    cases = capture_cases(suite)
+    for name in named:
+        current = binding.roles[name].role
+        active = [MATRIX_READINGS.get(r.role, frozenset()) for n, r in binding.roles.items() if n != name]
+        others = set().union(*active, *declared)
+        for reading, factors in MATRIX_READINGS.items():
+            # no factor of the reading may come from another matrix, active or only declared
+            if reading == current or factors & others:
+                continue
+            trial = replace(binding, roles={**binding.roles, name: Role(reading, note=binding.roles[name].note)})
+            cap = capture(renderer, vertex, trial, cases, dict(binding.chosen))
+            if not cap.ok:
+                continue
+            stage = identify(cap)
+            if stage.position is None or _misread(stage) != (0, 0, 0):
+                continue
+            words = f"{name} read as the {reading} matrix (by its name: {current}): under it every output is right"
+            binding.roles[name] = Role(reading, note=f"name read as {current}; the vertex outputs read it as {reading}")
+            settled = VertexEvidence(stage, evidence.cases, evidence.rubric, evidence.capture_seconds, cap)
+            settled.notes = [*evidence.notes]
+            settled.note(f"your inputs read as the vertex outputs make sense: {words}")
+            if result is not None:
+                result.stages["vertex"] = settled.to_json()
+            return settled
+    return evidence
+
+
+def _declared_matrices(vertex: ShaderSource, binding: Binding) -> list[frozenset[str]]:
+    """The factors named by identifiers of the vertex shader the program does not take as inputs
+    (an inactive ``u_view`` beside ``u_model``: the student meant M, and forgot V): every name
+    declared a mat4 (a local one too: only ever a reading less), comments left out. A lexical
+    look-up until the parsed source of issue 25's front end serves it."""
+    import re
+
+    from harness.program.binding import matrix_role_of_name
+
+    text = re.sub(r"//[^\n]*|/\*.*?\*/", " ", vertex.text, flags=re.S)
+    out = []
+    for word in dict.fromkeys(re.findall(r"\bmat4(?:x[34])?\s+([A-Za-z_][A-Za-z0-9_]*)", text)):
+        if word in binding.roles or word.startswith("gl_"):
+            continue
+        role = matrix_role_of_name(word)
+        if role in MATRIX_READINGS:
+            out.append(MATRIX_READINGS[role])
+    return out
+
+
+def _settle_ambiguous(
+    renderer: Renderer,
+    vertex: ShaderSource,
+    binding: Binding,
+    suite: Suite,
+    evidence: VertexEvidence,
+    result: CheckResult | None = None,
+) -> VertexEvidence:
+    """settle_readings over the inputs with several readings (points, normal matrices)."""
     joint = {n for g in binding.joint for n in g.names}
     # the readings of what the outputs are made of: points and normal matrices (a matrix of
     # gl_Position's product, once gl_Position is right, stays as calibration read it)
