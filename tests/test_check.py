@@ -271,9 +271,9 @@ def test_no_check_passes_whose_cases_fail_without_a_reproduced_explanation(check
         assert _reproduced(result), (excused, result.stages.get("fragment", {}).get("terms"))
     if folder == FALSE_PASS:  # the false pass itself: each failing check carries what was measured
         failed = {c.id: c.diagnosis.code for c in result.checks if not c.passed}
-        assert failed == {"normals": "normals-untransformed", "lambert": "unexplained", "point-light": "mixed-spaces"}
-        lambert = next(c for c in result.checks if c.id == "lambert")
-        assert any("1/r²" in e for e in lambert.diagnosis.evidence), lambert.diagnosis
+        assert failed == {"normals": "normals-untransformed", "radiometry": "falloff", "point-light": "mixed-spaces"}
+        radiometry = next(c for c in result.checks if c.id == "radiometry")
+        assert any("1/r²" in e for e in radiometry.diagnosis.evidence), radiometry.diagnosis
 
 
 @pytest.mark.parametrize("folder", ALL, ids=[f"{p.parent.name}/{p.name}" for p in ALL])
