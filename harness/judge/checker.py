@@ -387,15 +387,27 @@ class Checker:
         charged once, to its meaning's check: stages.VertexEvidence.fed_as), else nothing changes."""
         from harness.judge.fragment_evidence import fragment_evidence
 
+        best = None  # an exact fit with catalogued mistakes of its own (a 1/r² falloff), the fewest
         for taken, name, key in stages.meanings():
             with np.errstate(invalid="ignore"):  # a meaning that is not it can leave NaNs in the fit
                 found = fragment_evidence(
                     self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
                 )
-            if found is not None and found.decides and not found.stage.codes and found.stage.radiometry_ok is not False:
+            if found is None or not found.decides or not found.stage.exact:
+                continue
+            if not found.stage.codes and found.stage.radiometry_ok is not False:
                 taken.note(f"{name} is unidentified; fed as {key} in its place, your fragment shader computes eq. (7)")
                 return taken, found
-        return stages, evidence
+            if best is None or len(found.stage.codes) < len(best[1].stage.codes):
+                best = (taken, found, name, key)
+        if best is None:
+            return stages, evidence
+        taken, found, name, key = best
+        said = ", ".join(found.stage.codes) or "the brightness"
+        taken.note(
+            f"{name} is unidentified; fed as {key} in its place, your fragment shader computes eq. (7) but for {said}"
+        )
+        return taken, found
 
     def _judge(self, result: CheckResult, binding: Binding, images: dict[str, Image], keep_images: bool) -> None:
         suite = self.suite
