@@ -1164,7 +1164,9 @@ def _case_verdicts(
         e = err[start : start + n]
         start += n
         bad = (np.count_nonzero(e > tol) + lost) / max(n + lost, 1)
-        m = {"shading_bad_fraction": float(bad), "shading_p99": float(np.percentile(e, 99)) if n else 0.0}
+        # an infinite error (a black sample) is a sample, not arithmetic: no interpolation past it (inf - inf)
+        how = "linear" if np.isfinite(e).all() else "higher"
+        m = {"shading_bad_fraction": float(bad), "shading_p99": float(np.percentile(e, 99, method=how)) if n else 0.0}
         failures = [f"shading_bad_fraction {bad:.3g} > {limit:.3g}"] if bad > limit else []
         result.cases[c.id] = CaseVerdict(c.id, not failures, m, failures)
 
