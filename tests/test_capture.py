@@ -294,6 +294,7 @@ def test_a_second_context_in_the_process_does_not_take_this_ones_calls(renderer,
         ("layout(\n xfb_buffer = 0,\n XFB_OFFSET = 0\n) out vec3 n;", "out vec3 n;"),
         ("#define X layout(xfb_offset = 0)\nX out vec3 n;", "X out vec3 n;"),
         ("layout(std140) uniform B { mat4 m; };", "layout(std140) uniform B { mat4 m; };"),
+        ("layout(xfb_offset=0, location=2) out vec3 n; // \u00e9\nout vec3 m;", "layout(location=2) out vec3 n;"),
     ],
 )
 def test_xfb_qualifiers_are_stripped_line_for_line(text, expected):
@@ -302,6 +303,13 @@ def test_xfb_qualifiers_are_stripped_line_for_line(text, expected):
     out = without_xfb(text)
     assert "xfb" not in out.lower() and expected in out
     assert out.count("\n") == text.count("\n")  # the student's line numbers are kept
+
+
+def test_xfb_in_a_comment_is_not_rewritten():
+    from harness.program.capture import without_xfb
+
+    text = "// layout(xfb_offset = 0) out vec3 n;\n/* layout(xfb_buffer = 1) */ out vec3 n;"
+    assert without_xfb(text) == text  # the parse reads no layout in a comment
 
 
 def test_a_shader_with_its_own_xfb_layout_is_captured_as_without(renderer, suite):
@@ -408,8 +416,9 @@ void main() {{
         ("out float a[200];\nout float b[57];", "a[gl_VertexID % 200] = 1.0; b[gl_VertexID % 57] = 1.0;", "257"),
         ("out B { float e[300]; } vb;", "vb.e[gl_VertexID % 300] = 1.0;", "take 300 components"),
         ("out B { float e[150]; } vb[2];", "vb[1].e[gl_VertexID % 150] = 1.0;", "take 300 components"),
-        # a size the source check cannot evaluate is not linked either
-        ("const int K = 2;\nout float e[K * 200];", "e[gl_VertexID % 400] = 1.0;", "cannot tell the size"),
+        # a size from constants is evaluated by the front end; one it cannot evaluate is not linked either
+        ("const int K = 2;\nout float e[K * 200];", "e[gl_VertexID % 400] = 1.0;", "take 400 components"),
+        ("out float e[int(400.0)];", "e[gl_VertexID % 400] = 1.0;", "cannot tell the size"),
     ],
 )
 def test_outputs_past_the_limit_are_a_reason_not_a_crash(renderer, suite, decl, write, reason):
@@ -439,9 +448,14 @@ def test_an_output_array_within_the_limit_is_noted_and_the_rest_captured(rendere
         ("out gl_PerVertex { vec4 gl_Position; };\nout float gl_ClipDistance[2];", []),
         ("// out float c[999];\n/* out vec4 d[9]; */ out vec4 x = vec4(1.0);", [("x", 1, 4)]),
         ("out float e[SIZE];", [("e", None, None)]),
+        ("const int K = 2;\nconst int M = (K + 1) * 4;\nout vec2 e[M][K];", [("e", 24, 48)]),
+        ("#if 0\nout vec4 hidden[99];\n#endif\n#define VARYING out\nVARYING vec3 q[2];", [("q", 2, 6)]),
+        ("varying float v[3];", [("v", 3, 3)]),
     ],
 )
 def test_declared_outputs_counts_arrays_at_full_size(text, expected):
     from harness.program.source_checks import declared_outputs
+    from harness.submission.glsl import parse
 
-    assert [(d.name, d.size, d.components) for d in declared_outputs(text)] == expected
+    g = parse(ShaderSource(text, "outputs.vert"), "vertex")
+    assert [(d.name, d.size, d.components) for d in declared_outputs(g)] == expected

@@ -214,3 +214,39 @@ def test_a_file_without_version_that_fails_is_tried_at_higher_versions(renderer)
 
     (note,) = version_notes(vert, fs)
     assert "q.frag has no #version" in note and "#version 430 core, the lowest at which it compiles" in note
+
+
+# ---- issue 25 item 6: the checks read the front end's parse, not the text
+def test_a_compatibility_builtin_behind_a_macro_is_found_at_its_use(renderer):
+    text = COMPAT_V.replace("EXPR", "MVP * vec4(position, 1.0)").replace(
+        "varying vec3 worldNormal;\n", "varying vec3 worldNormal;\n#define MVP gl_ModelViewProjectionMatrix\n"
+    )
+    with pytest.raises(BuildError) as e:
+        build(renderer, text.encode(), COMPAT_F.encode())
+    err = e.value.errors[0]
+    assert (err.kind, err.line) == ("core-profile", 11) and "gl_ModelViewProjectionMatrix" in err.message
+
+
+def test_a_compatibility_builtin_in_a_disabled_branch_is_not_one(renderer):
+    text = COMPAT_V.replace("EXPR", "projection * view * model * vec4(position, 1.0)").replace(
+        "void main", "#if 0\nuniform mat4 old = gl_ModelViewMatrix;\n#endif\nvoid main"
+    )
+    build(renderer, text.encode(), COMPAT_F.encode()).release()
+
+
+def test_an_array_sized_by_an_expression_of_constants_is_measured(renderer):
+    frag = REF_F.replace("void main()\n{\n", "const int K = 300;\nvoid main()\n{\n    float big[K * (K + 1)];\n", 1)
+    with pytest.raises(BuildError) as e:
+        build(renderer, REF_V.encode(), frag.encode())
+    assert "90,300 values" in e.value.errors[0].message and e.value.errors[0].line == 21
+
+
+@pytest.mark.parametrize(
+    "before",
+    ["/* #version 100\n */\n", "// #version 100\n", "\n# version 330 core\n"],
+)
+def test_version_is_read_from_the_parse(renderer, before):
+    vert = before + REF_V if not before.endswith("core\n") else before + REF_V.split("\n", 1)[1]
+    src = ShaderSource(vert, "s.vert")
+    assert prepare(src).text.split("\n")[0].replace(" ", "") == "#version330core"
+    build(renderer, vert.encode(), REF_F.encode()).release()

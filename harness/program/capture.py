@@ -17,7 +17,6 @@ moderngl cannot ask, so a few GL functions are called through ctypes (:class:`_G
 from __future__ import annotations
 
 import ctypes
-import re
 import time
 import weakref
 from collections.abc import Sequence
@@ -37,7 +36,7 @@ from harness.program.render import Renderer
 from harness.program.source_checks import declared_outputs
 from harness.scene.solids import solid
 from harness.scene.suite import RenderCase
-from harness.submission.glsl import Glsl, parse
+from harness.submission.glsl import Glsl, parse, syntax
 from harness.submission.source import ShaderSource
 
 # what transform feedback writes for each scalar type; anything else is skipped with a note
@@ -102,31 +101,62 @@ class Capture:
 
 
 # ------------------------------------------------------------------ the capture's copy of the source
-_LAYOUT = re.compile(r"\blayout\s*\(([^()]*)\)")
-_DEFAULT_OUT = re.compile(r"\s*out\s*;")
-
-
 def without_xfb(text: str) -> str:
     """``text`` without its transform-feedback qualifiers (``xfb_buffer``, ``xfb_offset``,
     ``xfb_stride``), line for line. A program whose shader declares an xfb layout captures by it
     and ignores the varyings the harness asks for (GL 4.4, ARB_enhanced_layouts), so the
     capture would read its own layout from a buffer written by the student's; the qualifiers
-    change nothing else a render does. A default ``layout(xfb_...) out;`` goes whole."""
-    out: list[str] = []
-    at = 0
-    for m in _LAYOUT.finditer(text):
-        items = [i for i in m.group(1).split(",") if i.strip()]
-        kept = [i for i in items if not i.strip().lower().startswith("xfb_")]
-        if len(kept) == len(items):
+    change nothing else a render does. A default ``layout(xfb_...) out;`` goes whole.
+
+    Rewritten by the byte ranges of the parse's ``layout(...)`` nodes (tree-sitter-glsl, the
+    front end's parser); a macro's body (``#define X layout(xfb_offset = 0)``) is parsed and
+    rewritten the same way, since the compiler expands it where it is used."""
+    data = text.encode("utf-8")
+    edits: list[tuple[int, int, bytes]] = []
+    stack = [syntax(text).root_node]
+    while stack:
+        n = stack.pop()
+        if n.type == "preproc_arg" and b"xfb_" in n.text.lower():  # type: ignore[union-attr]
+            body = data[n.start_byte : n.end_byte].decode("utf-8", "replace")
+            edits.append((n.start_byte, n.end_byte, without_xfb(body).encode("utf-8")))
             continue
-        end = m.end()
-        if not kept:
-            default = _DEFAULT_OUT.match(text, end)
-            end = default.end() if default else end
-        newlines = "\n" * text.count("\n", m.start(), end)
-        out += [text[at : m.start()], (f"layout({','.join(kept)})" if kept else " ") + newlines]
+        if n.type == "layout_specification":
+            edit = _layout_without_xfb(n, data)
+            if edit is not None:
+                edits.append(edit)
+            continue
+        stack.extend(n.children)
+    if not edits:
+        return text
+    out, at = [], 0
+    for start, end, new in sorted(edits):
+        out += [data[at:start], new]
         at = end
-    return "".join(out) + text[at:] if out else text
+    return b"".join([*out, data[at:]]).decode("utf-8")
+
+
+def _layout_without_xfb(spec, data: bytes) -> tuple[int, int, bytes] | None:
+    """(start, end, replacement) of one ``layout(...)`` without its xfb items; None where it has none."""
+    quals = [c for c in spec.named_children if c.type == "layout_qualifiers"]
+    items = [q for qs in quals for q in qs.named_children if q.type == "qualifier"]
+    key = lambda q: data[q.start_byte : q.end_byte].decode("utf-8", "replace").strip().lower()  # noqa: E731
+    kept = [q for q in items if not key(q).startswith("xfb_")]
+    if len(kept) == len(items):
+        return None
+    start, end = spec.start_byte, spec.end_byte
+    if not kept:  # a default "layout(xfb_...) out;": the declaration goes whole
+        after = []
+        sibling = spec.next_sibling
+        while sibling is not None and len(after) < 2:
+            after.append(sibling)
+            sibling = sibling.next_sibling
+        if len(after) == 2 and after[0].type == "out" and after[1].text.strip() == b";":
+            end = after[1].end_byte
+    newlines = b"\n" * data.count(b"\n", start, end)
+    if kept:
+        joined = b",".join(data[q.start_byte : q.end_byte] for q in kept)
+        return start, end, b"layout(" + joined + b")" + newlines
+    return start, end, b" " + newlines
 
 
 # ------------------------------------------------------------------ which outputs there are
@@ -144,7 +174,7 @@ _MAX_INTERLEAVED_COMPONENTS = 0x8C8A
 _MAX_VERTEX_OUTPUT_COMPONENTS = 0x9122
 
 
-def _separable_fits(text: str, limit: int) -> None:
+def _separable_fits(g: Glsl, limit: int) -> None:
     """Refuse (CaptureError) a shader whose separable link could take the process down.
 
     A separable link keeps every output, read or not; Mesa 22.3.6 packs arrays of float, vec2,
@@ -155,7 +185,7 @@ def _separable_fits(text: str, limit: int) -> None:
     (128 on llvmpipe) the link fails in any case, so nothing is lost by not linking; the build gate
     (:func:`~harness.program.source_checks.too_many_outputs`) fails such a pair before it gets here,
     and this is for what it cannot read (a size it cannot evaluate)."""
-    declared = declared_outputs(text)
+    declared = declared_outputs(g)
     unknown = [d.name for d in declared if d.size is None]
     if unknown:
         raise CaptureError(f"cannot tell the size of the output array {unknown[0]}: its outputs are not captured")
@@ -220,12 +250,12 @@ def _gl() -> _GL:
     return _GL()
 
 
-def _program_outputs(text: str) -> list[tuple[str, str, int]]:
-    """(name, GLSL type, array size) of every output of the vertex shader ``text``.
+def _program_outputs(text: str, g: Glsl) -> list[tuple[str, str, int]]:
+    """(name, GLSL type, array size) of every output of the vertex shader ``text`` (``g``: its parse).
 
     A separable link keeps outputs no later stage reads (GL 4.1 program interface query)."""
     gl = _gl()
-    _separable_fits(text, gl.integer(_MAX_VERTEX_OUTPUT_COMPONENTS))
+    _separable_fits(g, gl.integer(_MAX_VERTEX_OUTPUT_COMPONENTS))
     sh = gl.CreateShader(_VERTEX_SHADER)
     glo = gl.CreateProgram()
     ok = ctypes.c_int(0)
@@ -267,7 +297,7 @@ def _text(log) -> str:
 
 
 def _dtype(gl_type: str) -> str | None:
-    base = re.sub(r"\d.*$", "", gl_type)
+    base = gl_type.rstrip("0123456789x")  # "vec3" -> "vec", "mat4x3" -> "mat" (GL's type name, not the source)
     return _DTYPES.get(base)
 
 
@@ -275,7 +305,7 @@ def _plan(text: str, g: Glsl, notes: list[str]) -> list[Output]:
     """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note
     (the clip and cull distances are captured apart: :func:`_distances`)."""
     outputs: list[Output] = []
-    for name, gl_type, size in _program_outputs(text):
+    for name, gl_type, size in _program_outputs(text, g):
         if name.startswith(DISTANCES):
             continue
         if size > 1 or name.endswith("]") or "[" in name:
@@ -311,14 +341,14 @@ def _groups(outputs: list[Output], limit: int) -> list[list[Output]]:
 DISTANCES = ("gl_ClipDistance", "gl_CullDistance")
 
 
-def _distances(ctx: moderngl.Context, text: str) -> list[Output]:
+def _distances(ctx: moderngl.Context, text: str, g: Glsl) -> list[Output]:
     """The clip and cull distances the vertex shader ``text`` writes, each one output of as many
     floats as its array has: they decide which triangles are drawn at all (llvmpipe clips by
     every clip distance written, enabled or not). Mesa reports both as one packed output, so each
     is asked for by a link that captures it (and fails where the shader does not write it). Mesa
     22 cannot capture gl_CullDistance at all ("undeclared"): there the images decide (a check
     whose cases fail passes only where a finding accounts for them, judge/rubric.py)."""
-    if not any(name.startswith(DISTANCES) for name, _, _ in _program_outputs(text)):
+    if not any(name.startswith(DISTANCES) for name, _, _ in _program_outputs(text, g)):
         return []
     found = []
     for name in DISTANCES:
@@ -387,7 +417,8 @@ class CaptureProgram:
         ctx = renderer.ctx
         self.notes: list[str] = []
         text = without_xfb(prepare(vertex, "vertex").text)
-        outputs = _plan(text, parse(vertex, "vertex"), self.notes)
+        g = parse(vertex, "vertex")
+        outputs = _plan(text, g, self.notes)
         limit = _gl().integer(_MAX_INTERLEAVED_COMPONENTS)
         self.outputs = {o.name: o for o in outputs}
         self._parts: list[_Part] = []
@@ -396,7 +427,7 @@ class CaptureProgram:
         self._fbo = _FRAMEBUFFERS[renderer]
         self._buffers: dict[int, moderngl.Buffer] = {}
         try:
-            distances = _distances(ctx, text)
+            distances = _distances(ctx, text, g)
             for group in _groups(outputs, limit) + ([distances] if distances else []):
                 try:
                     prog = ctx.program(vertex_shader=text, varyings=[o.name for o in group])

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import moderngl
 
-from harness.program.source_checks import code_before_version, compatibility_builtins, huge_arrays, too_many_outputs
+from harness.program.source_checks import compatibility_builtins, huge_arrays, too_many_outputs
 from harness.result import ErrorInfo
 from harness.submission.glsl import DEFAULT_VERSION as _DEFAULT
 from harness.submission.glsl import parse, parse_many
@@ -30,7 +30,6 @@ from harness.submission.source import ShaderSource
 DEFAULT_VERSION = f"#version {_DEFAULT}"
 _DEFAULT_NUMBER = int(_DEFAULT.split()[0])
 _CORE_VERSIONS = (330, 400, 410, 420, 430, 440, 450, 460)
-_VERSION = re.compile(r"^[ \t]*#[ \t]*version\b.*$", re.M)
 # Mesa: "0:12(5): error: ..."; NVIDIA: "0(12) : error C0000: ..."; others "ERROR: 0:12: ..."
 _MESSAGE = re.compile(r"(?:ERROR:\s*)?(\d+)[:(](\d+)\)?(?:\((\d+)\))?\s*:\s*(error|warning)?:?\s*(.*)", re.I)
 
@@ -52,7 +51,7 @@ def supplied_version(src: ShaderSource, stage: str = "vertex") -> int | None:
     """The core version the harness gives ``src`` (None where the file has its own ``#version``):
     the lowest its features need, or the lowest that compiled where that failed."""
     g = parse(src, stage)
-    if g.version is not None:
+    if g.version_directive is not None:  # its own (code before it: the compiler's error, not ours to supply)
         return None
     return _RAISED.get((src.text, stage), g.needed_version)
 
@@ -64,17 +63,20 @@ _MAX_RAISED = 512  # kept per process; a batch grades one student at a time
 def prepare(src: ShaderSource, stage: str = "vertex") -> Prepared:
     """Put ``#version`` first and keep the student's line numbers with ``#line``."""
     text = src.text
-    m = _VERSION.search(text)
-    if m is None:
+    # The spec defines the rule lexically ("before anything else, except for comments and white
+    # space", GLSL 3.30 sec. 3.3); the raw parse reads exactly that: a #version inside a comment is
+    # none, a #define or a stray ";" before it is code (a regex over lines read both wrong).
+    found = parse(src, stage).version_directive
+    if found is None:
         number = supplied_version(src, stage) or _DEFAULT_NUMBER
         return Prepared(f"#version {number} core\n#line 1\n{text}", src, 0)
-    before = text[: m.start()]
-    version_line = before.count("\n") + 1
-    if version_line == 1 or code_before_version(text, m.start()):
+    version_line, code_before, directive = found
+    if version_line == 1 or code_before:
         return Prepared(text, src, 0)
     # drop what precedes #version (blank lines, comments) but keep the line count
-    after = text[m.end() :]
-    return Prepared(f"{m.group(0).strip()}\n#line {version_line + 1}{after}", src, 0)
+    lines = text.split("\n")
+    after = "\n".join(lines[version_line:])
+    return Prepared(f"{directive}\n#line {version_line + 1}\n{after}", src, 0)
 
 
 def parse_log(log: str, stage_sources: dict[str, ShaderSource], kind: str) -> list[ErrorInfo]:

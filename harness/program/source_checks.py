@@ -15,31 +15,28 @@
   floats, and on a GPU it is 400 KB of slow scratch memory for every pixel: a compile error
   with a message either way.
 
-The scan reads the text without comments; an array size it cannot evaluate (a size from an
-expression of other constants) is left to the compiler.
+Both read the front end's parse (:mod:`harness.submission.glsl`: glslang's preprocessor, then
+tree-sitter-glsl), so a macro, a comment or a disabled ``#if`` branch reads as the compiler reads
+it; an array size it cannot evaluate (a function of constants) is left to the compiler.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 from harness.result import ErrorInfo
+from harness.submission.glsl import Glsl, parse
 from harness.submission.source import ShaderSource
 
-# built-in state a fixed-function application sets, and the vertex attributes it feeds
-_STATE = (
-    r"gl_(?:ModelViewProjectionMatrix|ModelViewMatrix|ProjectionMatrix|TextureMatrix|NormalMatrix)\w*",
-    r"gl_NormalScale",
-    r"gl_(?:LightSource|LightModel|FrontMaterial|BackMaterial|FrontLightProduct|BackLightProduct)",
-    r"gl_(?:FrontLightModelProduct|BackLightModelProduct|ClipPlane|Fog|Point|EyePlane\w|ObjectPlane\w)\b",
-)
-_ATTRIBUTES = (r"gl_(?:Vertex|Normal|Color|SecondaryColor|FogCoord|MultiTexCoord\d)\b",)
-_COMPAT = {
-    "vertex": re.compile(r"\b(?:" + "|".join(_STATE + _ATTRIBUTES) + r")"),
-    "fragment": re.compile(r"\b(?:" + "|".join(_STATE) + r")"),
-}
-_COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
+# built-in state a fixed-function application sets (a name, or the start of a family of names:
+# gl_ModelViewMatrixInverseTranspose, gl_EyePlaneS), and the vertex attributes it feeds
+_STATE_NAMES = frozenset({"gl_NormalScale", "gl_LightSource", "gl_LightModel", "gl_FrontMaterial", "gl_BackMaterial"})
+_STATE_NAMES |= {"gl_FrontLightProduct", "gl_BackLightProduct", "gl_FrontLightModelProduct"}
+_STATE_NAMES |= {"gl_BackLightModelProduct", "gl_ClipPlane", "gl_Fog", "gl_Point"}
+_STATE_FAMILIES = ("gl_ModelViewProjectionMatrix", "gl_ModelViewMatrix", "gl_ProjectionMatrix", "gl_TextureMatrix")
+_STATE_FAMILIES += ("gl_NormalMatrix", "gl_EyePlane", "gl_ObjectPlane")
+_ATTRIBUTE_NAMES = frozenset({"gl_Vertex", "gl_Normal", "gl_Color", "gl_SecondaryColor", "gl_FogCoord"})
+_ATTRIBUTE_NAMES |= {f"gl_MultiTexCoord{i}" for i in range(10)}
 ARRAY_LIMIT = 65536  # values in one array: the crash measured above
 _COMPONENTS = {"float": 1, "int": 1, "uint": 1, "bool": 1, "double": 1}
 for _n in (2, 3, 4):
@@ -48,42 +45,23 @@ for _n in (2, 3, 4):
     _COMPONENTS[f"mat{_n}"] = _COMPONENTS[f"dmat{_n}"] = _n * _n
     for _m in (2, 3, 4):
         _COMPONENTS[f"mat{_n}x{_m}"] = _COMPONENTS[f"dmat{_n}x{_m}"] = _n * _m
-_TYPE = "|".join(sorted(_COMPONENTS, key=len, reverse=True))
-# "float a[N]", "float a[N], b[M]" (first only), "float[N] a"
-_ARRAY = re.compile(rf"\b({_TYPE})\s*(?:\[\s*(\w+)\s*\]\s*(\w+)|(\w+)\s*\[\s*(\w+)\s*\])")
-_CONST = re.compile(
-    r"(?:\bconst\s+(?:int|uint)\s+(\w+)\s*=\s*(\d+)u?\s*;|#\s*define\s+(\w+)\s+\(?(\d+)u?\)?\s*$)", re.M
-)
-_EXTERNAL = re.compile(r"\b(?:uniform|buffer|in|out|attribute|varying|shared)\b")
+_EXTERNAL = frozenset({"uniform", "buffer", "in", "out", "attribute", "varying", "shared"})
 
 
-@dataclass(frozen=True)
-class _Text:
-    """The source with comments blanked (newlines kept, so line numbers hold)."""
-
-    code: str
-
-    @classmethod
-    def of(cls, src: ShaderSource) -> _Text:
-        return cls(_COMMENT.sub(lambda m: "\n" * m.group(0).count("\n") + " ", src.text))
-
-    def line(self, pos: int) -> int:
-        return self.code.count("\n", 0, pos) + 1
-
-
-def code_before_version(text: str, version_at: int) -> bool:
-    """Whether anything but blank space and comments precedes ``#version`` at ``version_at``."""
-    return bool(_COMMENT.sub(" ", text[:version_at]).strip())
+def _compatibility(name: str, stage: str) -> bool:
+    if name in _STATE_NAMES or name.startswith(_STATE_FAMILIES):
+        return True
+    return stage == "vertex" and name in _ATTRIBUTE_NAMES
 
 
 def compatibility_builtins(src: ShaderSource, stage: str) -> list[ErrorInfo]:
-    text = _Text.of(src)
-    found = list(_COMPAT[stage].finditer(text.code))
+    """The compatibility built-ins the shader uses (its parse's identifiers: macros expanded,
+    comments and disabled branches gone), one error at the first."""
+    found = [(name, line) for name, line in parse(src, stage).identifiers if _compatibility(name, stage)]
     if not found:
         return []
-    first = found[0]
-    names = sorted({m.group(0) for m in found})
-    file, line = src.origin(text.line(first.start()))
+    names = sorted({name for name, _ in found})
+    file, line = src.origin(found[0][1])
     return [
         ErrorInfo(
             "core-profile",
@@ -98,29 +76,20 @@ def compatibility_builtins(src: ShaderSource, stage: str) -> list[ErrorInfo]:
 
 
 def huge_arrays(src: ShaderSource, stage: str) -> list[ErrorInfo]:
-    text = _Text.of(src)
-    consts = {}
-    for m in _CONST.finditer(text.code):
-        name, value = (m.group(1), m.group(2)) if m.group(1) else (m.group(3), m.group(4))
-        consts[name] = int(value)
+    """Every array the driver cannot compile (:data:`ARRAY_LIMIT`), from the parse: sizes by
+    literal, constant or macro (expanded by the preprocessor); an array whose size the front end
+    cannot evaluate is left to the compiler. Uniform, buffer and interface arrays are the linker's."""
     errors = []
-    for m in _ARRAY.finditer(text.code):
-        line_start = text.code.rfind("\n", 0, m.start()) + 1
-        statement_start = max(text.code.rfind(";", 0, m.start()), text.code.rfind("{", 0, m.start()), line_start - 1)
-        if _EXTERNAL.search(text.code[statement_start + 1 : m.start()]):
-            continue  # uniform, buffer and interface arrays: the linker judges their size
-        gl_type = m.group(1)
-        size_text, name = (m.group(2), m.group(3)) if m.group(2) else (m.group(5), m.group(4))
-        size = int(size_text.rstrip("uU")) if size_text.rstrip("uU").isdigit() else consts.get(size_text)
-        if size is None:
+    for a in parse(src, stage).arrays:
+        if a.storage in _EXTERNAL or a.elements is None or a.gl_type not in _COMPONENTS:
             continue
-        values = size * _COMPONENTS[gl_type]
+        values = a.elements * _COMPONENTS[a.gl_type]
         if values >= ARRAY_LIMIT:
-            file, line = src.origin(text.line(m.start()))
+            file, line = src.origin(a.line)
             errors.append(
                 ErrorInfo(
                     "compile-error",
-                    f"the array {name} holds {values:,} values ({gl_type}[{size}]), "
+                    f"the array {a.name} holds {values:,} values ({a.gl_type}[{a.elements}]), "
                     f"{values * 4 // 1024:,} KB for every {'vertex' if stage == 'vertex' else 'pixel'}: "
                     f"the grading driver cannot compile an array of {ARRAY_LIMIT:,} values or more, "
                     "and on a GPU it would live in slow memory; keep arrays small (eq. 7 needs none)",
@@ -140,12 +109,6 @@ def huge_arrays(src: ShaderSource, stage: str) -> list[ErrorInfo]:
 # optimizations are able to make the program fit". Mesa links `out float extra[1000]` read at one
 # element because it drops the elements never read; another driver need not.
 OUTPUT_COMPONENTS = 128
-_QUALIFIER = r"(?:(?:flat|smooth|noperspective|centroid|sample|invariant|precise|highp|mediump|lowp)\s+)*"
-_DIMS = r"((?:\[[^\]\[;]*\]\s*)*)"  # "[4]", "[N][2]", "[K * 2]" (read as unknown), ""
-_OUT_VAR = re.compile(rf"\bout\s+{_QUALIFIER}({_TYPE})\s*{_DIMS}([^;{{}}]*);")
-_OUT_BLOCK = re.compile(rf"\bout\s+(\w+)\s*\{{([^{{}}]*)\}}\s*(\w+)?\s*{_DIMS};")
-_MEMBER = re.compile(rf"{_QUALIFIER}({_TYPE})\s*{_DIMS}([^;]*);")
-_DECLARATOR = re.compile(rf"\s*(\w+)\s*{_DIMS}")
 
 
 @dataclass(frozen=True)
@@ -155,84 +118,37 @@ class Declared:
     name: str
     gl_type: str
     size: int | None  # elements (1: not an array); None where the source's size cannot be read
-    pos: int  # where it is declared, in the text without comments
+    line: int  # where it is declared, a line of src.text
 
     @property
     def components(self) -> int | None:
-        return None if self.size is None else self.size * _COMPONENTS[self.gl_type]
+        n = _COMPONENTS.get(self.gl_type)  # a struct output: its members are not counted (as before)
+        return None if self.size is None or n is None else self.size * n
 
 
-def _size(dims: str | None, consts: dict[str, int]) -> int | None:
-    """Elements of ``[a][b]...`` (1 for none); None where a size is not a number or a known constant."""
-    total = 1
-    for inner in re.findall(r"\[([^\]]*)\]", dims or ""):
-        inner = inner.strip().rstrip("uU")
-        value = int(inner) if inner.isdigit() else consts.get(inner)
-        if value is None:
-            return None
-        total *= value
-    return total
-
-
-def _declarators(gl_type: str, dims: str | None, rest: str, consts, prefix: str, pos: int) -> list[Declared]:
-    """``a, b[2] = ..., c`` after a type: one :class:`Declared` each (initializers skipped)."""
+def declared_outputs(g: Glsl) -> list[Declared]:
+    """The user-defined outputs the vertex shader's parse declares, arrays at their full size (a
+    block's members times the block's array; built-ins ``gl_*`` and ``gl_PerVertex`` left out:
+    they are not varyings)."""
     found = []
-    depth, piece, pieces = 0, "", []
-    for ch in rest:
-        depth += (ch in "([") - (ch in ")]")
-        if ch == "," and depth == 0:
-            pieces.append(piece)
-            piece = ""
-        else:
-            piece += ch
-    for p in [*pieces, piece]:
-        d = _DECLARATOR.match(p.split("=", 1)[0])
-        if not d:
+    for v in g.outputs:
+        if v.block is not None and v.block.startswith("gl_"):
             continue
-        outer, inner = _size(dims, consts), _size(d.group(2), consts)
-        size = None if outer is None or inner is None else outer * inner
-        found.append(Declared(prefix + d.group(1), gl_type, size, pos))
+        inner, outer = g.elements(v.array), g.elements(v.block_array)
+        size = None if inner is None or outer is None else inner * outer
+        found.append(Declared(v.name, v.gl_type, size, v.line))
     return found
-
-
-def declared_outputs(text: str) -> list[Declared]:
-    """The user-defined outputs a vertex shader's ``text`` declares, arrays at their full size
-    (built-ins ``gl_*`` and the ``gl_PerVertex`` block left out: they are not varyings)."""
-    code = _COMMENT.sub(lambda m: "\n" * m.group(0).count("\n") + " ", text)
-    consts = {}
-    for m in _CONST.finditer(code):
-        name, value = (m.group(1), m.group(2)) if m.group(1) else (m.group(3), m.group(4))
-        consts[name] = int(value)
-    found: list[Declared] = []
-    for m in _OUT_BLOCK.finditer(code):
-        if m.group(1).startswith("gl_"):
-            continue
-        count = _size(m.group(4), consts)
-        for member in _MEMBER.finditer(m.group(2)):
-            for d in _declarators(
-                member.group(1), member.group(2), member.group(3), consts, m.group(1) + ".", m.start()
-            ):
-                size = None if d.size is None or count is None else d.size * count
-                found.append(Declared(d.name, d.gl_type, size, d.pos))
-    for m in _OUT_VAR.finditer(code):
-        found += [
-            d
-            for d in _declarators(m.group(1), m.group(2), m.group(3), consts, "", m.start())
-            if not d.name.startswith("gl_")
-        ]
-    return sorted(found, key=lambda d: d.pos)
 
 
 def too_many_outputs(src: ShaderSource) -> list[ErrorInfo]:
     """The vertex shader's outputs past :data:`OUTPUT_COMPONENTS`: the link error the course's
     driver may give, and what took Mesa's separable link down (harness/program/capture.py)."""
-    text = _Text.of(src)
-    outputs = declared_outputs(src.text)
+    outputs = declared_outputs(parse(src, "vertex"))
     total = sum(d.components or 0 for d in outputs)
     if total <= OUTPUT_COMPONENTS:
         return []
     biggest = max(outputs, key=lambda d: d.components or 0)
-    file, line = src.origin(text.line(biggest.pos))
+    file, line = src.origin(biggest.line)
     shape = f"{biggest.gl_type}[{biggest.size}]" if (biggest.size or 1) > 1 else biggest.gl_type
     return [
         ErrorInfo(

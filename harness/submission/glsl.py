@@ -252,6 +252,17 @@ class Feature:
     line: int  # of src.text
 
 
+@dataclass(frozen=True)
+class ArrayDeclaration:
+    """One array the file declares (any scope)."""
+
+    name: str
+    gl_type: str
+    storage: str  # as Variable.storage; "" for a local, a plain global or a struct member
+    elements: int | None  # all dimensions multiplied; None where a size cannot be evaluated
+    line: int  # of src.text
+
+
 def _text(node: Node) -> str:
     return node.text.decode("utf-8", "replace") if node.text is not None else ""
 
@@ -416,6 +427,94 @@ class Glsl:
                 found.append(Feature(400, v.gl_type, v.line))
         return sorted(found, key=lambda f: (-f.version, f.line))
 
+    @cached_property
+    def version_directive(self) -> tuple[int, bool, str] | None:
+        """(line of src.text, whether code precedes it, the directive as written) of the file's
+        first ``#version``, None
+        where it has none. Read from the raw parse: "The #version directive must be present in a
+        shader before anything else, except for comments and white space" (GLSL 3.30, 3.3), so
+        a ``#version`` inside a comment is none and a ``#define`` before one is code."""
+        code = False
+        for n in self._raw.root_node.children:  # type: ignore[attr-defined]
+            if n.type == "preproc_call":
+                d = n.child_by_field_name("directive")
+                if d is not None and _directive(d) == "#version":
+                    return n.start_point[0] + 1, code, _squash(_text(n))
+            if n.type != "comment":
+                code = True
+        return None
+
+    # -------------------------------------------------------------- sizes
+    @cached_property
+    def constants(self) -> dict[str, int]:
+        """``const int``/``const uint`` with a value the front end can evaluate (literals, earlier
+        constants, + - * / % << >> and parentheses), at any scope, in source order: what an array's
+        size may be written with (macros are already expanded by the preprocessor)."""
+        found: dict[str, int] = {}
+        for n in _walk(self._tree.root_node, "declaration"):  # type: ignore[attr-defined]
+            storage, _, _ = _qualifiers(n)
+            if storage != "const" or _type_of(n) not in ("int", "uint"):
+                continue
+            for c in n.children:
+                if c.type != "init_declarator":
+                    continue
+                name, value = c.child_by_field_name("declarator"), c.child_by_field_name("value")
+                if name is not None and name.type == "identifier" and value is not None:
+                    v = int_value(value, found)
+                    if v is not None:
+                        found[_text(name)] = v
+        return found
+
+    def elements(self, dims: str) -> int | None:
+        """The elements of array dimensions as :attr:`Variable.array` holds them (``"[N][2]"``;
+        ``""``: 1); None where a size is not a constant the front end can evaluate."""
+        if not dims:
+            return 1
+        tree = Parser(_LANGUAGE).parse(f"int _{dims};".encode())
+        decl = next(_walk(tree.root_node, "array_declarator"), None)
+        if decl is None or tree.root_node.has_error:
+            return None
+        return _product(_sizes(decl), self.constants)
+
+    @cached_property
+    def arrays(self) -> list[ArrayDeclaration]:
+        """Every array declared in the file (file scope, functions, structs; an interface block's
+        members are its variables), sizes evaluated where they can be."""
+        found: list[ArrayDeclaration] = []
+        for n in _walk(self._tree.root_node, "declaration", "field_declaration"):  # type: ignore[attr-defined]
+            if n.type == "field_declaration":
+                struct = n.parent.parent if n.parent is not None else None
+                if struct is None or struct.type != "struct_specifier":
+                    continue  # an interface block's member: a Variable of its block
+                storage = ""
+            else:
+                if any(c.type == "field_declaration_list" for c in n.children):
+                    continue
+                storage, _, _ = _qualifiers(n)
+            gl_type = _type_of(n)
+            for i, c in enumerate(n.children):
+                if c.type == "init_declarator":
+                    c = c.child_by_field_name("declarator") or c
+                if c.type != "array_declarator":
+                    continue
+                sizes = _sizes(c)
+                inner = c
+                while inner.type == "array_declarator" and inner.child_by_field_name("declarator") is not None:
+                    inner = inner.child_by_field_name("declarator")  # type: ignore[assignment]
+                name = _text(inner)
+                if not name and i + 1 < len(n.children) and n.children[i + 1].type == "ERROR":
+                    name = _text(n.children[i + 1]).strip()  # "float[3] a": the grammar's error, read
+                found.append(
+                    ArrayDeclaration(name, gl_type, storage, _product(sizes, self.constants), n.start_point[0] + 1)
+                )
+        return found
+
+    @cached_property
+    def identifiers(self) -> list[tuple[str, int]]:
+        """(name, line of src.text) of every identifier the code uses or declares, macros expanded,
+        comments and disabled ``#if`` branches gone, in source order."""
+        return [(_text(n), n.start_point[0] + 1) for n in _walk(self._tree.root_node, "identifier")]  # type: ignore[attr-defined]
+
     @property
     def needed_version(self) -> int:
         """The lowest core version the file's features need (330 where nothing needs more)."""
@@ -460,6 +559,86 @@ def _lvalue_path(node: Node) -> str | None:
             return None
         if node is None:
             return None
+
+
+def _directive(node: Node) -> str:
+    """``#version`` of ``# version`` (the spec allows white space after ``#``)."""
+    return "".join(_text(node).split())
+
+
+def _walk(root: Node, *types: str):
+    """The nodes of ``types`` under ``root``, in source order."""
+    stack = [root]
+    while stack:
+        n = stack.pop()
+        if n.type in types:
+            yield n
+        stack.extend(reversed(n.children))
+
+
+_INT_OPS = {
+    "+": lambda a, b: a + b,
+    "-": lambda a, b: a - b,
+    "*": lambda a, b: a * b,
+    "/": lambda a, b: int(a / b) if b else None,
+    "%": lambda a, b: a % b if b else None,
+    "<<": lambda a, b: a << b if 0 <= b < 64 else None,
+    ">>": lambda a, b: a >> b if 0 <= b < 64 else None,
+}
+
+
+def int_value(node: Node, constants: dict[str, int]) -> int | None:
+    """The value of an integral constant expression's node; None where it is not one the front
+    end evaluates (a float, a function call, an unknown name)."""
+    if node.type == "number_literal":
+        digits = _text(node).rstrip("uU")
+        try:
+            return int(digits, 0) if not (len(digits) > 1 and digits[0] == "0" and digits.isdigit()) else int(digits, 8)
+        except ValueError:
+            return None
+    if node.type == "identifier":
+        return constants.get(_text(node))
+    if node.type == "parenthesized_expression" and node.named_child_count == 1:
+        return int_value(node.named_children[0], constants)
+    if node.type == "unary_expression":
+        op, arg = node.child_by_field_name("operator"), node.child_by_field_name("argument")
+        v = int_value(arg, constants) if arg is not None else None
+        if v is None or op is None:
+            return None
+        return {"-": -v, "+": v}.get(_text(op))
+    if node.type == "binary_expression":
+        left, op, right = (node.child_by_field_name(k) for k in ("left", "operator", "right"))
+        a = int_value(left, constants) if left is not None else None
+        b = int_value(right, constants) if right is not None else None
+        f = _INT_OPS.get(_text(op)) if op is not None else None
+        return None if a is None or b is None or f is None else f(a, b)
+    return None
+
+
+def _sizes(decl: Node) -> list[Node | None]:
+    """The size nodes of an ``array_declarator``'s dimensions (None: ``[]``), outermost first."""
+    sizes: list[Node | None] = []
+    d: Node | None = decl
+    while d is not None and d.type == "array_declarator":
+        sizes.insert(0, d.child_by_field_name("size"))
+        d = d.child_by_field_name("declarator")
+    return sizes
+
+
+def _product(sizes: list[Node | None], constants: dict[str, int]) -> int | None:
+    total = 1
+    for size in sizes:
+        v = int_value(size, constants) if size is not None else None
+        if v is None:
+            return None
+        total *= v
+    return total
+
+
+def syntax(text: str):
+    """tree-sitter's parse of ``text`` as it is (no preprocessing): for a rewrite of the text by
+    the byte ranges of its nodes (the capture's copy of the vertex shader)."""
+    return Parser(_LANGUAGE).parse(text.encode("utf-8"))
 
 
 # ------------------------------------------------------------------ reading declarations
@@ -568,7 +747,7 @@ def _version_of(root: Node) -> tuple[str | None, int]:
     for n in root.children:
         if n.type == "preproc_call":
             d = n.child_by_field_name("directive")
-            if d is not None and _text(d).strip() == "#version":
+            if d is not None and _directive(d) == "#version":
                 arg = n.child_by_field_name("argument")
                 return _squash(_text(arg)) if arg is not None else "", n.start_point[0] + 1
         elif n.type not in ("comment",):
@@ -605,7 +784,7 @@ def parse_many(items: list[tuple[ShaderSource, str]]) -> list[Glsl]:
             for n in tree.root_node.children:
                 if n.type == "preproc_call":
                     d = n.child_by_field_name("directive")
-                    if d is not None and _text(d).strip() == "#extension":
+                    if d is not None and _directive(d) == "#extension":
                         extensions.append(_squash(_text(n)))
             version, version_line = _version_of(raw.root_node)
             g = Glsl(src, stage, version, version_line, pre, error, _variables(tree.root_node), extensions, tree, raw)
