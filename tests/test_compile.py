@@ -250,3 +250,47 @@ def test_version_is_read_from_the_parse(renderer, before):
     src = ShaderSource(vert, "s.vert")
     assert prepare(src).text.split("\n")[0].replace(" ", "") == "#version330core"
     build(renderer, vert.encode(), REF_F.encode()).release()
+
+
+# ---- issue 25 item 6: glslang, the standard compiler, beside Mesa
+_ES_V = """#version 300 es
+in vec3 position;
+uniform mat4 model, view, projection;
+void main() { gl_Position = projection * view * model * vec4(position, 1.0); }
+"""
+_ES_F = """#version 300 es
+precision mediump float;
+uniform sampler2D tex;
+out vec4 colour;
+void main() {
+    colour = LOOKUP(tex, vec2(0.5));
+}
+"""
+
+
+def test_a_builtin_the_declared_version_removed_fails_the_build_at_its_line(renderer):
+    with pytest.raises(BuildError) as e:
+        build(renderer, _ES_V.encode(), _ES_F.replace("LOOKUP", "texture2D").encode())
+    err = e.value.errors[0]
+    assert (err.kind, err.file, err.line, err.stage) == ("compile-error", "s.frag", 6, "fragment")
+    assert "'texture2D'" in err.message and "Mesa" in err.message and "#version 300 es" in err.message
+
+
+def test_the_same_pair_with_texture_builds(renderer):
+    build(renderer, _ES_V.encode(), _ES_F.replace("LOOKUP", "texture").encode()).release()
+
+
+@pytest.mark.parametrize(
+    "message, costs",
+    [
+        ("'texture2D' : no matching overloaded function found", True),
+        ("'gl_FragColor' : undeclared identifier", True),
+        ("'view' : undeclared identifier", False),  # the student's own name: Mesa would say so too
+        ("'texture2D' : wrong operand types", False),
+        ("'' :  syntax error, unexpected VEC3", False),
+    ],
+)
+def test_only_a_removed_builtin_costs_the_build(message, costs):
+    from harness.program.compile import _removed_name
+
+    assert (_removed_name(message) is not None) == costs

@@ -21,7 +21,7 @@ from harness.judge.calibration import calibrate, uncalibrated_note, undecided_ma
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.binding import Binding, assign_roles, describe
 from harness.program.budget import VERTEX, RenderTooSlow
-from harness.program.compile import BuildError, build_program, version_notes
+from harness.program.compile import BuildError, build_program, standard_notes, version_notes
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
 from harness.reference.cache import RefCacheError
@@ -183,6 +183,9 @@ class Checker:
         supplied = version_notes(vertex, fragment)
         if supplied:  # a file without #version compiled at a version above the default
             result.interpretation["version"] = "; ".join(supplied)
+        standard = standard_notes(vertex, fragment)
+        if standard:  # what glslang refuses and Mesa built, at no cost (harness/program/compile.py)
+            result.interpretation["standard"] = "; ".join(standard)
         self.renderer.budget = self.budget  # every draw of the student's shaders is timed
         try:
             self._check_program(prog, result, bindings, keep_images, vertex, fragment, class_bindings)

@@ -184,6 +184,58 @@ def preprocess(text: str, stage: str) -> tuple[str | None, str]:
     return preprocess_many([(text, stage)])[0]
 
 
+def validate_many(items: list[tuple[str, str]]) -> list[list[tuple[int, str]]]:
+    """glslang's full compile (to its AST, no SPIR-V: ``glslangValidator --stdin -S stage``) of
+    each (text, stage) as the grading driver gets it: the errors as (line of the text, message),
+    [] where it compiles. A second process beside the preprocessor's (``-E`` stops before the
+    compile: one run cannot give both), run side by side and kept on disk the same way. A
+    validation that cannot run (no binary, a timeout) gives [] : the standard's view is advice."""
+    keys = [_key("validate\0" + t, s) for t, s in items]
+    found: list[list[tuple[int, str]] | None] = []
+    for k in keys:
+        kept = read_cached(_cache_file(k), 8 * 2**20)
+        found.append(None if kept is None else _errors(kept.decode("utf-8", "replace")))
+    exe, env = glslang()
+    running = {}
+    for i, ((_, stage), f) in enumerate(zip(items, found)):
+        if f is None:
+            try:
+                running[i] = subprocess.Popen(
+                    [exe, "--stdin", "-S", _STAGE_FLAG.get(stage, "vert")],
+                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                )  # fmt: skip
+            except OSError:
+                found[i] = []
+    for i, proc in running.items():
+        try:
+            stdout, stderr = proc.communicate(items[i][0].encode("utf-8"), timeout=_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            found[i] = []
+            continue
+        log = (stdout + b"\n" + stderr).decode("utf-8", "replace")
+        body = "\n".join(ln.strip() for ln in log.splitlines() if ln.strip().startswith("ERROR: 0:"))
+        try:
+            with atomic_path(_cache_file(keys[i]), ".txt", own=True) as tmp:
+                tmp.write_text(body, encoding="utf-8")
+        except OSError:
+            pass
+        found[i] = _errors(body)
+    return [f or [] for f in found]
+
+
+def _errors(log: str) -> list[tuple[int, str]]:
+    """``ERROR: 0:17: 'texture2D' : no matching ...`` lines as (17, "'texture2D' : no matching ...")."""
+    out = []
+    for ln in log.splitlines():
+        _, _, rest = ln.partition("ERROR: 0:")
+        number, _, message = rest.partition(":")
+        if number.isdigit() and "compilation terminated" not in message:
+            out.append((int(number), message.strip()))
+    return out
+
+
 # ------------------------------------------------------------------ what the parse holds
 @dataclass(frozen=True)
 class Pin:

@@ -20,6 +20,8 @@ from harness.judge.host.limits import Limits
 from harness.judge.host.source import Site, Sources
 from harness.program.binding import assign_roles
 from harness.program.introspect import Input
+from harness.submission.glsl import parse
+from harness.submission.source import ShaderSource
 
 GL_TYPES = {
     0x1406: "float",
@@ -95,17 +97,16 @@ class DrawReading:
 
 
 def _vertex_declarations(rec: Recording, program: int) -> dict[str, str]:
-    """``in TYPE NAME;`` of the vertex shader the program linked (for the attribute types)."""
-    import re
-
+    """The types of the inputs of the vertex shader the program linked (for the attribute types),
+    from the front end's parse of the source the application handed GL."""
     prog = next((p for p in rec.programs if p.id == program), None)
     shaders = {s.id: s for s in rec.shaders}
     out: dict[str, str] = {}
     for sid in prog.shaders if prog else ():
         s = shaders.get(sid)
         if s is not None and s.stage == "vertex":
-            for m in re.finditer(r"\b(?:in|attribute)\s+(?:(?:highp|mediump|lowp)\s+)?(\w+)\s+(\w+)\s*;", s.source):
-                out[m.group(2)] = m.group(1)
+            for v in parse(ShaderSource(s.source, f"shader {sid}"), "vertex").inputs:
+                out[v.declarator] = v.gl_type
     return out
 
 
