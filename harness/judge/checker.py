@@ -21,6 +21,7 @@ from harness.judge.calibration import calibrate, uncalibrated_note, undecided_ma
 from harness.judge.compare import Comparison, PreparedReferences, StudentImage, case_metrics, fit_scale
 from harness.program.binding import HARNESS_SCALE, Binding, assign_roles, describe
 from harness.program.budget import VERTEX, RenderTooSlow
+from harness.program.capture import unread_outputs
 from harness.program.compile import BuildError, build_program, standard_notes, version_notes
 from harness.program.introspect import inputs_of
 from harness.program.render import Image, Renderer
@@ -245,6 +246,7 @@ class Checker:
         if binding.needs_bindings:
             self._configuration_problem(result, binding.needs_bindings)
             return
+        binding.unread = unread_outputs(vertex, fragment)  # the vertex stage judges what is read
         self.references("analytic")  # the others are loaded where a case needs them
         broken = self.disagreements()
         result.timings["references"] = time.perf_counter() - t

@@ -861,6 +861,9 @@ def _declared_matrices(vertex: ShaderSource, binding: Binding) -> list[frozenset
     return out
 
 
+LIGHT_ROLES = ("light_position", "light_direction", "camera_position")
+
+
 def _settle_ambiguous(
     renderer: Renderer,
     vertex: ShaderSource,
@@ -896,6 +899,15 @@ def _settle_ambiguous(
     if best is None:
         return evidence
     chosen, stage, cap = best
+    spaces = {c for n, c in chosen.items() if c != now[n]}
+    if len(spaces) == 1 and spaces <= {"world", "view"}:
+        # the lighting's other inputs in the space the outputs were read in: calibration chose
+        # them together (uLightDirection, read by the fragment shader only, with uNormalMatrix)
+        space = next(iter(spaces))
+        for n in binding.ambiguous():
+            if n not in chosen and n not in joint and binding.roles[n].role in LIGHT_ROLES:
+                if space in binding.roles[n].interpretations and binding.interpretation(n) != space:
+                    now[n], chosen[n] = binding.interpretation(n), space
     binding.chosen.update(chosen)
     settled = VertexEvidence(stage, evidence.cases, evidence.rubric, evidence.capture_seconds, cap)
     changed = ", ".join(f"{n} as {c} (calibration: {now[n]})" for n, c in chosen.items() if c != now[n])

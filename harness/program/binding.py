@@ -183,6 +183,8 @@ class Binding:
     # pass nor the student's failure, a bindings file must say (the checker's status "error")
     needs_bindings: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)  # said in the result: names a class-wide bindings file skipped
+    # vertex outputs no input of the fragment shader can match (capture.unread_outputs): not captured, not judged
+    unread: frozenset[str] = frozenset()
 
     def has(self, role: str) -> bool:
         return any(r.role == role for r in self.roles.values())

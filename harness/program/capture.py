@@ -301,12 +301,28 @@ def _dtype(gl_type: str) -> str | None:
     return _DTYPES.get(base)
 
 
-def _plan(text: str, g: Glsl, notes: list[str]) -> list[Output]:
+def unread_outputs(vertex: ShaderSource, fragment: ShaderSource) -> frozenset[str]:
+    """The vertex shader's outputs that no input of the fragment shader can match, as GL matches
+    them (by name, by location, by block name): a TA does not judge what nothing reads (a glTF
+    viewer's ``vNormal = aNormal`` beside the view-space normal it shades with). Kept where in
+    doubt: any output once either side places its varyings by location."""
+    v, f = parse(vertex, "vertex"), parse(fragment, "fragment")
+    if any(dict(x.layout).get("location") is not None for x in [*v.outputs, *f.inputs]):
+        return frozenset()
+    names = {x.name for x in f.inputs}
+    blocks = {x.block for x in f.inputs if x.block}
+    return frozenset(o.name for o in v.outputs if o.name not in names and not (o.block and o.block in blocks))
+
+
+def _plan(text: str, g: Glsl, notes: list[str], unread: frozenset[str] = frozenset()) -> list[Output]:
     """The outputs to capture, gl_Position first; arrays and unsupported types skipped with a note
-    (the clip and cull distances are captured apart: :func:`_distances`)."""
+    (the clip and cull distances are captured apart: :func:`_distances`), and ``unread`` ones."""
     outputs: list[Output] = []
     for name, gl_type, size in _program_outputs(text, g):
         if name.startswith(DISTANCES):
+            continue
+        if name in unread:
+            notes.append(f"{name}: no input of your fragment shader reads it: not judged")
             continue
         if size > 1 or name.endswith("]") or "[" in name:
             notes.append(f"{name.removesuffix('[0]')}: an array output ({size} elements), not captured")
@@ -418,7 +434,7 @@ class CaptureProgram:
         self.notes: list[str] = []
         text = without_xfb(prepare(vertex, "vertex").text)
         g = parse(vertex, "vertex")
-        outputs = _plan(text, g, self.notes)
+        outputs = _plan(text, g, self.notes, binding.unread)
         limit = _gl().integer(_MAX_INTERLEAVED_COMPONENTS)
         self.outputs = {o.name: o for o in outputs}
         self._parts: list[_Part] = []
