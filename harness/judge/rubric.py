@@ -267,20 +267,23 @@ def _minor_of(
 def _whole_check(item: CheckItem, m: MinorDeviation, extra: ExtraTerms | None) -> None:
     """A ``[[minor]]`` the course prices at the whole check is that check's mistake: it fails,
     with the catalogue's diagnosis of what was found (an extra term behind a uniform: ``ambient``,
-    ``specular``) where there is one, else the deviation's own id and note."""
+    ``specular``) where the term fit names it, else the deviation's own id and note."""
     from harness.judge.extra_terms import MINOR
 
-    codes = list(extra.codes) if extra is not None and m.id == MINOR else []
-    entry = load_catalogue().get(codes[0]) if codes else None
     item.passed, item.points = False, 0.0
-    if entry is None:
+    if extra is None or m.id != MINOR:
         item.diagnosis = Diagnosis(m.id, m.note, "", [f"the course prices {m.id} at the whole check"])
-    else:
-        detail = extra.detail()  # the note ends with it (_extra_minor): said once, as the evidence
-        item.diagnosis = Diagnosis(codes[0], m.note.removesuffix(f" {detail}"), entry.hint, [detail])
-        if extra.where:  # the first statement that uses the uniforms: what the student changes
-            w = extra.where[0]
-            item.diagnosis.file, item.diagnosis.line, item.diagnosis.excerpt = w.file, w.line, w.excerpt
+        return
+    detail = extra.detail()  # the note ends with it (_extra_minor): said once, as the evidence
+    entry = load_catalogue().get(extra.codes[0]) if extra.codes else None
+    code, hint = (extra.codes[0], entry.hint) if entry is not None else (m.id, _EXTRA_HINT)
+    item.diagnosis = Diagnosis(code, m.note.removesuffix(f" {detail}"), hint, [detail])
+    if extra.where:  # the first statement that uses the uniforms: what the student changes
+        w = extra.where[0]
+        item.diagnosis.file, item.diagnosis.line, item.diagnosis.excerpt = w.file, w.line, w.excerpt
+
+
+_EXTRA_HINT = "Eq. (7) has one term, L_o = c_d / pi * E_L * max(n . l, 0): remove the others, not only their strength."
 
 
 def _extra_minor(rubric: Rubric, extra: ExtraTerms, minor: dict[str, list[MinorDeviation]]) -> None:
