@@ -184,8 +184,17 @@ def test_compound_pairs_each_mistake_in_its_stage(judged, name):
     folder = SHADERS / "compound" / name
     meta = tomllib.loads((folder / "meta.toml").read_text())
     stage, fs = judged(folder)
+    unknown = [v.name for v in stage.outputs if not v.identified]
+    if unknown:  # fed as its use allows by the checker (test_check's cascade tests), not here
+        assert not fs.fed and unknown[0] in fs.reason, fs.reason
+        return
     assert fs.fed, fs.reason
     mistakes, vertex = set(meta["mistakes"]), _vertex_codes(stage)
+    if stage.position.correct and any(v.quantity == "position.object" for v in stage.outputs):
+        vertex.add("mixed-spaces")  # an object-space position beside P V M p: the vertex stage's (stages.py)
+    if "extra-term-behind-uniform" in meta.get("minor", []):  # terms fed 0 here: seen by judge.extra_terms
+        assert _terms(fs) == ("diffuse",) and fs.passed, fs.lines()
+        return
     found = set(fs.codes)
     assert found <= mistakes, fs.lines()
     assert mistakes - vertex <= found, (fs.lines(), vertex)

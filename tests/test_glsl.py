@@ -3,6 +3,7 @@ parse, with every line mapped to the student's file, include expansion included.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import subprocess
 
@@ -100,8 +101,11 @@ def test_glslang_runs_and_its_output_is_kept_on_disk(tmp_path, monkeypatch):
     assert error == "" and "vec4(2.0)" in out and out.count("\n") >= text.count("\n")
     kept = list((tmp_path / "glsl").iterdir())
     assert len(kept) == 1
-    kept[0].write_text("ok\nfrom the cache\n")  # read back, not made again
+    body = b"ok\nfrom the cache\n"
+    kept[0].write_bytes(hashlib.sha256(body).hexdigest().encode() + b"\n" + body)  # read back, not made again
     assert glsl.preprocess(text, "vertex") == ("from the cache\n", "")
+    kept[0].write_bytes(kept[0].read_bytes()[:-5])  # cut short: not whole, made again
+    assert glsl.preprocess(text, "vertex")[0] == out
 
 
 def test_glslang_missing_is_one_clear_environment_line(monkeypatch, tmp_path):

@@ -122,11 +122,33 @@ def _key(text: str, stage: str) -> str:
     return hashlib.sha256(f"{_binary_id()}\0{stage}\0{text}".encode()).hexdigest()[:32]
 
 
-def _kept(text: str, stage: str) -> tuple[str | None, str] | None:
-    kept = read_cached(_cache_file(_key(text, stage)), 8 * 2**20)
+def _load(key: str) -> str | None:
+    """A kept glslang answer, or None where there is none or it is not whole: each file starts
+    with the SHA-256 of the rest (a truncated or damaged file once gave a shorter preprocessed
+    shader, and another verdict: tests/hostile_inputs.py's damaged caches)."""
+    kept = read_cached(_cache_file(key), 8 * 2**20)
     if kept is None:
         return None
-    status, _, body = kept.decode("utf-8", "replace").partition("\n")
+    digest, _, body = kept.partition(b"\n")
+    if digest != hashlib.sha256(body).hexdigest().encode():
+        return None
+    return body.decode("utf-8", "replace")
+
+
+def _store(key: str, body: str) -> None:
+    data = body.encode("utf-8")
+    try:
+        with atomic_path(_cache_file(key), ".txt", own=True) as tmp:
+            tmp.write_bytes(hashlib.sha256(data).hexdigest().encode() + b"\n" + data)
+    except OSError:  # a read-only cache: made again next time
+        pass
+
+
+def _kept(text: str, stage: str) -> tuple[str | None, str] | None:
+    kept = _load(_key(text, stage))
+    if kept is None:
+        return None
+    status, _, body = kept.partition("\n")
     return (body, "") if status == "ok" else (None, body)
 
 
@@ -160,11 +182,7 @@ def _finish(proc: subprocess.Popen, text: str, stage: str) -> tuple[str | None, 
         errors = [ln.removeprefix("ERROR: ").removeprefix("stdin:") for ln in lines if ln.startswith("ERROR:")]
         errors = [e for e in errors if "compilation errors" not in e]
         result = (None, "; ".join(errors[:3]) or f"glslang exited with status {proc.returncode}")
-    try:
-        with atomic_path(_cache_file(_key(text, stage)), ".txt", own=True) as tmp:
-            tmp.write_text(("ok\n" + out) if result[0] is not None else ("error\n" + result[1]), encoding="utf-8")
-    except OSError:  # a read-only cache: made again next time
-        pass
+    _store(_key(text, stage), ("ok\n" + out) if result[0] is not None else ("error\n" + result[1]))
     return result
 
 
@@ -193,8 +211,8 @@ def validate_many(items: list[tuple[str, str]]) -> list[list[tuple[int, str]]]:
     keys = [_key("validate\0" + t, s) for t, s in items]
     found: list[list[tuple[int, str]] | None] = []
     for k in keys:
-        kept = read_cached(_cache_file(k), 8 * 2**20)
-        found.append(None if kept is None else _errors(kept.decode("utf-8", "replace")))
+        kept = _load(k)
+        found.append(None if kept is None else _errors(kept))
     exe, env = glslang()
     running = {}
     for i, ((_, stage), f) in enumerate(zip(items, found)):
@@ -216,11 +234,7 @@ def validate_many(items: list[tuple[str, str]]) -> list[list[tuple[int, str]]]:
             continue
         log = (stdout + b"\n" + stderr).decode("utf-8", "replace")
         body = "\n".join(ln.strip() for ln in log.splitlines() if ln.strip().startswith("ERROR: 0:"))
-        try:
-            with atomic_path(_cache_file(keys[i]), ".txt", own=True) as tmp:
-                tmp.write_text(body, encoding="utf-8")
-        except OSError:
-            pass
+        _store(keys[i], body)
         found[i] = _errors(body)
     return [f or [] for f in found]
 
