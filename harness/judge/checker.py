@@ -390,8 +390,8 @@ class Checker:
         best = None  # an exact fit with catalogued mistakes of its own (a 1/r² falloff), the fewest
         for taken, name, key in stages.meanings():
             with np.errstate(invalid="ignore"):  # a meaning that is not it can leave NaNs in the fit
-                found = fragment_evidence(
-                    self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic")
+                found = fragment_evidence(  # only an exact fit is adopted: no summands split
+                    self.renderer, vertex, fragment, binding, taken, self.suite, self.prepared("analytic"), False
                 )
             if found is None or not found.decides or not found.stage.exact:
                 continue

@@ -64,10 +64,17 @@ class FragmentEvidence:
                 f"your fragment shader could not be fed exact inputs ({fs.reason}): its checks are judged by the images"
             )
         if not fs.exact:
-            return (
+            whole = (
                 f"no combination of known terms explains your fragment shader's output exactly (off by up to "
-                f"{fs.residual:.2g} of the brightest colour): its checks are judged by the images"
+                f"{fs.residual:.2g} of the brightest colour)"
             )
+            split = fs.summands
+            if split is not None and split.light is not None:
+                return (
+                    f"{whole}; split into its summands on exact inputs, {split.light_words()}: the light checks are "
+                    "judged by it, the other summands are terms added to it"
+                )
+            return f"{whole}: its checks are judged by the images"
         return ""
 
     def decision(self, check: RubricCheck, result: CheckResult) -> Decision | None:
@@ -80,7 +87,7 @@ class FragmentEvidence:
             if independent is not None:
                 return independent
         if not self.decides:
-            return None
+            return self._by_summands(check)
         if check.family == "radiometry" and result.expected_scale is None:
             return None  # the shader's colours are its own constants: not assessed
         if check.family != "normals" and not owns(check):
@@ -91,6 +98,40 @@ class FragmentEvidence:
         if check.family == "normals":  # only the fragment shader's part: normalizing what it is given
             return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
         return Decision(True, self._why([]))
+
+    def _by_summands(self, check: RubricCheck) -> Decision | None:
+        """Where no model explains the whole response but one summand of the colour is the diffuse
+        cosine towards the light (judge.summands): the point light passes, and the check that owns
+        the per-fragment cosine fails for the terms added to it, each named with its statement."""
+        split = self.stage.summands
+        if split is None or split.light is None or not self.stage.fed:
+            return None
+        light, cosine = self.rubric.owner("light-position"), self.rubric.owner("unlit")
+        if light is not None and light.id == check.id:
+            return Decision(True, f"on exact inputs {split.light_words()}: the light is where eq. (7) puts it")
+        codes = split.codes
+        owners = {c: (self.rubric.owner(c) if c != "unexplained" else None) or cosine for c in codes}
+        mine = [c for c in codes if owners[c] is not None and owners[c].id == check.id]
+        if not mine:
+            return None
+        catalogue = load_catalogue()
+        entries = [catalogue.get(c) for c in mine]
+        evidence = [
+            split.added_words(),
+            f"{split.light_words()}: the cosine per fragment is right",
+            "each summand drawn alone on exact inputs and fitted alone; the whole is fitted by no model "
+            f"(off by up to {self.stage.residual:.2g} of the brightest colour)",
+        ]
+        if len(entries) == 1:
+            message = entries[0].message
+        else:
+            message = f"{len(entries)} mistakes in this check: " + " ".join(
+                f"({i + 1}) {e.message}" for i, e in enumerate(entries)
+            )
+        hint = " ".join(dict.fromkeys(e.hint for e in entries))
+        d = Diagnosis(mine[0], message, hint, evidence)
+        d.file, d.line, d.excerpt = split.span.file, split.span.line, split.span.excerpt
+        return Decision(False, "on exact inputs " + split.added_words(), d)
 
     def _independence(self, check: RubricCheck) -> Decision | None:
         fs = self.stage
@@ -118,6 +159,9 @@ class FragmentEvidence:
         """The codes the fragment stage charges to checks other than ``check_id`` (its terms'
         and the dependence findings'): what a passing check's failing renders are owed to."""
         codes = [c for chk, cs in self.stage.charged.items() if chk != check_id for c in cs]
+        split = self.stage.summands
+        if split is not None and not self.decides:
+            codes += split.codes
         for what, (needs, code) in INDEPENDENT.items():
             owner = self.rubric.owner(needs)
             if not self.stage.depends.get(what, True) and owner is not None and owner.id != check_id:
@@ -204,9 +248,21 @@ def fragment_evidence(
     stages: VertexEvidence,
     suite: Suite,
     references: Mapping[str, PreparedReference],
+    summands: bool = True,
 ) -> FragmentEvidence | None:
-    """The fragment stage judged on exact inputs, where the vertex stage was captured."""
+    """The fragment stage judged on exact inputs, where the vertex stage was captured; where no
+    model explains its response (and ``summands``), the colour's summands fitted one by one."""
     if not stages.ok or stages.capture is None:
         return None
     fs = judge_fragment(renderer, vertex, fragment, binding, stages.capture, stages.stage, suite, references)
+    if fs.fed and not fs.exact and summands:
+        from harness.judge.fragment_stage import feed_outputs
+        from harness.judge.summands import split
+
+        fs.summands = split(renderer, vertex, fragment, feed_outputs(stages.capture, stages.stage), binding)
+        if fs.summands is not None:
+            fs.notes.append(
+                "split into its summands, each fitted alone on exact inputs: "
+                + "; ".join(f"`{s.text}`: {s.fitted}" for s in fs.summands.summands)
+            )
     return FragmentEvidence(fs, stages.rubric)

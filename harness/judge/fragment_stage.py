@@ -45,6 +45,7 @@ from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
 if TYPE_CHECKING:
+    from harness.judge.summands import SummandSplit
     from harness.judge.vertex_stage import VertexStage
     from harness.program.capture import Capture
 
@@ -163,6 +164,8 @@ class FragmentStage:
     # turn ("normal"): measured on exact inputs; empty where the probe was not drawn
     depends: dict[str, bool] = field(default_factory=dict)
     writer: ColourWrite | None = None  # the statement that last writes the colour output
+    # where no model explains the response: the colour's summands each fitted alone (judge.summands)
+    summands: SummandSplit | None = None
 
     @property
     def codes(self) -> tuple[str, ...]:
@@ -220,6 +223,7 @@ class FragmentStage:
             "colour_written": None
             if self.writer is None
             else {"file": self.writer.file, "line": self.writer.line, "excerpt": self.writer.excerpt},
+            "summands": None if self.summands is None else self.summands.to_json(),
             "seconds": round(self.seconds, 4),
             "timings": {k: round(v, 4) for k, v in self.timings.items()},
         }
@@ -1027,6 +1031,18 @@ def probe_terms(colour: np.ndarray, probe: Probe) -> tuple[str, list[str]]:
     """The fragment shader's response at the probe's samples (``colour``, as drawn there) in
     words: the fitted terms beside the light term ("an ambient term of 8 c_d∘E_L; a Blinn-Phong
     lobe ..."), and their diagnosis codes (``ambient``, ``specular``), for judge.extra_terms."""
+    fit = _probe_fit(colour, probe)
+    if not fit.exact:
+        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)", []
+    terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
+    extra = [t for t in terms if t.term in _EXTRA_TERMS]
+    found = [t.words.split(": no light term")[0] for t in extra]
+    codes = list(dict.fromkeys(t.code for t in extra if t.code))
+    return "; ".join(found) or "a change in the light term's size", codes
+
+
+def _probe_fit(colour: np.ndarray, probe: Probe) -> _Fit:
+    """The term fit of the fragment shader's colour at the probe's lit samples."""
     n = len(probe.rows)
     data = _Data(
         np.asarray(colour, np.float64),
@@ -1041,13 +1057,30 @@ def probe_terms(colour: np.ndarray, probe: Probe) -> tuple[str, list[str]]:
     )
     front = data.take(np.flatnonzero(data.c > FRONT))
     fit, _ = _search(front, [x for x in LIGHTS if x != "gouraud"])
-    if not fit.exact:
-        return f"a change no catalogued term explains (off by up to {fit.max_err:.2g} of the brightest colour)", []
+    return fit
+
+
+@dataclass(frozen=True)
+class ProbeResponse:
+    """A response on the probe alone as the term fit reads it (judge.summands): its structure,
+    whether it fits exactly, and its terms in words."""
+
+    light: str | None  # the light term of the fit (diffuse, directional, ...), None: none
+    ambient: bool
+    lobe: str | None
+    gamma: bool
+    exact: bool
+    residual: float
+    words: str
+
+
+def probe_response(colour: np.ndarray, probe: Probe) -> ProbeResponse:
+    """The term fit of a colour drawn at the probe: what a summand of the colour is."""
+    fit = _probe_fit(colour, probe)
     terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
-    extra = [t for t in terms if t.term in _EXTRA_TERMS]
-    found = [t.words.split(": no light term")[0] for t in extra]
-    codes = list(dict.fromkeys(t.code for t in extra if t.code))
-    return "; ".join(found) or "a change in the light term's size", codes
+    st = fit.structure
+    words = "; ".join(t.words for t in terms)
+    return ProbeResponse(st.light, st.ambient, st.lobe, st.gamma, fit.exact, fit.max_err, words)
 
 
 class _NoOwners:

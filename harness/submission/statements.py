@@ -356,3 +356,117 @@ def colour_overwritten(source: ShaderSource | None) -> bool:
         reads = any(n.type == "identifier" and _text(data, n) == name for n in _walk(rhs))
         return operator == "=" and lhs.type == "identifier" and not reads
     return False
+
+
+# ------------------------------------------------------------------ the colour as a sum of terms
+MAX_SUMMANDS = 4  # a colour split into more top-level summands is not split (one probe render each)
+
+
+@dataclass(frozen=True)
+class ColourSum:
+    """The sum the colour output is, read back through the locals that carry it: ``tmp = a + b
+    + c`` behind ``fragColor = tmp``. ``start``/``end``: the sum's bytes in the student's text."""
+
+    span: Span  # the statement the sum is in
+    start: int
+    end: int
+    summands: tuple[str, ...]  # each as the student wrote it ("- b" written as "-(b)")
+    gl_type: str  # the type of what the sum is assigned to (vec4, vec3, float)
+    calls: tuple[frozenset[str], ...] = ()  # the functions each summand calls, its locals followed back
+
+
+def _unparen(node: Node) -> Node:
+    while node.type == "parenthesized_expression" and node.named_child_count == 1:
+        node = node.named_children[0]
+    return node
+
+
+def _summands(data: bytes, node: Node) -> list[tuple[str, Node]]:
+    """The top-level summands of ``a + b - c`` (left-associated as parsed)."""
+    node = _unparen(node)
+    op = node.child_by_field_name("operator")
+    if node.type == "binary_expression" and op is not None and _text(data, op) in ("+", "-"):
+        left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+        r = _text(data, right)
+        return _summands(data, left) + [(r if _text(data, op) == "+" else f"-({r})", right)]
+    return [(_text(data, node), node)]
+
+
+def _calls(data: bytes, tree, node: Node, before: int, local: set[str], depth: int = 0) -> set[str]:
+    """The functions ``node`` calls, the locals it reads followed back to what sets them."""
+    out: set[str] = set()
+    for n in _walk(node):
+        if n.type == "call_expression":
+            out.add(_text(data, n.child_by_field_name("function") or n.children[0]))
+        elif n.type == "identifier" and _text(data, n) in local and depth < _DEPTH:
+            for m in _walk(tree.root_node):  # every write of the local before the use
+                if m.start_byte < before and _in_function(m) and (rhs := _writes(data, m, _text(data, n))) is not None:
+                    out |= _calls(data, tree, rhs, m.start_byte, local, depth + 1)
+    return out
+
+
+def _declared_type(data: bytes, tree, name: str, before: int) -> str:
+    """The type ``name`` is declared with (the last declaration before byte ``before``), or ""."""
+    found = ""
+    for n in _walk(tree.root_node):
+        if n.type != "declaration" or n.start_byte >= before:
+            continue
+        kind = next((c for c in n.children if c.type in ("type_identifier", "primitive_type")), None)
+        names = [c for c in n.children if c.type == "identifier"]
+        names += [c.child_by_field_name("declarator") for c in n.children if c.type == "init_declarator"]
+        if kind is not None and any(c is not None and _text(data, c) == name for c in names):
+            found = _text(data, kind)
+    return found
+
+
+def colour_sum(source: ShaderSource | None) -> ColourSum | None:
+    """The colour as a sum of 2 to MAX_SUMMANDS terms, found by following the last write of the
+    colour back through plain locals (``fragColor = tmp;`` -> ``vec4 tmp = a + b + c;``); None
+    where the colour is not such a sum (or is written through a swizzle or ``+=``)."""
+    if source is None:
+        return None
+    data, tree = source.text.encode("utf-8"), _parse(source.text)
+    writes = [(w, n) for n in colour_outputs(source) if (w := _last_write(tree, data, n)) is not None]
+    if not writes:
+        return None
+    (stmt, rhs), name = max(writes, key=lambda p: p[0][0].start_byte)
+    local = _locals(data, tree)
+    for _ in range(_DEPTH):
+        node = _unparen(rhs)
+        if node.type != "identifier" or _text(data, node) not in local:
+            break
+        back = _last_write(tree, data, _text(data, node), stmt.start_byte)
+        if back is None:
+            return None
+        (stmt, rhs), name = back, _text(data, node)
+    parent = rhs.parent
+    if parent is not None and parent.type == "assignment_expression":
+        lhs = parent.child_by_field_name("left")
+        operator = data[lhs.end_byte : rhs.start_byte].decode("utf-8", "replace").strip() if lhs is not None else ""
+        if lhs is None or lhs.type != "identifier" or operator != "=":
+            return None  # a swizzle, a member or a compound assignment: the sum is not the whole value
+    parts = _summands(data, rhs)
+    gl_type = _declared_type(data, tree, name, stmt.end_byte)
+    if not 2 <= len(parts) <= MAX_SUMMANDS or not gl_type:
+        return None
+    node = _unparen(rhs)
+    calls = tuple(frozenset(_calls(data, tree, n, stmt.start_byte, local)) for _, n in parts)
+    return ColourSum(
+        _span(source, data, stmt), node.start_byte, node.end_byte, tuple(t for t, _ in parts), gl_type, calls
+    )
+
+
+def with_one_summand(source: ShaderSource, found: ColourSum, selector: str) -> str:
+    """``source.text`` with the sum replaced by the summand the int uniform ``selector`` picks
+    (0, 1, ...), each converted to the sum's type: one program renders every summand alone."""
+    data = source.text.encode("utf-8")
+    tree = _parse(source.text)
+    pick = (
+        " : ".join(f"{selector} == {k} ? {found.gl_type}({s})" for k, s in enumerate(found.summands[:-1]))
+        + f" : {found.gl_type}({found.summands[-1]})"
+    )
+    top = next((n for n in tree.root_node.children if n.start_byte <= found.start < n.end_byte), None)
+    at = top.start_byte if top is not None else 0
+    header = f"\nuniform int {selector};\n".encode()
+    out = data[:at] + header + data[at : found.start] + f"({pick})".encode() + data[found.end :]
+    return out.decode("utf-8", "replace")
