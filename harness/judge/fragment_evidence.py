@@ -87,7 +87,7 @@ class FragmentEvidence:
             if independent is not None:
                 return independent
         if not self.decides:
-            return self._by_summands(check)
+            return self._by_summands(check, result)
         if check.family == "radiometry" and result.expected_scale is None:
             return None  # the shader's colours are its own constants: not assessed
         if check.family != "normals" and not owns(check):
@@ -99,7 +99,7 @@ class FragmentEvidence:
             return Decision(True, "on exact inputs your fragment shader uses the normal it is given as eq. (7) asks")
         return Decision(True, self._why([]))
 
-    def _by_summands(self, check: RubricCheck) -> Decision | None:
+    def _by_summands(self, check: RubricCheck, result: CheckResult) -> Decision | None:
         """Where no model explains the whole response but one summand of the colour is the diffuse
         cosine towards the light (judge.summands): the point light passes, and the check that owns
         the per-fragment cosine fails for the terms added to it, each named with its statement."""
@@ -109,6 +109,16 @@ class FragmentEvidence:
         light, cosine = self.rubric.owner("light-position"), self.rubric.owner("unlit")
         if light is not None and light.id == check.id:
             return Decision(True, f"on exact inputs {split.light_words()}: the light is where eq. (7) puts it")
+        if check.family == "radiometry":
+            ok = split.light.radiometry_ok
+            if result.expected_scale is None or ok is None:
+                return None
+            if ok:
+                return Decision(True, f"on exact inputs {split.light_words()}: c_d/π E_L as eq. (7) asks")
+            entry = load_catalogue().get("brightness-scale")
+            d = Diagnosis("brightness-scale", entry.message, entry.hint, [split.light_words()])
+            d.file, d.line, d.excerpt = split.span.file, split.span.line, split.span.excerpt
+            return Decision(False, f"on exact inputs {split.light_words()}: not c_d/π E_L", d)
         codes = split.codes
         owners = {c: (self.rubric.owner(c) if c != "unexplained" else None) or cosine for c in codes}
         mine = [c for c in codes if owners[c] is not None and owners[c].id == check.id]
@@ -259,7 +269,8 @@ def fragment_evidence(
         from harness.judge.fragment_stage import feed_outputs
         from harness.judge.summands import split
 
-        fs.summands = split(renderer, vertex, fragment, feed_outputs(stages.capture, stages.stage), binding)
+        feeds = feed_outputs(stages.capture, stages.stage)
+        fs.summands = split(renderer, vertex, fragment, feeds, binding, suite.threshold("radiometry"))
         if fs.summands is not None:
             fs.notes.append(
                 "split into its summands, each fitted alone on exact inputs: "

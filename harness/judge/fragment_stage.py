@@ -1072,15 +1072,21 @@ class ProbeResponse:
     exact: bool
     residual: float
     words: str
+    radiometry_ok: bool | None = None  # the light term's size against ``expected`` (None: not judged)
 
 
-def probe_response(colour: np.ndarray, probe: Probe) -> ProbeResponse:
-    """The term fit of a colour drawn at the probe: what a summand of the colour is."""
+def probe_response(
+    colour: np.ndarray, probe: Probe, expected: np.ndarray | None = None, tol: float = 0.0
+) -> ProbeResponse:
+    """The term fit of a colour drawn at the probe: what a summand of the colour is (its light
+    term's size judged against ``expected``, c_d E_L / π, where the harness sets both)."""
     fit = _probe_fit(colour, probe)
-    terms, _ = _terms(fit, None, {"c_d", "E_L"}, _NoOwners(), 0.0, ())
+    terms, ok = _terms(fit, expected, {"c_d", "E_L"}, _NoOwners(), tol, ())
     st = fit.structure
-    words = "; ".join(t.words for t in terms)
-    return ProbeResponse(st.light, st.ambient, st.lobe, st.gamma, fit.exact, fit.max_err, words)
+    words = "; ".join(t.words for t in terms if t.term != "brightness")
+    return ProbeResponse(
+        st.light, st.ambient, st.lobe, st.gamma, fit.exact, fit.max_err, words, ok if fit.exact else None
+    )
 
 
 class _NoOwners:

@@ -50,6 +50,7 @@ class Summand:
     kind: str  # light / ambient / specular / other (KINDS)
     fitted: str  # what the term fit makes of it alone, in words
     exact: bool
+    radiometry_ok: bool | None = None  # a light term's size against c_d E_L / π (None: not judged)
 
     @property
     def code(self) -> str | None:
@@ -87,7 +88,14 @@ class SummandSplit:
         return {
             "source": self.span.to_json(),
             "summands": [
-                {"text": s.text, "kind": s.kind, "code": s.code, "fitted": s.fitted, "exact": s.exact}
+                {
+                    "text": s.text,
+                    "kind": s.kind,
+                    "code": s.code,
+                    "fitted": s.fitted,
+                    "exact": s.exact,
+                    "radiometry_ok": s.radiometry_ok,
+                }
                 for s in self.summands
             ],
         }
@@ -112,6 +120,7 @@ def split(
     fragment: ShaderSource,
     feeds: list[FeedOutput],
     binding: Binding,
+    radiometry_tol: float = 0.0,
 ) -> SummandSplit | None:
     """The colour's summands, each drawn alone at the probe on exact inputs and fitted alone;
     None where the colour is not a sum, the rewrite does not build, or no summand is the light
@@ -120,12 +129,12 @@ def split(
     if found is None:
         return None
     try:
-        return _split(renderer, vertex, fragment, feeds, binding, found)
+        return _split(renderer, vertex, fragment, feeds, binding, found, radiometry_tol)
     except Exception:  # a driver or rewrite surprise: the images decide as before
         return None
 
 
-def _split(renderer, vertex, fragment, feeds, binding, found: ColourSum) -> SummandSplit | None:
+def _split(renderer, vertex, fragment, feeds, binding, found: ColourSum, tol: float) -> SummandSplit | None:
     from harness.judge.fragment_stage import probe_response
     from harness.program.feeder import build_feeder, make_probe
 
@@ -145,9 +154,9 @@ def _split(renderer, vertex, fragment, feeds, binding, found: ColourSum) -> Summ
     for k, (text, colour) in enumerate(zip(found.summands, colours)):
         if not float(np.max(np.abs(colour))) > PRESENT_MIN * top:
             continue  # nothing there on exact inputs (a strength fed 0): neither a term nor a mistake
-        r = probe_response(colour, probe)
+        r = probe_response(colour, probe, binding.expected_scale, tol)
         calls = found.calls[k] if k < len(found.calls) else frozenset()
-        summands.append(Summand(" ".join(text.split()), _kind(r, calls), r.words, r.exact))
+        summands.append(Summand(" ".join(text.split()), _kind(r, calls), r.words, r.exact, r.radiometry_ok))
     out = SummandSplit(found.span, tuple(summands))
     if out.light is None or len(summands) < 2:
         return None

@@ -405,6 +405,20 @@ def _calls(data: bytes, tree, node: Node, before: int, local: set[str], depth: i
     return out
 
 
+def _carried(data: bytes, node: Node) -> Node:
+    """The local a vector constructor hands on with constants beside it (``vec4(colour, 1.0)``:
+    ``colour``), else ``node``."""
+    if node.type != "call_expression":
+        return node
+    fn = _text(data, node.child_by_field_name("function") or node.children[0])
+    args = node.child_by_field_name("arguments")
+    if not fn.startswith("vec") or args is None:
+        return node
+    named = [_unparen(a) for a in args.named_children if a.type != "comment"]
+    variables = [a for a in named if a.type not in _LEAVES]
+    return variables[0] if len(variables) == 1 and variables[0].type == "identifier" else node
+
+
 def _declared_type(data: bytes, tree, name: str, before: int) -> str:
     """The type ``name`` is declared with (the last declaration before byte ``before``), or ""."""
     found = ""
@@ -432,7 +446,7 @@ def colour_sum(source: ShaderSource | None) -> ColourSum | None:
     (stmt, rhs), name = max(writes, key=lambda p: p[0][0].start_byte)
     local = _locals(data, tree)
     for _ in range(_DEPTH):
-        node = _unparen(rhs)
+        node = _carried(data, _unparen(rhs))
         if node.type != "identifier" or _text(data, node) not in local:
             break
         back = _last_write(tree, data, _text(data, node), stmt.start_byte)
