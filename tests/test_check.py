@@ -231,7 +231,17 @@ def _reproduced(result) -> bool:
         not checks[k].passed and checks[k].diagnosis is not None and checks[k].diagnosis.code == "unexplained"
         for k in ("lambert", "point-light")
     )
-    return identified and bool(fragment.get("fed")) and bool(catalogued or measured)
+    # the colour split into its summands, each drawn alone on exact inputs (judge/summands.py): the
+    # sum of the summands is the response itself; the light term is fitted exactly and every other
+    # summand is charged, by its code, to a check that fails with it
+    split = fragment.get("summands") or {}
+    parts = split.get("summands") or []
+    failing = {c.diagnosis.code for c in result.checks if not c.passed and c.diagnosis is not None}
+    failing |= {e for c in result.checks if not c.passed and c.diagnosis is not None for e in c.diagnosis.evidence}
+    summed = any(p["kind"] == "light" and p["exact"] for p in parts) and all(
+        p["kind"] == "light" or (p["code"] in failing and any(f"`{p['text']}`" in e for e in failing)) for p in parts
+    )
+    return identified and bool(fragment.get("fed")) and bool(catalogued or measured or summed)
 
 
 FALSE_PASS = SHADERS / "compound" / "vx-objectspace-outputs-inverse-square"
