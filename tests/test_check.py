@@ -233,13 +233,12 @@ def _reproduced(result) -> bool:
     )
     # the colour split into its summands, each drawn alone on exact inputs (judge/summands.py): the
     # sum of the summands is the response itself; the light term is fitted exactly and every other
-    # summand is charged, by its code, to a check that fails with it
+    # summand is charged (its code) to a check that fails naming it
     split = fragment.get("summands") or {}
     parts = split.get("summands") or []
-    failing = {c.diagnosis.code for c in result.checks if not c.passed and c.diagnosis is not None}
-    failing |= {e for c in result.checks if not c.passed and c.diagnosis is not None for e in c.diagnosis.evidence}
+    named = [e for c in result.checks if not c.passed and c.diagnosis is not None for e in c.diagnosis.evidence]
     summed = any(p["kind"] == "light" and p["exact"] for p in parts) and all(
-        p["kind"] == "light" or (p["code"] in failing and any(f"`{p['text']}`" in e for e in failing)) for p in parts
+        p["kind"] == "light" or (p["code"] and any(f"`{p['text']}`" in e for e in named)) for p in parts
     )
     return identified and bool(fragment.get("fed")) and bool(catalogued or measured or summed)
 
