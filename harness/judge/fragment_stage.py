@@ -45,7 +45,6 @@ from harness.scene.suite import RenderCase, Suite
 from harness.submission.source import ShaderSource
 
 if TYPE_CHECKING:
-    from harness.judge.summands import SummandSplit
     from harness.judge.vertex_stage import VertexStage
     from harness.program.capture import Capture
 
@@ -165,7 +164,7 @@ class FragmentStage:
     depends: dict[str, bool] = field(default_factory=dict)
     writer: ColourWrite | None = None  # the statement that last writes the colour output
     # where no model explains the response: the colour's summands each fitted alone (judge.summands)
-    summands: SummandSplit | None = None
+    summands: Any = None  # a judge.summands.SummandSplit (typed loosely: summands imports this module)
 
     @property
     def codes(self) -> tuple[str, ...]:
