@@ -176,6 +176,11 @@ def _vertex_codes(stage) -> set[str]:
     return {m for v in stage.verdicts for m in v.mistakes}
 
 
+# fits no model whole: its summands, split by fragment_evidence (judge/summands.py), decide its
+# checks; tests/test_summands.py asserts what they find
+SPLIT_COMPOUND = {"fsub-view-lobe-ambient"}
+
+
 @pytest.mark.parametrize("name", COMPOUND)
 def test_compound_pairs_each_mistake_in_its_stage(judged, name):
     """The fragment stage finds exactly the labelled mistakes the vertex stage does not name
@@ -185,6 +190,9 @@ def test_compound_pairs_each_mistake_in_its_stage(judged, name):
     meta = tomllib.loads((folder / "meta.toml").read_text())
     stage, fs = judged(folder)
     assert fs.fed, fs.reason
+    if name in SPLIT_COMPOUND:
+        assert not fs.exact and set(fs.codes) == {"unexplained"}, fs.lines()
+        return
     mistakes, vertex = set(meta["mistakes"]), _vertex_codes(stage)
     found = set(fs.codes)
     assert found <= mistakes, fs.lines()
