@@ -17,6 +17,7 @@ show. Each adds its note to its check and costs the configured fraction of its p
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -269,8 +270,10 @@ def fragment_evidence(
         from harness.judge.fragment_stage import feed_outputs
         from harness.judge.summands import split
 
+        t = time.perf_counter()
         feeds = feed_outputs(stages.capture, stages.stage)
         fs.summands = split(renderer, vertex, fragment, feeds, binding, suite.threshold("radiometry"))
+        fs.timings["summands"] = time.perf_counter() - t
         if fs.summands is not None:
             fs.notes.append(
                 "split into its summands, each fitted alone on exact inputs: "
