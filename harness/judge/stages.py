@@ -359,7 +359,8 @@ class VertexEvidence:
         ps = self._positions
         pos = self.stage.position
         gl_without_m = pos is not None and "model-ignored" in pos.mistakes
-        return gl_without_m and bool(ps) and all(o.quantity == "position.object" for o in ps)
+        # no position output at all (a directional light needs none): gl_Position alone decides
+        return gl_without_m and all(o.quantity == "position.object" for o in ps)
 
     @property
     def wrong_positions(self) -> list[OutputVerdict]:
