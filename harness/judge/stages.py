@@ -843,20 +843,17 @@ def _settle_matrices(
 
 
 def _declared_matrices(vertex: ShaderSource, binding: Binding) -> list[frozenset[str]]:
-    """The factors named by identifiers of the vertex shader the program does not take as inputs
-    (an inactive ``u_view`` beside ``u_model``: the student meant M, and forgot V): every name
-    declared a mat4 (a local one too: only ever a reading less), comments left out. A lexical
-    look-up until the parsed source of issue 25's front end serves it."""
-    import re
-
+    """The factors named by the vertex shader's mat4 uniforms the program does not take as
+    inputs (an inactive ``u_view`` beside ``u_model``: the student meant M, and forgot V), read
+    from the front end's parse."""
     from harness.program.binding import matrix_role_of_name
+    from harness.submission.glsl import parse
 
-    text = re.sub(r"//[^\n]*|/\*.*?\*/", " ", vertex.text, flags=re.S)
     out = []
-    for word in dict.fromkeys(re.findall(r"\bmat4(?:x[34])?\s+([A-Za-z_][A-Za-z0-9_]*)", text)):
-        if word in binding.roles or word.startswith("gl_"):
+    for v in parse(vertex, "vertex").uniforms:
+        if not v.gl_type.startswith("mat4") or v.name in binding.roles or v.name.startswith("gl_"):
             continue
-        role = matrix_role_of_name(word)
+        role = matrix_role_of_name(v.declarator or v.name)
         if role in MATRIX_READINGS:
             out.append(MATRIX_READINGS[role])
     return out
