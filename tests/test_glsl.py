@@ -121,3 +121,14 @@ def test_glslang_missing_is_one_clear_environment_line(monkeypatch, tmp_path):
         glsl.glslang.cache_clear()
         monkeypatch.undo()
     assert os.path.exists(glsl.glslang()[0])
+
+
+def test_a_full_memory_of_parses_never_drops_one_a_call_asks_for(monkeypatch):
+    """parse_many([kept, new]) with the memory full: the kept parse, the oldest, was evicted by the
+    new one's insertion and the call raised KeyError (twice in CI, a session past 256 parses)."""
+    monkeypatch.setattr(glsl, "_PARSED", {})
+    monkeypatch.setattr(glsl, "_MAX_CACHED", 2)
+    a, b, c = (ShaderSource(VERT.replace("vNormal", name), "v.glsl") for name in ("na", "nb", "nc"))
+    glsl.parse_many([(a, "vertex"), (b, "vertex")])
+    got = glsl.parse_many([(a, "vertex"), (c, "vertex")])
+    assert [g.source for g in got] == [a, c] and len(glsl._PARSED) == 2

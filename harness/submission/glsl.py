@@ -861,10 +861,13 @@ def parse_many(items: list[tuple[ShaderSource, str]]) -> list[Glsl]:
                         extensions.append(_squash(_text(n)))
             version, version_line = _version_of(raw.root_node)
             g = Glsl(src, stage, version, version_line, pre, error, _variables(tree.root_node), extensions, tree, raw)
-            if len(_PARSED) >= _MAX_CACHED:
-                _PARSED.pop(next(iter(_PARSED)))
             _PARSED[_key_of(src, stage)] = g
-    return [_PARSED[_key_of(s, st)] for s, st in items]
+    found = [_PARSED[_key_of(s, st)] for s, st in items]
+    # the oldest kept parses go, never one of this call's (evicted between its own insertions, a
+    # parse already kept raised KeyError once a session held more than _MAX_CACHED)
+    while len(_PARSED) > _MAX_CACHED:
+        _PARSED.pop(next(iter(_PARSED)))
+    return found
 
 
 def _glslang_input(src: ShaderSource, raw) -> tuple[str, int]:
