@@ -12,6 +12,7 @@ import pytest
 from harness.submission import glsl
 from harness.submission.includes import inline_includes
 from harness.submission.source import ShaderSource
+from harness.submission.statements import Span, colour_writer, writer_of
 
 VERT = """#version 330 core
 #define VARYING out
@@ -40,23 +41,19 @@ def test_a_macro_that_spells_a_qualifier_is_read_as_the_qualifier():
     assert [v.name for v in g.inputs] == ["position"] and [v.name for v in g.uniforms] == ["M"]
 
 
-def test_writes_are_pinned_to_the_students_statement_and_line():
-    g = glsl.parse(ShaderSource(VERT, "v.glsl"), "vertex")
-    assert g.writes("vNormal") == [glsl.Pin("v.glsl", 10, "vNormal = mat3(M) * position;")]
-    assert [(p.line, p.excerpt) for p in g.writes("VS_OUT.d")] == [(12, "vs_out.d = 1.0;")]
-    assert g.writes("gl_Position")[0].line == 13
-    assert g.declaration("vNormal") == glsl.Pin("v.glsl", 6, "layout(location = LOC) VARYING vec3 vNormal;")
+def test_a_finding_names_the_students_statement_and_line():
+    src = ShaderSource(VERT, "v.glsl")
+    assert writer_of(src, "vNormal") == Span("v.glsl", 10, "vNormal = mat3(M) * position;")
+    assert (writer_of(src, "VS_OUT.d").line, writer_of(src, "VS_OUT.d").excerpt) == (12, "vs_out.d = 1.0;")
+    assert writer_of(src, "gl_Position").line == 13
 
 
-def test_colour_writes_in_a_fragment_shader_include_component_and_compound_writes():
-    frag = "#version 330 core\nin vec3 n;\nout vec4 color;\nvoid main() {\n"
+def test_the_colour_output_is_read_through_macros_and_its_last_write_named():
+    frag = "#version 330 core\n#define VARYING out\nin vec3 n;\nVARYING vec4 color;\nvoid main() {\n"
     frag += "  color = vec4(n, 1.0);\n  color.rgb *= 0.5;\n}\n"
-    g = glsl.parse(ShaderSource(frag, "f.glsl"), "fragment")
-    assert g.colour_output == "color"
-    assert [(p.line, p.excerpt) for p in g.colour_writes()] == [(5, "color = vec4(n, 1.0);"), (6, "color.rgb *= 0.5;")]
+    assert colour_writer(ShaderSource(frag, "f.glsl")) == Span("f.glsl", 7, "color.rgb *= 0.5;")
     old = "varying vec3 n;\nvoid main() { gl_FragColor = vec4(n, 1.0); }\n"
-    g = glsl.parse(ShaderSource(old, "old.frag"), "fragment")
-    assert g.colour_output == "gl_FragColor" and g.colour_writes()[0].line == 2
+    assert colour_writer(ShaderSource(old, "old.frag")).line == 2
 
 
 def test_lines_through_an_include_name_the_included_file(tmp_path):
@@ -65,14 +62,16 @@ def test_lines_through_an_include_name_the_included_file(tmp_path):
     text += "void main() {\n  c = vec4(shade(n), 1.0);\n}\n"
     lines, origin = inline_includes(text, "f.glsl", tmp_path / "f.glsl", tmp_path, [])
     src = ShaderSource("\n".join(lines), "f.glsl", origin)
-    g = glsl.parse(src, "fragment")
-    assert g.colour_writes() == [glsl.Pin("f.glsl", 6, "c = vec4(shade(n), 1.0);")]
-    assert g.pin(3) == glsl.Pin("light.glsl", 2, "return n;")
+    assert colour_writer(src) == Span("f.glsl", 6, "c = vec4(shade(n), 1.0);")
+    assert src.origin(3) == ("light.glsl", 2)
+    assert [v.name for v in glsl.parse(src, "fragment").outputs] == ["c"]
 
 
 def test_a_file_without_version_is_read_as_the_default_and_lines_kept():
-    g = glsl.parse(ShaderSource("in vec3 p;\nvoid main() {\n  gl_Position = vec4(p, 1.0);\n}\n", "v"), "vertex")
-    assert g.version is None and g.writes("gl_Position")[0].line == 3 and not g.preprocess_error
+    src = ShaderSource("in vec3 p;\nvoid main() {\n  gl_Position = vec4(p, 1.0);\n}\n", "v")
+    g = glsl.parse(src, "vertex")
+    assert g.version is None and [v.name for v in g.inputs] == ["p"] and not g.preprocess_error
+    assert writer_of(src, "gl_Position").line == 3
 
 
 def test_features_give_the_lowest_version_that_has_them():

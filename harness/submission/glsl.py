@@ -21,20 +21,16 @@ checked again costs no process. Where glslang refuses the text (an ``#error``, a
 directive) the raw text is parsed instead and :attr:`Glsl.preprocess_error` says why: the
 compiler then says the same to the student.
 
-Public API (for findings pinned to lines)::
+Public API::
 
     g = parse(src, "vertex")            # cached; src: ShaderSource
-    g.writes("vNormal")                 # [Pin(file, line, excerpt), ...] each statement writing it
-    g.writes("VS_OUT.normal")           # a block member by its GL name (block name, not instance)
-    g.writes("gl_Position")
-    g.colour_writes()                   # fragment: the statements writing the colour output
-    g.colour_output                     # its name ("fragColor", "gl_FragColor", ...)
-    g.declaration("vNormal")            # Pin of its declaration
-    g.pin(line)                         # Pin of a line of src.text
-    g.outputs / g.inputs / g.uniforms   # Variable declarations, in source order
+    g.outputs / g.inputs / g.uniforms   # Variable declarations (macros expanded), in source order
+    g.variable("VS_OUT.normal")         # a block member by its GL name (block name, not instance)
+    g.version, g.features, g.needed_version
+    raw_tree(src.text)                  # the parse of the student's own text: the statements a
+                                        # finding names (harness.submission.statements)
 
-A :class:`Pin`'s ``file`` and ``line`` are the student's (the included file's, where it came from
-an ``#include``), its ``excerpt`` the statement as the student wrote it, whitespace collapsed.
+Lines of ``src.text`` map to the student's own file and line through :meth:`ShaderSource.origin`.
 """
 
 from __future__ import annotations
@@ -67,7 +63,6 @@ DEFAULT_VERSION = "330 core"  # what the harness supplies to a file without #ver
 _STAGE_FLAG = {"vertex": "vert", "fragment": "frag", "geometry": "geom"}
 _TIMEOUT = 20.0  # seconds for one glslang -E: a macro bomb is the compiler's to refuse, not ours to wait on
 _MAX_CACHED = 256  # parsed sources kept in memory per process (a batch grades one student at a time)
-_EXCERPT = 160  # characters of an excerpt
 
 STORAGE = frozenset({"in", "out", "varying", "attribute", "uniform", "buffer", "shared", "const", "inout"})
 INTERPOLATION = frozenset({"flat", "noperspective", "smooth"})
@@ -252,18 +247,6 @@ def _errors(log: str) -> list[tuple[int, str]]:
 
 # ------------------------------------------------------------------ what the parse holds
 @dataclass(frozen=True)
-class Pin:
-    """Where something is in the student's source: file and line as they handed it in."""
-
-    file: str
-    line: int
-    excerpt: str
-
-    def __str__(self) -> str:
-        return f"{self.file}:{self.line} `{self.excerpt}`"
-
-
-@dataclass(frozen=True)
 class Variable:
     """One declared variable at file scope (an interface block's member as ``Block.member``)."""
 
@@ -355,7 +338,8 @@ class Glsl:
     # -------------------------------------------------------------- declarations
     @property
     def outputs(self) -> list[Variable]:
-        return [v for v in self.variables if v.storage in ("out", "varying") and not v.name.startswith("gl_")]
+        storage = ("out",) if self.stage == "fragment" else ("out", "varying")  # a fragment's varying is its input
+        return [v for v in self.variables if v.storage in storage and not v.name.startswith("gl_")]
 
     @property
     def inputs(self) -> list[Variable]:
@@ -369,101 +353,6 @@ class Glsl:
 
     def variable(self, name: str) -> Variable | None:
         return next((v for v in self.variables if v.name == name), None)
-
-    # -------------------------------------------------------------- lines
-    def pin(self, line: int, excerpt: str | None = None) -> Pin:
-        """The student's file and line of ``line`` of src.text, with that line (or ``excerpt``)."""
-        file, student_line = self.source.origin(line)
-        if excerpt is None:
-            lines = self.source.text.split("\n")
-            excerpt = lines[line - 1] if 1 <= line <= len(lines) else ""
-        excerpt = _squash(excerpt)
-        return Pin(file, student_line, excerpt if len(excerpt) <= _EXCERPT else excerpt[: _EXCERPT - 1] + "…")
-
-    def declaration(self, name: str) -> Pin | None:
-        v = self.variable(name)
-        return None if v is None else self._pin_statement(v.line)
-
-    def _line(self, node: Node) -> int:
-        return node.start_point[0] + 1
-
-    def _pin_statement(self, line: int, fallback: str = "", node: Node | None = None) -> Pin:
-        """A statement starting at ``line`` (the preprocessed ``node``, where known): its excerpt
-        from the student's raw text, the raw parse's statement of the same rank on that line,
-        else the preprocessed one's (macros expanded, re-spaced by glslang)."""
-        raw = self._raw_lines
-        rank = 0
-        if node is not None:
-            pre = self._pre_lines.get(line, [])
-            rank = next((i for i, n in enumerate(pre) if n.start_byte == node.start_byte), 0)
-        here = raw.get(line, [])
-        excerpt = _text(here[rank]) if rank < len(here) else None
-        return self.pin(line, excerpt if excerpt is not None else (fallback or None))
-
-    @cached_property
-    def _raw_lines(self) -> dict[int, list[Node]]:
-        return _statements_by_line(self._raw)
-
-    @cached_property
-    def _pre_lines(self) -> dict[int, list[Node]]:
-        return _statements_by_line(self._tree)
-
-    # -------------------------------------------------------------- statements
-    @cached_property
-    def _assignments(self) -> list[tuple[str, Node]]:
-        """(root lvalue path, statement) of every assignment in every function, in source order:
-        ``vs_out.n.xy = ...`` gives "vs_out.n"; ``x[1] = ...`` gives "x"."""
-        found: list[tuple[str, Node]] = []
-        stack = [self._tree.root_node]  # type: ignore[attr-defined]
-        while stack:
-            n = stack.pop()
-            if n.type in ("assignment_expression", "update_expression"):
-                target = n.child_by_field_name("left") or n.child_by_field_name("argument")
-                path = _lvalue_path(target) if target is not None else None
-                statement = n
-                while statement.parent is not None and not statement.type.endswith("statement"):
-                    statement = statement.parent
-                if path:
-                    found.append((path, statement))
-            stack.extend(reversed(n.children))
-        return found
-
-    def _writes_of(self, paths: set[str]) -> list[Pin]:
-        pins, seen = [], set()
-        for path, statement in self._assignments:
-            if any(path == p or path.startswith(p + ".") for p in paths):
-                line = self._line(statement)
-                if (line, statement.start_byte) in seen:
-                    continue
-                seen.add((line, statement.start_byte))
-                pins.append(self._pin_statement(line, _text(statement), statement))
-        return pins
-
-    def writes(self, name: str) -> list[Pin]:
-        """Every statement that assigns to the output (or any variable) ``name`` (its GL name:
-        "vNormal", "VS_OUT.normal", "gl_Position", "gl_FragColor"), component writes
-        (``c.rgb = ...``) and compound ones (``c += ...``) included, in source order."""
-        v = self.variable(name)
-        if v is not None:
-            return self._writes_of({v.lvalue})
-        return self._writes_of({name})
-
-    @property
-    def colour_output(self) -> str | None:
-        """The fragment shader's colour output: the ``out`` at location 0 (or the only one, or the
-        first), else ``gl_FragColor`` / ``gl_FragData`` where written."""
-        outs = [v for v in self.variables if v.storage == "out"]
-        if outs:
-            zero = [v for v in outs if v.layout_value("location") in ("0", None)]
-            return (zero or outs)[0].name
-        for name in ("gl_FragColor", "gl_FragData"):
-            if any(p == name or p.startswith(name + ".") for p, _ in self._assignments):
-                return name
-        return None
-
-    def colour_writes(self) -> list[Pin]:
-        name = self.colour_output
-        return [] if name is None else self.writes(name)
 
     # -------------------------------------------------------------- versions
     @cached_property
@@ -585,46 +474,6 @@ class Glsl:
     def needed_version(self) -> int:
         """The lowest core version the file's features need (330 where nothing needs more)."""
         return max([330] + [f.version for f in self.features])
-
-
-_STATEMENTS = frozenset({"expression_statement", "declaration", "return_statement"})
-
-
-def _statements_by_line(tree) -> dict[int, list[Node]]:
-    """line -> the statements (without a parse error) that start on it, in order."""
-    if tree is None:
-        return {}
-    found: dict[int, list[Node]] = {}
-    stack = [tree.root_node]
-    while stack:
-        n = stack.pop()
-        if n.type in _STATEMENTS and not n.has_error:
-            found.setdefault(n.start_point[0] + 1, []).append(n)
-        stack.extend(reversed(n.children))
-    for nodes in found.values():
-        nodes.sort(key=lambda n: n.start_byte)
-    return found
-
-
-def _lvalue_path(node: Node) -> str | None:
-    """``a.b[2].xy`` -> "a.b.xy"; None where the target is not a variable (a call's result)."""
-    parts: list[str] = []
-    while True:
-        if node.type == "identifier":
-            parts.append(_text(node))
-            return ".".join(reversed(parts))
-        if node.type == "field_expression":
-            f = node.child_by_field_name("field")
-            parts.append(_text(f) if f is not None else "")
-            node = node.child_by_field_name("argument")  # type: ignore[assignment]
-        elif node.type == "subscript_expression":
-            node = node.child_by_field_name("argument")  # type: ignore[assignment]
-        elif node.type == "parenthesized_expression" and node.named_child_count == 1:
-            node = node.named_children[0]
-        else:
-            return None
-        if node is None:
-            return None
 
 
 def _directive(node: Node) -> str:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from tree_sitter import Node
 
-from harness.submission.glsl import raw_tree
+from harness.submission.glsl import parse, raw_tree
 from harness.submission.source import ShaderSource
 
 EXCERPT = 100  # characters of a statement shown beside its line
@@ -168,15 +168,9 @@ def reader_of(source: ShaderSource | None, name: str) -> Span | None:
 
 
 def colour_outputs(source: ShaderSource) -> list[str]:
-    """The fragment shader's colour outputs: its ``out`` variables, else ``gl_FragColor`` /
-    ``gl_FragData``."""
-    data = source.text.encode("utf-8")
-    names = []
-    for n in _parse(source.text).root_node.children:
-        if n.type != "declaration" or _in_function(n):
-            continue
-        if any(c.type == "out" for c in n.children):
-            names += [_text(data, c) for c in n.children if c.type == "identifier"]
+    """The fragment shader's colour outputs: its ``out`` variables as the front end reads them
+    (``#define VARYING out`` included), else ``gl_FragColor`` / ``gl_FragData``."""
+    names = [v.name for v in parse(source, "fragment").outputs if not v.block]
     return names or ["gl_FragColor", "gl_FragData"]
 
 
