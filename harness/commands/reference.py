@@ -11,34 +11,18 @@ import argparse
 from pathlib import Path
 
 from harness.cli import EXIT_PASS
-from harness.errors import UsageError, check_output_path, given, unwritten
+from harness.commands import add_case_image_arguments
+from harness.errors import UsageError, check_output_path, unwritten
 from harness.report.sanitize import for_terminal as t
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--case",
-        type=given("a case id", optional=False),
-        required=True,
-        metavar="ID",
-        help="case id (see `harness scenes`)",
-    )
-    p.add_argument(
-        "-o",
-        "--output",
-        type=given(optional=False),
-        required=True,
-        metavar="FILE",
-        help="output image (.exr, .png, ...)",
-    )
+    add_case_image_arguments(p, ".exr, .png, ...")
     p.add_argument(
         "--source",
         choices=("analytic", "pyrender"),
         default="analytic",
         help="analytic ray cast (default) or the pyrender rasterizer",
-    )
-    p.add_argument(
-        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
     )
     p.add_argument("--no-cache", action="store_true", help="compute afresh in a private cache")
 

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from harness.cli import EXIT_FAIL, EXIT_PASS
+from harness.commands import add_case_image_arguments
 from harness.errors import ConfigurationError, UsageError, check_output_path, given, unwritten
 from harness.report.sanitize import for_terminal as t
 
@@ -19,24 +20,7 @@ from harness.report.sanitize import for_terminal as t
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("vertex", type=given(optional=False), metavar="VERT", help="vertex shader file")
     p.add_argument("fragment", type=given(optional=False), metavar="FRAG", help="fragment shader file")
-    p.add_argument(
-        "--case",
-        type=given("a case id", optional=False),
-        required=True,
-        metavar="ID",
-        help="case id (see `harness scenes`)",
-    )
-    p.add_argument(
-        "-o",
-        "--output",
-        type=given(optional=False),
-        required=True,
-        metavar="FILE",
-        help="output image (.png, .exr, ...)",
-    )
-    p.add_argument(
-        "--suite", type=given(), default=None, help="scene suite TOML (default: reference_scenes/task3.toml)"
-    )
+    add_case_image_arguments(p, ".png, .exr, ...")
     p.add_argument("--bindings", type=given(), default=None, help="TOML file mapping input names to roles")
 
 

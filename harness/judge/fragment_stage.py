@@ -1040,10 +1040,10 @@ def probe_terms(colour: np.ndarray, probe: Probe) -> tuple[str, list[str]]:
     return "; ".join(found) or "a change in the light term's size", codes
 
 
-def _probe_fit(colour: np.ndarray, probe: Probe) -> _Fit:
-    """The term fit of the fragment shader's colour at the probe's lit samples."""
+def _probe_fields(colour: np.ndarray, probe: Probe) -> tuple[np.ndarray, ...]:
+    """:class:`_Data`'s fields for the probe's samples, ``colour`` as drawn there."""
     n = len(probe.rows)
-    data = _Data(
+    return (
         np.asarray(colour, np.float64),
         probe.n,
         probe.x,
@@ -1054,6 +1054,11 @@ def _probe_fit(colour: np.ndarray, probe: Probe) -> _Fit:
         np.ones(n, bool),
         np.broadcast_to(probe.case.view[:3], (n, 3, 4)),
     )
+
+
+def _probe_fit(colour: np.ndarray, probe: Probe) -> _Fit:
+    """The term fit of the fragment shader's colour at the probe's lit samples."""
+    data = _Data(*_probe_fields(colour, probe))
     front = data.take(np.flatnonzero(data.c > FRONT))
     fit, _ = _search(front, [x for x in LIGHTS if x != "gouraud"])
     return fit
@@ -1253,20 +1258,7 @@ def _run(
             )
         )
     if pr is not None:
-        n = len(pr.rows)
-        parts.append(
-            (
-                probe_image.colour.astype(np.float64),
-                pr.n,
-                pr.x,
-                np.tile(pr.eye, (n, 1)),
-                np.tile(pr.target, (n, 1)),
-                pr.gouraud,
-                np.ones(n),
-                np.ones(n, bool),
-                np.broadcast_to(pr.case.view[:3], (n, 3, 4)),
-            )
-        )
+        parts.append(_probe_fields(probe_image.colour, pr))
     data = _Data(*(np.concatenate(a) for a in zip(*parts)))
     result.timings["samples"] = time.perf_counter() - t
     t = time.perf_counter()
